@@ -1,0 +1,25 @@
+# Everything runs in hydrofold's FEniCSx environment through env/run (bootstraps on first use).
+RUN := env/run
+MPI_RANKS ?= 2
+
+.PHONY: test test-serial test-mpi demo bootstrap lint docker-check
+
+test: test-serial test-mpi
+
+test-serial:
+	$(RUN) python3 -m pytest -p no:cacheprovider
+
+test-mpi:
+	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900
+
+demo:
+	$(RUN) hydrofold swell --Nv 0.001 --chi 0.1 --mu -0.03:0 --out results/swell
+
+bootstrap:
+	env/bootstrap
+
+lint:
+	ruff check hydrofold tests demos benchmarks
+
+docker-check:
+	env/check-dockerfile

@@ -1,0 +1,3 @@
+from hydrofold.cli import main
+
+raise SystemExit(main())
