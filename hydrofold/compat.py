@@ -1,0 +1,45 @@
+"""The one place where dolfinx 0.9 (Debian 13) and 0.10 (conda, docker images) differ.
+
+Everything else in hydrofold calls these functions instead of the version-specific API.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import dolfinx
+import dolfinx.fem.petsc
+from mpi4py import MPI
+from petsc4py import PETSc
+
+DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
+IS_0_9 = DOLFINX_VERSION < (0, 10)
+
+
+class GmshMesh(NamedTuple):
+    """A mesh read from a gmsh model, with its physical-group tags."""
+
+    mesh: dolfinx.mesh.Mesh
+    cell_tags: dolfinx.mesh.MeshTags | None
+    facet_tags: dolfinx.mesh.MeshTags | None
+
+
+def mesh_from_gmsh(model, comm: MPI.Comm, rank: int = 0, gdim: int = 3) -> GmshMesh:
+    """Distribute the gmsh ``model`` held on ``rank`` (0.9 returns a tuple, 0.10 a MeshData)."""
+    if IS_0_9:
+        from dolfinx.io import gmshio
+
+        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
+        return GmshMesh(mesh, cell_tags, facet_tags)
+    from dolfinx.io import gmsh as gmshio
+
+    data = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
+    return GmshMesh(data.mesh, data.cell_tags, data.facet_tags)
+
+
+def create_vector(form: dolfinx.fem.Form) -> PETSc.Vec:
+    """A PETSc vector for the residual ``form`` (0.10 takes its function space instead)."""
+    if IS_0_9:
+        return dolfinx.fem.petsc.create_vector(form)
+    return dolfinx.fem.petsc.create_vector(form.function_spaces[0])
+

@@ -1,0 +1,1 @@
+"""Nonlinear solution of energy-based problems (SNES), continuation and stability."""

@@ -1,0 +1,163 @@
+"""Newton's method on a total energy Π(u): PETSc SNES with residual dΠ/du and tangent d²Π/du².
+
+The tangent is the second derivative of one energy, so it is symmetric; Dirichlet rows and
+columns are removed symmetrically (dolfinx lifting), which keeps Cholesky factorisations and
+inertia counts available. PETSc options are set under an options prefix, so several solvers
+can live side by side and users can override any of them (``-<prefix>snes_monitor``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import dolfinx
+import dolfinx.fem.petsc
+import numpy as np
+import ufl
+from petsc4py import PETSc
+
+from hydrofold import compat
+
+#: Newton with backtracking line search, direct solve by MUMPS Cholesky (LDLᵀ, symmetric
+#: indefinite), converged on the residual norm relative to the first one.
+DEFAULT_OPTIONS: dict[str, object] = {
+    "snes_type": "newtonls",
+    "snes_linesearch_type": "bt",
+    "snes_rtol": 1e-10,
+    "snes_atol": 1e-12,
+    "snes_stol": 0.0,
+    "snes_max_it": 25,
+    "ksp_type": "preonly",
+    "pc_type": "cholesky",
+    "pc_factor_mat_solver_type": "mumps",
+    # Inertia from MUMPS in parallel needs the root node factorised without ScaLAPACK.
+    "mat_mumps_icntl_13": 1,
+    # Grow the workspace instead of failing on fill-in estimates that are too small.
+    "mat_mumps_icntl_14": 80,
+}
+
+
+@dataclass
+class SolveResult:
+    """What one Newton solve did. ``converged`` is PETSc's verdict, never assumed."""
+
+    converged: bool
+    reason: str
+    iterations: int
+    residual_norms: list[float] = field(default_factory=list)
+
+
+class EnergyMinimiser:
+    """Find stationary points of Π(u) with SNES, starting from the current value of ``u``.
+
+    Parameters
+    ----------
+    energy
+        UFL form of the total energy Π (a scalar), with explicit quadrature degree in its
+        measures. Material parameters should be ``fem.Constant`` so no value recompiles it.
+    u
+        The unknown field; holds the initial guess and, after :meth:`solve`, the result.
+    bcs
+        Dirichlet conditions on ``u``'s space.
+    prefix
+        PETSc options prefix, e.g. ``"hydrofold_"``.
+    options
+        PETSc options (without prefix) that override :data:`DEFAULT_OPTIONS`.
+    """
+
+    def __init__(
+        self,
+        energy: ufl.Form,
+        u: dolfinx.fem.Function,
+        bcs: Sequence[dolfinx.fem.DirichletBC] = (),
+        prefix: str = "hydrofold_",
+        options: Mapping[str, object] | None = None,
+        jit_options: Mapping[str, object] | None = None,
+    ) -> None:
+        V = u.function_space
+        self.u = u
+        self.bcs = list(bcs)
+        residual = ufl.derivative(energy, u, ufl.TestFunction(V))
+        tangent = ufl.derivative(residual, u, ufl.TrialFunction(V))
+        self.energy_form = dolfinx.fem.form(energy, jit_options=jit_options)
+        self.residual_form = dolfinx.fem.form(residual, jit_options=jit_options)
+        self.tangent_form = dolfinx.fem.form(tangent, jit_options=jit_options)
+
+        self.b = compat.create_vector(self.residual_form)
+        self.A = dolfinx.fem.petsc.create_matrix(self.tangent_form)
+        self.A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        self.x = u.x.petsc_vec.copy()
+
+        self.prefix = prefix
+        set_options(prefix, {**DEFAULT_OPTIONS, **(options or {})})
+        comm = V.mesh.comm
+        self.snes = PETSc.SNES().create(comm)
+        self.snes.setOptionsPrefix(prefix)
+        self.snes.setFunction(self._assemble_residual, self.b)
+        self.snes.setJacobian(self._assemble_tangent, self.A)
+        self.snes.setFromOptions()
+        self.snes.getKSP().setFromOptions()
+
+    # -- callbacks -------------------------------------------------------------------------
+    def _copy_into_u(self, x: PETSc.Vec) -> None:
+        x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
+        x.copy(self.u.x.petsc_vec)
+        self.u.x.scatter_forward()
+
+    def _assemble_residual(self, snes: PETSc.SNES, x: PETSc.Vec, b: PETSc.Vec) -> None:
+        self._copy_into_u(x)
+        with b.localForm() as b_local:
+            b_local.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(b, self.residual_form)
+        dolfinx.fem.petsc.apply_lifting(b, [self.tangent_form], [self.bcs], x0=[x], alpha=-1.0)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        dolfinx.fem.petsc.set_bc(b, self.bcs, x, -1.0)
+
+    def _assemble_tangent(self, snes: PETSc.SNES, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
+        A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(A, self.tangent_form, bcs=self.bcs)
+        A.assemble()
+
+    # -- public ----------------------------------------------------------------------------
+    def solve(self) -> SolveResult:
+        """Run Newton from the current ``u``; ``u`` holds the last iterate afterwards."""
+        self.u.x.petsc_vec.copy(self.x)
+        self.snes.setConvergenceHistory(reset=True)
+        self.snes.solve(None, self.x)
+        self._copy_into_u(self.x)
+        reason = self.snes.getConvergedReason()
+        norms, _ = self.snes.getConvergenceHistory()
+        return SolveResult(
+            converged=reason > 0,
+            reason=_reason_name(reason),
+            iterations=self.snes.getIterationNumber(),
+            residual_norms=[float(r) for r in np.asarray(norms)],
+        )
+
+    def assemble_energy(self) -> float:
+        """Π at the current ``u`` (summed over ranks)."""
+        local = dolfinx.fem.assemble_scalar(self.energy_form)
+        return self.u.function_space.mesh.comm.allreduce(local)
+
+    def destroy(self) -> None:
+        self.snes.destroy()
+        self.A.destroy()
+        self.b.destroy()
+        self.x.destroy()
+
+
+def set_options(prefix: str, options: Mapping[str, object]) -> None:
+    """Put ``options`` into the PETSc database under ``prefix`` (None means a bare flag)."""
+    db = PETSc.Options(prefix)
+    for key, value in options.items():
+        db[key] = "" if value is None else value
+
+
+def _reason_name(reason: int) -> str:
+    names = {
+        value: name
+        for name, value in vars(PETSc.SNES.ConvergedReason).items()
+        if isinstance(value, int) and not name.startswith("_")
+    }
+    return names.get(reason, str(reason))

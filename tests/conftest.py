@@ -1,0 +1,16 @@
+"""Test set-up: under `mpirun -n N` only rank 0 reports, so the log reads like a serial run."""
+
+import os
+import sys
+
+
+def _mpi_rank() -> int:
+    for var in ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"):
+        if var in os.environ:
+            return int(os.environ[var])
+    return 0
+
+
+def pytest_configure(config):
+    if _mpi_rank() > 0:
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
