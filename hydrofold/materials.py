@@ -1,0 +1,110 @@
+"""Material parameters (dataclasses, paper defaults) and their UFL free-energy densities.
+
+Units: lengths mm, stresses and energy densities MPa (= mJ/mm³), chemical potential by kT.
+Every density here is per unit volume of the *reference* configuration, which for the gel is
+the state freely swollen at ``mu0`` (the dry state is singular for the mixing energy).
+Parameters enter the forms as ``fem.Constant`` so changing a value never recompiles a form.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx
+import ufl
+
+from hydrofold.swelling import free_swelling_stretch
+
+
+@dataclass(frozen=True)
+class GelParameters:
+    """Hong–Liu–Suo gel: Flory–Rehner mixing + neo-Hookean network (first paper, Eq. 4).
+
+    Defaults are the first paper's: Nv = 0.001, chi = 0.1, initial mu0 = −0.01 (free swelling
+    stretch 1.87888), kT = 4e-21 J at room temperature. The paper does not print the solvent
+    molecular volume; v = 1e-28 m³ is the value of Hong, Liu & Suo, Int. J. Solids Struct. 46
+    (2009) 3282 (and Hong et al., JMPS 56 (2008) 1779) for water, giving kT/v = 40 MPa.
+    """
+
+    Nv: float = 0.001
+    chi: float = 0.1
+    mu0: float = -0.01
+    kT: float = 4e-21  # J
+    v: float = 1e-28  # m³
+
+    @property
+    def kT_over_v(self) -> float:
+        """Energy density unit of the gel model, MPa."""
+        return self.kT / self.v * 1e-6
+
+    @property
+    def reference_stretch(self) -> float:
+        """λ0: free-swelling stretch at mu0 (reference configuration / dry)."""
+        return float(free_swelling_stretch(self.mu0, self.Nv, self.chi))
+
+    @property
+    def shear_modulus_dry(self) -> float:
+        """N kT = Nv · kT/v, MPa."""
+        return self.Nv * self.kT_over_v
+
+
+@dataclass(frozen=True)
+class ElasticParameters:
+    """Compressible neo-Hookean solid; reduces to linear elasticity (E, nu) at small strain."""
+
+    E: float  # MPa
+    nu: float
+
+    @property
+    def shear_modulus(self) -> float:
+        return self.E / (2.0 * (1.0 + self.nu))
+
+    @property
+    def lame_lambda(self) -> float:
+        return self.E * self.nu / ((1.0 + self.nu) * (1.0 - 2.0 * self.nu))
+
+
+#: Inert polymer film of the first paper.
+FILM = ElasticParameters(E=0.03, nu=0.3)
+#: Rolled edges ("tubes") of the first paper, beams of E = 3 MPa, nu = 0.3.
+RIM = ElasticParameters(E=3.0, nu=0.3)
+
+
+class GelConstants:
+    """The gel's parameters as fem.Constant on a mesh; ``mu`` is the load parameter."""
+
+    def __init__(self, mesh: dolfinx.mesh.Mesh, gel: GelParameters) -> None:
+        self.parameters = gel
+        self.Nv = dolfinx.fem.Constant(mesh, gel.Nv)
+        self.chi = dolfinx.fem.Constant(mesh, gel.chi)
+        self.kT_over_v = dolfinx.fem.Constant(mesh, gel.kT_over_v)
+        self.lam0 = dolfinx.fem.Constant(mesh, gel.reference_stretch)
+        self.mu = dolfinx.fem.Constant(mesh, gel.mu0)
+
+
+class ElasticConstants:
+    def __init__(self, mesh: dolfinx.mesh.Mesh, material: ElasticParameters) -> None:
+        self.parameters = material
+        self.G = dolfinx.fem.Constant(mesh, material.shear_modulus)
+        self.lmbda = dolfinx.fem.Constant(mesh, material.lame_lambda)
+
+
+def gel_mixing_and_network(Fd: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.Expr:
+    """W(Fd, mu) per *dry* volume in MPa, Fd the deformation gradient from the dry state."""
+    J = ufl.det(Fd)
+    I1 = ufl.tr(Fd.T * Fd)
+    network = 0.5 * c.Nv * (I1 - 3 - 2 * ufl.ln(J))
+    mixing = -((J - 1) * ufl.ln(J / (J - 1)) + c.chi / J)
+    chemical = -c.mu * (J - 1)
+    return c.kT_over_v * (network + mixing + chemical)
+
+
+def gel_energy_density(F: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.Expr:
+    """Gel free energy per reference (swollen at mu0) volume, MPa: W(λ0 F, mu) / λ0³."""
+    return gel_mixing_and_network(c.lam0 * F, c) / c.lam0**3
+
+
+def neo_hookean_energy_density(F: ufl.core.expr.Expr, c: ElasticConstants) -> ufl.core.expr.Expr:
+    """ψ = G/2 (I1 − 3 − 2 ln J) + λ/2 (ln J)², MPa."""
+    J = ufl.det(F)
+    return 0.5 * c.G * (ufl.tr(F.T * F) - 3 - 2 * ufl.ln(J)) + 0.5 * c.lmbda * ufl.ln(J) ** 2

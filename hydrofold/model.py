@@ -1,0 +1,169 @@
+"""Total energy of a solid made of gel and elastic regions, and its boundary conditions.
+
+Π(u; mu) = Σ_regions ∫ ψ_region(F) dX over the reference (gel swollen at mu0) configuration,
+F = I + ∇u. Internally Π is divided by a stress scale S (the gel's dry shear modulus N kT,
+0.04 MPa with the paper's values; 1 MPa without a gel) so that tangent entries, residual
+tolerances and eigenvalues are O(1) numbers; :attr:`SwellingSolid.stress_scale` converts back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import dolfinx
+import numpy as np
+import ufl
+from mpi4py import MPI
+
+from hydrofold.materials import (
+    ElasticConstants,
+    ElasticParameters,
+    GelConstants,
+    GelParameters,
+    gel_energy_density,
+    neo_hookean_energy_density,
+)
+
+Material = GelParameters | ElasticParameters
+
+
+class SwellingSolid:
+    """Displacement field, total energy and loading parameter of a swelling solid.
+
+    Parameters
+    ----------
+    mesh, cell_tags
+        Mesh of the reference configuration (mm) and its cell tags.
+    regions
+        Material name → cell tag values carrying it.
+    materials
+        Material name → parameters. Every gel shares the ambient chemical potential ``mu``.
+    degree
+        Lagrange degree of the displacement (2: P2 tetrahedra / Q2 hexahedra).
+    quadrature_degree
+        Explicit quadrature degree of the energy integrals.
+    """
+
+    def __init__(
+        self,
+        mesh: dolfinx.mesh.Mesh,
+        cell_tags: dolfinx.mesh.MeshTags | None,
+        regions: Mapping[str, Sequence[int]],
+        materials: Mapping[str, Material],
+        degree: int = 2,
+        quadrature_degree: int = 4,
+    ) -> None:
+        missing = sorted(set(regions) - set(materials))
+        if missing:
+            raise ValueError(f"regions without material parameters: {missing}")
+        self.mesh = mesh
+        self.V = dolfinx.fem.functionspace(mesh, ("Lagrange", degree, (mesh.geometry.dim,)))
+        self.u = dolfinx.fem.Function(self.V, name="displacement")
+        self.quadrature_degree = quadrature_degree
+        self.dx = ufl.Measure(
+            "dx", domain=mesh, subdomain_data=cell_tags,
+            metadata={"quadrature_degree": quadrature_degree},
+        )
+        gels = [m for m in materials.values() if isinstance(m, GelParameters)]
+        self.stress_scale = gels[0].shear_modulus_dry if gels else 1.0  # MPa
+        self._inverse_scale = dolfinx.fem.Constant(mesh, 1.0 / self.stress_scale)
+
+        F = self.deformation_gradient()
+        self.gel_constants: dict[str, GelConstants] = {}
+        self.elastic_constants: dict[str, ElasticConstants] = {}
+        self.densities: dict[str, ufl.core.expr.Expr] = {}
+        energy = 0
+        for name, tags in regions.items():
+            material = materials[name]
+            if isinstance(material, GelParameters):
+                constants = self.gel_constants[name] = GelConstants(mesh, material)
+                density = gel_energy_density(F, constants)
+            else:
+                constants = self.elastic_constants[name] = ElasticConstants(mesh, material)
+                density = neo_hookean_energy_density(F, constants)
+            self.densities[name] = density
+            measure = self.dx(tuple(int(t) for t in tags)) if cell_tags is not None else self.dx
+            energy += density * measure
+        self.regions = {name: tuple(int(t) for t in tags) for name, tags in regions.items()}
+        #: Π / S, the scaled total energy the solvers work with.
+        self.energy = self._inverse_scale * energy
+
+    def deformation_gradient(self) -> ufl.core.expr.Expr:
+        return ufl.Identity(self.mesh.geometry.dim) + ufl.grad(self.u)
+
+    @property
+    def mu(self) -> float:
+        """Ambient chemical potential (by kT) seen by every gel."""
+        values = {float(c.mu.value) for c in self.gel_constants.values()}
+        return values.pop() if values else float("nan")
+
+    @mu.setter
+    def mu(self, value: float) -> None:
+        for constants in self.gel_constants.values():
+            constants.mu.value = value
+
+    def load_derivative_energy(self) -> ufl.Form:
+        """∂(Π/S)/∂mu as a form: −Σ_gels ∫ kT/v (J_dry − 1)/λ0³ dX / S (linear in mu)."""
+        F = self.deformation_gradient()
+        total = 0
+        for name, c in self.gel_constants.items():
+            J_dry = ufl.det(c.lam0 * F)
+            total += -c.kT_over_v * (J_dry - 1) / c.lam0**3 * self.dx(self.regions[name])
+        return self._inverse_scale * total
+
+
+def _nearest_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]) -> np.ndarray:
+    """Coordinates of the displacement node nearest to ``point``, identical on every rank."""
+    comm = V.mesh.comm
+    n_owned = V.dofmap.index_map.size_local
+    coords = V.tabulate_dof_coordinates()[:n_owned]
+    if len(coords):
+        distances = np.linalg.norm(coords - np.asarray(point, dtype=float), axis=1)
+        k = int(np.argmin(distances))
+        local = (float(distances[k]), comm.rank)
+    else:
+        local = (np.inf, comm.rank)
+    _, owner = comm.allreduce(local, op=MPI.MINLOC)
+    node = coords[k] if comm.rank == owner else None
+    return comm.bcast(node, root=owner)
+
+
+def point_constraints(
+    V: dolfinx.fem.FunctionSpace, point: Sequence[float], components: Sequence[int]
+) -> list[dolfinx.fem.DirichletBC]:
+    """u_c = 0 at the node nearest to ``point`` for each component c (on owner and ghosts)."""
+    node = _nearest_node(V, point)
+    bcs = []
+    for c in components:
+        sub = V.sub(c)
+        collapsed, _ = sub.collapse()
+        dofs = dolfinx.fem.locate_dofs_geometrical(
+            (sub, collapsed),
+            lambda x, node=node: np.linalg.norm(x.T - node, axis=1) < 1e-10,
+        )[0]
+        bcs.append(dolfinx.fem.dirichletbc(np.float64(0.0), dofs, sub))
+    return bcs
+
+
+def rigid_support(
+    V: dolfinx.fem.FunctionSpace, centre: Sequence[float], arm: float
+) -> list[dolfinx.fem.DirichletBC]:
+    """The 3-2-1 support: removes the six rigid motions and nothing else (reactions vanish
+    for a self-equilibrated load such as swelling).
+
+    Node A nearest ``centre``: u = 0. Node B nearest ``centre + arm·e_x``: u_y = u_z = 0.
+    Node C nearest ``centre + arm·e_y``: u_z = 0.
+    """
+    centre = np.asarray(centre, dtype=float)
+    return (
+        point_constraints(V, centre, (0, 1, 2))
+        + point_constraints(V, centre + [arm, 0.0, 0.0], (1, 2))
+        + point_constraints(V, centre + [0.0, arm, 0.0], (2,))
+    )
+
+
+def clamp(V: dolfinx.fem.FunctionSpace, facets: np.ndarray) -> dolfinx.fem.DirichletBC:
+    """u = 0 on the given boundary facets."""
+    fdim = V.mesh.topology.dim - 1
+    dofs = dolfinx.fem.locate_dofs_topological(V, fdim, facets)
+    return dolfinx.fem.dirichletbc(np.zeros(V.mesh.geometry.dim), dofs, V)
