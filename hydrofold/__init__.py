@@ -1,4 +1,4 @@
-"""hydrofold: FEniCSx toolkit for self-folding swelling bilayers (lengths mm, stresses MPa, time s)."""
+"""hydrofold: FEniCSx toolkit for self-folding swelling bilayers (mm, MPa, s; mu by kT)."""
 
 from importlib import metadata as _metadata
 from pathlib import Path as _Path

@@ -84,7 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     swell = sub.add_parser("swell", help="homogeneous swelling stretch λ(μ) of the gel")
-    swell.add_argument("--Nv", type=float, default=0.001, help="chains per dry volume × v (default 0.001)")
+    swell.add_argument(
+        "--Nv", type=float, default=0.001, help="chains per dry volume × v (default 0.001)"
+    )
     swell.add_argument("--chi", type=float, default=0.1, help="Flory parameter (default 0.1)")
     swell.add_argument("--mu", default="-0.03:0", help="START:STOP[:COUNT] in kT (default -0.03:0)")
     swell.add_argument("--out", default="results/swell", help="directory for swelling.csv")

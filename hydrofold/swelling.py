@@ -24,8 +24,8 @@ state, possible for ``mu > 0``) a ``ValueError`` says so.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -133,7 +133,7 @@ def _rising_branches(state: _HomogeneousState, Nv: float, chi: float) -> list[tu
     for k in changes:
         sign = 1.0 if rising[k] else -1.0
         edges.append(
-            float(_bisect(lambda x: -sign * state.dmu(np.exp(x), Nv, chi), u[k], u[k + 1]))
+            float(_bisect(lambda x, s=sign: -s * state.dmu(np.exp(x), Nv, chi), u[k], u[k + 1]))
         )
     bounds = [_U_MIN, *edges, _U_MAX]
     starts_rising = bool(rising[0])
@@ -202,7 +202,9 @@ def confined_swelling_mu(stretch: ArrayLike, Nv: float = 0.001, chi: float = 0.1
     return _mu_of_stretch(CONFINED, stretch, Nv, chi)
 
 
-def _mu_of_stretch(state: _HomogeneousState, stretch: ArrayLike, Nv: float, chi: float) -> np.ndarray:
+def _mu_of_stretch(
+    state: _HomogeneousState, stretch: ArrayLike, Nv: float, chi: float
+) -> np.ndarray:
     lam = np.asarray(stretch, dtype=float)
     _check_parameters(np.zeros(1), float(Nv), float(chi))
     if not np.all(np.isfinite(lam)) or np.any(lam <= 1.0):

@@ -1,12 +1,12 @@
 """The dolfinx version shim: gmsh models become distributed dolfinx meshes with tags."""
 
+import dolfinx
 import gmsh
 import numpy as np
 import pytest
 import ufl
 from mpi4py import MPI
 
-import dolfinx
 from hydrofold import compat
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]

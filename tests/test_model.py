@@ -60,7 +60,8 @@ def test_gel_block_swells_homogeneously():
     solver = EnergyMinimiser(solid.energy, solid.u, bcs, prefix="homog_")
     X = solid.V.tabulate_dof_coordinates()
     lam0 = gel.reference_stretch
-    for mu in np.linspace(gel.mu0, -0.05, 5)[1:].tolist() + np.linspace(-0.05, 0.0, 11)[1:].tolist():
+    path = np.concatenate([np.linspace(gel.mu0, -0.05, 5)[1:], np.linspace(-0.05, 0.0, 11)[1:]])
+    for mu in path:
         solid.mu = mu
         result = solver.solve()
         assert result.converged, (mu, result)

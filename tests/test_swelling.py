@@ -53,7 +53,7 @@ def test_free_against_independent_root(Nv, chi):
     mu = MU_GRID[::4]
     lam = free_swelling_stretch(mu, Nv, chi)
     for m, got in zip(mu, lam):
-        ref = brentq(lambda x: free_mu_reference(x, Nv, chi) - m, 1 + 1e-12, 1e3,
+        ref = brentq(lambda x, m=m: free_mu_reference(x, Nv, chi) - m, 1 + 1e-12, 1e3,
                      xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
         assert got == pytest.approx(ref, rel=1e-10)
 
@@ -64,7 +64,7 @@ def test_confined_against_independent_root(Nv, chi):
     mu = MU_GRID[::4]
     lam = confined_swelling_stretch(mu, Nv, chi)
     for m, got in zip(mu, lam):
-        ref = brentq(lambda x: confined_mu_reference(x, Nv, chi) - m, 1 + 1e-14, 1e4,
+        ref = brentq(lambda x, m=m: confined_mu_reference(x, Nv, chi) - m, 1 + 1e-14, 1e4,
                      xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
         assert got == pytest.approx(ref, rel=1e-10)
 
