@@ -35,7 +35,8 @@ class SwellingSolid:
     mesh, cell_tags
         Mesh of the reference configuration (mm) and its cell tags.
     regions
-        Material name → cell tag values carrying it.
+        Material name → cell tag values carrying it (ignored without ``cell_tags``: then the
+        single material fills the mesh).
     materials
         Material name → parameters. Every gel shares the ambient chemical potential ``mu``.
     degree
@@ -72,6 +73,8 @@ class SwellingSolid:
         self.gel_constants: dict[str, GelConstants] = {}
         self.elastic_constants: dict[str, ElasticConstants] = {}
         self.densities: dict[str, ufl.core.expr.Expr] = {}
+        #: Region name → its integration measure (the whole mesh without cell tags).
+        self.measures: dict[str, ufl.Measure] = {}
         energy = 0
         for name, tags in regions.items():
             material = materials[name]
@@ -83,8 +86,8 @@ class SwellingSolid:
                 density = neo_hookean_energy_density(F, constants)
             self.densities[name] = density
             measure = self.dx(tuple(int(t) for t in tags)) if cell_tags is not None else self.dx
+            self.measures[name] = measure
             energy += density * measure
-        self.regions = {name: tuple(int(t) for t in tags) for name, tags in regions.items()}
         #: Π / S, the scaled total energy the solvers work with.
         self.energy = self._inverse_scale * energy
 
@@ -108,7 +111,7 @@ class SwellingSolid:
         total = 0
         for name, c in self.gel_constants.items():
             J_dry = ufl.det(c.lam0 * F)
-            total += -c.kT_over_v * (J_dry - 1) / c.lam0**3 * self.dx(self.regions[name])
+            total += -c.kT_over_v * (J_dry - 1) / c.lam0**3 * self.measures[name]
         return self._inverse_scale * total
 
 

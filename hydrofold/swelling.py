@@ -210,3 +210,21 @@ def _mu_of_stretch(
     if not np.all(np.isfinite(lam)) or np.any(lam <= 1.0):
         raise ValueError(f"{state.name}: stretch must be finite and > 1 (swollen/dry), got {lam}")
     return state.mu(lam - 1.0, float(Nv), float(chi))
+
+
+def clamped_strip_buckling_mu(
+    length: float, thickness: float, mu0: float = -0.01, Nv: float = 0.001, chi: float = 0.1
+) -> float:
+    """Chemical potential at which a gel strip clamped at both ends, swelling from its
+    stress-free state at ``mu0``, buckles as an Euler column (docs/theory.md).
+
+    The clamps block the axial swelling strain ε_s = λ(mu)/λ(mu0) − 1, so the strip carries
+    P = E A ε_s, with E the gel's drained (fixed-mu) Young's modulus; it buckles when
+    P = 4π² E I / L². E cancels: ε_c = 4π² I / (A L²) = π² h² / (3 L²) for a rectangular
+    section of thickness h (the buckling direction), independent of the gel's stiffness.
+    """
+    if not (length > 0 and thickness > 0):
+        raise ValueError(f"length and thickness must be > 0, got {length}, {thickness}")
+    strain = np.pi**2 * thickness**2 / (3.0 * length**2)
+    lam0 = free_swelling_stretch(mu0, Nv, chi)
+    return float(free_swelling_mu(lam0 * (1.0 + strain), Nv, chi))

@@ -19,11 +19,13 @@ from petsc4py import PETSc
 
 from hydrofold import compat
 
-#: Newton with backtracking line search, direct solve by MUMPS Cholesky (LDLᵀ, symmetric
-#: indefinite), converged on the residual norm relative to the first one.
+#: Newton with the critical-point line search (a secant on the directional derivative of Π,
+#: i.e. a line search on the energy; backtracking on |R| stalls next to bifurcations: measured
+#: on the Euler strip, where it never converged off the unstable branch), direct solves by
+#: MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the residual norm.
 DEFAULT_OPTIONS: dict[str, object] = {
     "snes_type": "newtonls",
-    "snes_linesearch_type": "bt",
+    "snes_linesearch_type": "cp",
     "snes_rtol": 1e-10,
     "snes_atol": 1e-12,
     "snes_stol": 0.0,

@@ -1,0 +1,306 @@
+"""Continuation in the chemical potential with stability detection and branch switching.
+
+Each step: tangent predictor du/dmu = −K⁻¹ ∂R/∂mu (K factorised at the last converged state),
+SNES corrector, then the inertia of the new tangent. The step grows when Newton is fast and
+halves when it fails; below ``min_step`` the run stops with :class:`ContinuationError` and the
+last converged state kept. When the number of negative eigenvalues changes between two
+states, the critical chemical potential is located by bisection, its modes are computed and
+classified, and (optionally) the solution is pushed off the unstable branch along the modes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from petsc4py import PETSc
+
+from hydrofold.model import SwellingSolid
+from hydrofold.solver.snes import EnergyMinimiser, SolveResult
+from hydrofold.solver.stability import Inertia, TangentAnalysis
+
+
+@dataclass(frozen=True)
+class ContinuationSettings:
+    """Path in mu (by kT) and step control. Either direction works."""
+
+    mu_start: float
+    mu_end: float
+    step: float = 1e-4  # first |Δmu|
+    min_step: float = 1e-7
+    max_step: float = 1e-3
+    grow: float = 1.5  # step factor after an easy step
+    easy_iterations: int = 4  # Newton iterations counted as easy
+    check_stability: bool = True
+    bisection_tol: float = 1e-6  # width of the final mu bracket of a critical point
+    switch_branch: bool = True
+    perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
+    max_switch_attempts: int = 4
+
+
+@dataclass
+class StepRecord:
+    """One converged state on the path (a row of path.csv)."""
+
+    step: int
+    mu: float
+    dmu: float
+    iterations: int
+    energy: float  # MPa·mm³
+    negative_eigenvalues: int
+    lowest_eigenvalue: float = float("nan")  # MPa/mm², nearest zero of K φ = λ M φ
+    kind: str = "step"  # step | bisection | switch
+
+
+@dataclass
+class CriticalPoint:
+    mu_c: float
+    bracket: tuple[float, float]
+    found_by: str
+    kind: str  # "bifurcation" or "limit point"
+    multiplicity: int
+    eigenvalues: list[float]  # MPa/mm² at the unstable end of the bracket
+    load_alignment: list[float]
+    switched: bool = False
+    switch_note: str = ""
+    mode_files: list[str] = field(default_factory=list)
+
+
+class ContinuationError(RuntimeError):
+    """The path could not be continued; ``record`` is the last converged state."""
+
+    def __init__(self, message: str, record: StepRecord | None) -> None:
+        super().__init__(message)
+        self.record = record
+
+
+class Continuation:
+    """Follow equilibria of ``solid`` from ``settings.mu_start`` to ``settings.mu_end``.
+
+    ``on_state(record, solid)`` is called after every converged state that lies on the path
+    (also after a branch switch), ``on_critical(point, modes)`` for every critical point.
+    ``length_scale`` (mm) sets the size of the branch-switching perturbation.
+    """
+
+    def __init__(
+        self,
+        solid: SwellingSolid,
+        minimiser: EnergyMinimiser,
+        settings: ContinuationSettings,
+        length_scale: float,
+        on_state: Callable[[StepRecord, SwellingSolid], None] | None = None,
+        on_critical: Callable[[CriticalPoint, list[PETSc.Vec]], None] | None = None,
+        eigenvalue_count: int = 2,
+    ) -> None:
+        if settings.mu_start == settings.mu_end:
+            raise ValueError(f"mu path does not move: mu_start = mu_end = {settings.mu_start}")
+        for name in ("step", "min_step", "max_step", "bisection_tol"):
+            if not getattr(settings, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(settings, name)}")
+        self.solid = solid
+        self.minimiser = minimiser
+        self.settings = settings
+        self.length_scale = length_scale
+        self.analysis = TangentAnalysis(minimiser, solid.load_derivative_energy())
+        self.on_state = on_state or (lambda record, solid: None)
+        self.on_critical = on_critical or (lambda point, modes: None)
+        self.eigenvalue_count = eigenvalue_count
+        self.records: list[StepRecord] = []
+        self.critical_points: list[CriticalPoint] = []
+        self.total_iterations = 0
+
+    # -- helpers ---------------------------------------------------------------------------
+    @property
+    def u(self) -> PETSc.Vec:
+        return self.solid.u.x.petsc_vec
+
+    def _set_state(self, mu: float, x: PETSc.Vec) -> None:
+        self.solid.mu = mu
+        x.copy(self.u)
+        self.solid.u.x.scatter_forward()
+
+    def _solve_at(self, mu: float, start: PETSc.Vec, direction: PETSc.Vec | None,
+                  mu_from: float) -> SolveResult:
+        """Predict from (mu_from, start) along ``direction`` and correct at ``mu``."""
+        self._set_state(mu, start)
+        if direction is not None:
+            self.u.axpy(mu - mu_from, direction)
+            self.solid.u.x.scatter_forward()
+        result = self.minimiser.solve()
+        self.total_iterations += result.iterations
+        return result
+
+    def _lowest_eigenvalue(self, negative: int) -> float:
+        """Lowest of the eigenvalues nearest zero (asks for all negative ones and more)."""
+        modes = self.analysis.modes_nearest_zero(negative + self.eigenvalue_count)
+        value = float(modes.eigenvalues.min()) if len(modes.eigenvalues) else float("nan")
+        for v in modes.vectors:
+            v.destroy()
+        return value * self.solid.stress_scale
+
+    def _record(self, step: int, mu: float, dmu: float, result: SolveResult,
+                inertia: Inertia, kind: str) -> StepRecord:
+        lowest = (self._lowest_eigenvalue(inertia.negative) if self.settings.check_stability
+                  else float("nan"))
+        return StepRecord(
+            step=step, mu=mu, dmu=dmu, iterations=result.iterations,
+            energy=self.minimiser.assemble_energy() * self.solid.stress_scale,
+            negative_eigenvalues=inertia.negative, lowest_eigenvalue=lowest, kind=kind,
+        )
+
+    def _inertia(self) -> Inertia:
+        """Factorise the tangent at the current state (the predictor needs it) and count."""
+        self.analysis.update()
+        return self.analysis.inertia() if self.settings.check_stability else Inertia(0, 0, 0)
+
+    # -- the path --------------------------------------------------------------------------
+    def run(self) -> list[StepRecord]:
+        s = self.settings
+        sign = 1.0 if s.mu_end > s.mu_start else -1.0
+        mu = s.mu_start
+        result = self._solve_at(mu, self.u.copy(), None, mu)
+        if not result.converged:
+            raise ContinuationError(
+                f"step 0: no equilibrium at mu = {mu:.6g} ({result.reason} after "
+                f"{result.iterations} Newton iterations)", None)
+        inertia = self._inertia()
+        record = self._record(0, mu, 0.0, result, inertia, "step")
+        self._accept(record)
+        h = s.step
+        step = 0
+        while sign * (s.mu_end - mu) > 1e-14 * max(1.0, abs(mu)):
+            step += 1
+            x_old = self.u.copy()
+            direction = self.analysis.tangent_direction()
+            mu_try = mu + sign * min(h, abs(s.mu_end - mu))
+            result = self._solve_at(mu_try, x_old, direction, mu)
+            if not result.converged:
+                h *= 0.5
+                self._set_state(mu, x_old)
+                self.analysis.update()
+                x_old.destroy()
+                direction.destroy()
+                if h < s.min_step:
+                    raise ContinuationError(
+                        f"step {step}: Newton failed at mu = {mu_try:.8g} ({result.reason}, "
+                        f"{result.iterations} iterations) and the step fell below min_step = "
+                        f"{s.min_step:g}; last converged state at mu = {mu:.8g}",
+                        self.records[-1])
+                step -= 1
+                continue
+            new_inertia = self._inertia()
+            if s.check_stability and new_inertia.negative != inertia.negative:
+                mu, inertia = self._critical_point(step, mu, x_old, direction, mu_try,
+                                                   inertia, new_inertia)
+            else:
+                record = self._record(step, mu_try, mu_try - mu, result, new_inertia, "step")
+                self._accept(record)
+                mu, inertia = mu_try, new_inertia
+            if result.iterations <= s.easy_iterations:
+                h = min(h * s.grow, s.max_step)
+            x_old.destroy()
+            direction.destroy()
+        return self.records
+
+    def _accept(self, record: StepRecord) -> None:
+        self.records.append(record)
+        self.on_state(record, self.solid)
+
+    def _critical_point(self, step: int, mu_lo: float, x_lo: PETSc.Vec,
+                        direction: PETSc.Vec, mu_hi: float, inertia_lo: Inertia,
+                        inertia_hi: Inertia) -> tuple[float, Inertia]:
+        """Bisect [mu_lo, mu_hi] on the inertia and classify the critical point; then, at the
+        end of the step (mu_hi on entry, where the branches have separated), switch branch.
+        Returns the state the path continues from."""
+        s = self.settings
+        x_lo = x_lo.copy()
+        x_hi = self.u.copy()
+        mu_end, x_end, inertia_end = mu_hi, self.u.copy(), inertia_hi
+        direction = direction.copy()
+        while abs(mu_hi - mu_lo) > s.bisection_tol:
+            mu_mid = 0.5 * (mu_lo + mu_hi)
+            result = self._solve_at(mu_mid, x_lo, direction, mu_lo)
+            if not result.converged:
+                break  # keep the bracket we have; say so in the record
+            mid = self._inertia()
+            if mid.negative == inertia_lo.negative:
+                mu_lo = mu_mid
+                self.u.copy(x_lo)
+                direction.destroy()
+                direction = self.analysis.tangent_direction()
+            else:
+                mu_hi, inertia_hi = mu_mid, mid
+                self.u.copy(x_hi)
+        # Modes at the unstable end of the bracket.
+        self._set_state(mu_hi, x_hi)
+        self.analysis.update()
+        change = abs(inertia_hi.negative - inertia_lo.negative)
+        modes = self.analysis.modes_nearest_zero(max(change, self.eigenvalue_count))
+        critical = modes.vectors[:change]
+        alignment = [self.analysis.load_alignment(v) for v in critical]
+        kind = "bifurcation" if max(alignment, default=1.0) < 1e-3 else "limit point"
+        point = CriticalPoint(
+            mu_c=0.5 * (mu_lo + mu_hi), bracket=(mu_lo, mu_hi), found_by="inertia change",
+            kind=kind, multiplicity=change,
+            eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues[:change]],
+            load_alignment=alignment,
+        )
+        bracket_end = SolveResult(True, "bisection", 0)
+        self.critical_points.append(point)
+        self.on_critical(point, critical)
+        self._accept(self._record(step, mu_hi, mu_hi - mu_lo, bracket_end, inertia_hi,
+                                  "bisection"))
+        inertia = inertia_end
+        kind, iterations = "step", 0
+        if s.switch_branch and inertia_end.negative > inertia_lo.negative:
+            switched, note, inertia_new = self._switch_branch(mu_end, x_end, critical,
+                                                              inertia_lo)
+            point.switched, point.switch_note = switched, note
+            if switched:
+                inertia, kind, iterations = inertia_new, "switch", self._last_switch_its
+        if kind == "step":  # stay on the path through the critical point
+            self._set_state(mu_end, x_end)
+            self.analysis.update()
+        self._accept(self._record(step, mu_end, mu_end - mu_hi,
+                                  SolveResult(True, kind, iterations), inertia, kind))
+        for v in modes.vectors:
+            v.destroy()
+        for v in (x_lo, x_hi, x_end, direction):
+            v.destroy()
+        return mu_end, inertia
+
+    def _switch_branch(self, mu: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
+                       target: Inertia) -> tuple[bool, str, Inertia]:
+        """Push the unstable state along the critical mode(s) until Newton lands on a state
+        with the inertia of the stable side. Tries +φ, −φ, then doubles the amplitude."""
+        s = self.settings
+        combined = modes[0].copy()
+        for v in modes[1:]:  # a multiple mode: perturb along one fixed combination
+            combined.axpy(1.0, v)
+        peak = combined.norm(PETSc.NormType.INFINITY)
+        amplitude = s.perturbation * self.length_scale
+        attempts = []
+        self._last_switch_its = 0
+        for attempt in range(s.max_switch_attempts):
+            for sign in (1.0, -1.0):
+                self._set_state(mu, x_unstable)
+                self.u.axpy(sign * amplitude / peak, combined)
+                self.solid.u.x.scatter_forward()
+                result = self.minimiser.solve()
+                self.total_iterations += result.iterations
+                if not result.converged:
+                    attempts.append(f"{sign * amplitude:+.3g} mm: {result.reason}")
+                    continue
+                inertia = self._inertia()
+                attempts.append(f"{sign * amplitude:+.3g} mm: {inertia.negative} negative")
+                if inertia.negative == target.negative:
+                    self._last_switch_its = result.iterations
+                    combined.destroy()
+                    return True, "; ".join(attempts), inertia
+            amplitude *= 2.0
+        combined.destroy()
+        return False, "; ".join(attempts), target
+
+    def destroy(self) -> None:
+        self.analysis.destroy()

@@ -1,0 +1,163 @@
+"""Stability of an equilibrium: inertia of the constrained tangent and its critical modes.
+
+* Inertia (number of negative, zero, positive eigenvalues of K = d²Π/du² with Dirichlet rows
+  and columns removed) from the MUMPS LDLᵀ factorisation (PETSc ``Mat.getInertia``).
+  A stable equilibrium has no negative eigenvalue.
+* Modes: the eigenpairs of K φ = λ M φ nearest zero (SLEPc, shift-and-invert), M the L² mass
+  matrix, so λ has units of stiffness per volume (MPa/mm² after scaling back) and does not
+  depend on the mesh size the way the eigenvalues of K alone would.
+* Type of a critical point: a mode orthogonal to the load vector ∂R/∂mu is a bifurcation
+  (a new branch crosses the path), otherwise a limit point (the path folds back).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dolfinx
+import dolfinx.fem.petsc
+import numpy as np
+import ufl
+from petsc4py import PETSc
+from slepc4py import SLEPc
+
+from hydrofold import compat
+from hydrofold.solver.snes import EnergyMinimiser, set_options
+
+#: Factorisation for the inertia: MUMPS LDLᵀ (Cholesky on symmetric indefinite matrices).
+INERTIA_OPTIONS: dict[str, object] = {
+    "ksp_type": "preonly",
+    "pc_type": "cholesky",
+    "pc_factor_mat_solver_type": "mumps",
+    "mat_mumps_icntl_13": 1,  # inertia in parallel needs the root node without ScaLAPACK
+    "mat_mumps_icntl_14": 80,
+    "mat_mumps_icntl_24": 1,  # detect null pivots (zero eigenvalues)
+}
+
+
+@dataclass(frozen=True)
+class Inertia:
+    negative: int
+    zero: int
+    positive: int
+
+    @property
+    def stable(self) -> bool:
+        return self.negative == 0 and self.zero == 0
+
+
+@dataclass
+class Modes:
+    """Eigenpairs nearest zero; eigenvalues in the solver's scaled units (1/mm²)."""
+
+    eigenvalues: np.ndarray
+    vectors: list[PETSc.Vec]
+
+
+class TangentAnalysis:
+    """Factorises the tangent of an :class:`EnergyMinimiser` at its current state."""
+
+    def __init__(self, minimiser: EnergyMinimiser, load_form: ufl.Form | None = None,
+                 prefix: str = "hydrofold_stability_") -> None:
+        self.minimiser = minimiser
+        self.prefix = prefix
+        V = minimiser.u.function_space
+        self.A = dolfinx.fem.petsc.create_matrix(minimiser.tangent_form)
+        self.A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        set_options(prefix, INERTIA_OPTIONS)
+        self.ksp = PETSc.KSP().create(V.mesh.comm)
+        self.ksp.setOptionsPrefix(prefix)
+        self.ksp.setOperators(self.A)
+        self.ksp.setFromOptions()
+        mass = ufl.inner(ufl.TrialFunction(V), ufl.TestFunction(V)) * ufl.dx(
+            metadata={"quadrature_degree": 2 * V.ufl_element().embedded_superdegree}
+        )
+        self.mass_form = dolfinx.fem.form(mass)
+        self._M: PETSc.Mat | None = None
+        self.load_form = None
+        if load_form is not None:
+            residual_of_load = ufl.derivative(load_form, minimiser.u, ufl.TestFunction(V))
+            self.load_form = dolfinx.fem.form(residual_of_load)
+
+    def update(self) -> None:
+        """Assemble and factorise K at the minimiser's current ``u``; everything below uses
+        this factorisation until the next update."""
+        self.A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self.A, self.minimiser.tangent_form,
+                                          bcs=self.minimiser.bcs)
+        self.A.assemble()
+        self.ksp.setOperators(self.A)
+        self.ksp.setUp()
+
+    def inertia(self) -> Inertia:
+        """Inertia of K as last updated."""
+        negative, zero, positive = self.ksp.getPC().getFactorMatrix().getInertia()
+        return Inertia(int(negative), int(zero), int(positive))
+
+    def load_vector(self) -> PETSc.Vec:
+        """∂R/∂mu at the current state, zero on Dirichlet dofs."""
+        if self.load_form is None:
+            raise RuntimeError("TangentAnalysis was built without a load form")
+        b = compat.create_vector(self.load_form)
+        with b.localForm() as local:
+            local.set(0.0)
+        dolfinx.fem.petsc.assemble_vector(b, self.load_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        dolfinx.fem.petsc.set_bc(b, self.minimiser.bcs, alpha=0.0)
+        return b
+
+    def tangent_direction(self) -> PETSc.Vec:
+        """du/dmu = −K⁻¹ ∂R/∂mu with K as last updated."""
+        rhs = self.load_vector()
+        rhs.scale(-1.0)
+        du = rhs.duplicate()
+        self.ksp.solve(rhs, du)
+        rhs.destroy()
+        return du
+
+    def mass_matrix(self) -> PETSc.Mat:
+        if self._M is None:
+            self._M = dolfinx.fem.petsc.assemble_matrix(self.mass_form, self.minimiser.bcs, 0.0)
+            self._M.assemble()
+        return self._M
+
+    def modes_nearest_zero(self, count: int, tol: float = 1e-10) -> Modes:
+        """The ``count`` eigenpairs of K φ = λ M φ nearest λ = 0, K as last updated."""
+        eps = SLEPc.EPS().create(self.A.getComm())
+        eps.setOperators(self.A, self.mass_matrix())
+        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+        eps.setDimensions(nev=count)
+        eps.setTarget(0.0)
+        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+        st = eps.getST()
+        st.setType(SLEPc.ST.Type.SINVERT)
+        st.setShift(0.0)
+        st.getKSP().setType("preonly")
+        st.getKSP().getPC().setType("cholesky")
+        st.getKSP().getPC().setFactorSolverType("mumps")
+        eps.setTolerances(tol=tol, max_it=500)
+        eps.setOptionsPrefix(self.prefix + "eps_")
+        eps.setFromOptions()
+        eps.solve()
+        n = min(eps.getConverged(), count)
+        values, vectors = [], []
+        for i in range(n):
+            v = self.A.createVecRight()
+            values.append(eps.getEigenpair(i, v).real)
+            vectors.append(v)
+        eps.destroy()
+        order = np.argsort(values)
+        return Modes(np.asarray(values)[order], [vectors[i] for i in order])
+
+    def load_alignment(self, mode: PETSc.Vec) -> float:
+        """|φ·∂R/∂mu| / (‖φ‖ ‖∂R/∂mu‖): ≈ 0 at a bifurcation, O(1) at a limit point."""
+        b = self.load_vector()
+        value = abs(mode.dot(b)) / max(mode.norm() * b.norm(), 1e-300)
+        b.destroy()
+        return value
+
+    def destroy(self) -> None:
+        self.ksp.destroy()
+        self.A.destroy()
+        if self._M is not None:
+            self._M.destroy()
