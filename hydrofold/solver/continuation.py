@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import numpy as np
 from petsc4py import PETSc
 
 from hydrofold.model import SwellingSolid
@@ -282,7 +281,7 @@ class Continuation:
         amplitude = s.perturbation * self.length_scale
         attempts = []
         self._last_switch_its = 0
-        for attempt in range(s.max_switch_attempts):
+        for _ in range(s.max_switch_attempts):
             for sign in (1.0, -1.0):
                 self._set_state(mu, x_unstable)
                 self.u.axpy(sign * amplitude / peak, combined)
