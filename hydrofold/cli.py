@@ -78,6 +78,28 @@ def _plot_swelling(path: Path, mu, free, confined, args) -> None:
     plt.close(fig)
 
 
+def _run(args: argparse.Namespace) -> int:
+    from mpi4py import MPI
+
+    from hydrofold.config import ConfigError
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    try:
+        scene = load_scene(args.scene)
+    except (ConfigError, ValueError) as err:
+        raise CliError(str(err)) from None
+    out = Path(args.out) if args.out else Path("results") / scene.name
+    status = run_scene(scene, out, progress=not args.quiet)
+    if MPI.COMM_WORLD.rank == 0:
+        if status["state"] == "complete":
+            print(f"hydrofold run: {scene.name} complete; results in {out}")
+        else:
+            print(f"hydrofold run: {scene.name} failed: {status.get('reason')}; "
+                  f"converged states and status.json in {out}", file=sys.stderr)
+    return 0 if status["state"] == "complete" else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hydrofold", description=__doc__)
     parser.add_argument("--version", action="version", version=f"hydrofold {hydrofold.__version__}")
@@ -92,6 +114,12 @@ def build_parser() -> argparse.ArgumentParser:
     swell.add_argument("--out", default="results/swell", help="directory for swelling.csv")
     swell.add_argument("--plot", default=None, help="PNG path (default OUT/swelling.png)")
     swell.set_defaults(func=_swell)
+
+    run = sub.add_parser("run", help="run a scene (a name in scenes/ or a path to a .toml)")
+    run.add_argument("scene", help="scene name (e.g. square) or path/to/scene.toml")
+    run.add_argument("--out", default=None, help="results directory (default results/<scene>)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(func=_run)
     return parser
 
 

@@ -32,6 +32,12 @@ class GelParameters:
     kT: float = 4e-21  # J
     v: float = 1e-28  # m³
 
+    def __post_init__(self) -> None:
+        for name in ("Nv", "kT", "v"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        free_swelling_stretch(self.mu0, self.Nv, self.chi)  # raises if mu0 has no stable state
+
     @property
     def kT_over_v(self) -> float:
         """Energy density unit of the gel model, MPa."""
@@ -55,6 +61,12 @@ class ElasticParameters:
     E: float  # MPa
     nu: float
 
+    def __post_init__(self) -> None:
+        if not self.E > 0:
+            raise ValueError(f"E must be > 0 (MPa), got {self.E}")
+        if not -1.0 < self.nu < 0.5:
+            raise ValueError(f"nu must lie in (-1, 0.5), got {self.nu}")
+
     @property
     def shear_modulus(self) -> float:
         return self.E / (2.0 * (1.0 + self.nu))
@@ -68,6 +80,12 @@ class ElasticParameters:
 FILM = ElasticParameters(E=0.03, nu=0.3)
 #: Rolled edges ("tubes") of the first paper, beams of E = 3 MPa, nu = 0.3.
 RIM = ElasticParameters(E=3.0, nu=0.3)
+#: Materials a scene may use without defining them.
+DEFAULT_MATERIALS: dict[str, GelParameters | ElasticParameters] = {
+    "gel": GelParameters(),
+    "film": FILM,
+    "rim": RIM,
+}
 
 
 class GelConstants:

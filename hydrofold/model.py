@@ -69,12 +69,14 @@ class SwellingSolid:
         self.stress_scale = gels[0].shear_modulus_dry if gels else 1.0  # MPa
         self._inverse_scale = dolfinx.fem.Constant(mesh, 1.0 / self.stress_scale)
 
-        F = self.deformation_gradient()
+        self._F = ufl.variable(ufl.Identity(mesh.geometry.dim) + ufl.grad(self.u))
+        F = self._F
         self.gel_constants: dict[str, GelConstants] = {}
         self.elastic_constants: dict[str, ElasticConstants] = {}
         self.densities: dict[str, ufl.core.expr.Expr] = {}
         #: Region name → its integration measure (the whole mesh without cell tags).
         self.measures: dict[str, ufl.Measure] = {}
+        self.regions = {name: tuple(int(t) for t in tags) for name, tags in regions.items()}
         energy = 0
         for name, tags in regions.items():
             material = materials[name]
@@ -92,7 +94,16 @@ class SwellingSolid:
         self.energy = self._inverse_scale * energy
 
     def deformation_gradient(self) -> ufl.core.expr.Expr:
-        return ufl.Identity(self.mesh.geometry.dim) + ufl.grad(self.u)
+        return self._F
+
+    def cauchy_stress(self, name: str) -> ufl.core.expr.Expr:
+        """Cauchy stress (MPa) in region ``name``: σ = P Fᵀ / det F, P = ∂ψ/∂F."""
+        P = ufl.diff(self.densities[name], self._F)
+        return P * self._F.T / ufl.det(self._F)
+
+    def swelling_ratio(self, name: str) -> ufl.core.expr.Expr:
+        """Volume relative to the dry polymer, J = λ0³ det F = 1 + vC (gel regions)."""
+        return self.gel_constants[name].lam0 ** 3 * ufl.det(self._F)
 
     @property
     def mu(self) -> float:
@@ -115,7 +126,7 @@ class SwellingSolid:
         return self._inverse_scale * total
 
 
-def _nearest_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]) -> np.ndarray:
+def nearest_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]) -> np.ndarray:
     """Coordinates of the displacement node nearest to ``point``, identical on every rank."""
     comm = V.mesh.comm
     n_owned = V.dofmap.index_map.size_local
@@ -135,7 +146,7 @@ def point_constraints(
     V: dolfinx.fem.FunctionSpace, point: Sequence[float], components: Sequence[int]
 ) -> list[dolfinx.fem.DirichletBC]:
     """u_c = 0 at the node nearest to ``point`` for each component c (on owner and ghosts)."""
-    node = _nearest_node(V, point)
+    node = nearest_node(V, point)
     bcs = []
     for c in components:
         sub = V.sub(c)

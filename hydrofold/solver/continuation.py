@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
 from petsc4py import PETSc
 
 from hydrofold.model import SwellingSolid
@@ -36,6 +37,17 @@ class ContinuationSettings:
     switch_branch: bool = True
     perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
     max_switch_attempts: int = 4
+    switch_iterations: int = 15  # Newton iterations allowed per switching attempt
+
+    def __post_init__(self) -> None:
+        if self.mu_start == self.mu_end:
+            raise ValueError(f"the mu path does not move: mu_start = mu_end = {self.mu_start}")
+        for name in ("step", "min_step", "max_step", "bisection_tol", "grow", "perturbation"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if self.min_step > self.step or self.step > self.max_step:
+            raise ValueError(f"need min_step <= step <= max_step, got {self.min_step}, "
+                             f"{self.step}, {self.max_step}")
 
 
 @dataclass
@@ -92,11 +104,6 @@ class Continuation:
         on_critical: Callable[[CriticalPoint, list[PETSc.Vec]], None] | None = None,
         eigenvalue_count: int = 2,
     ) -> None:
-        if settings.mu_start == settings.mu_end:
-            raise ValueError(f"mu path does not move: mu_start = mu_end = {settings.mu_start}")
-        for name in ("step", "min_step", "max_step", "bisection_tol"):
-            if not getattr(settings, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(settings, name)}")
         self.solid = solid
         self.minimiser = minimiser
         self.settings = settings
@@ -271,33 +278,42 @@ class Continuation:
 
     def _switch_branch(self, mu: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
                        target: Inertia) -> tuple[bool, str, Inertia]:
-        """Push the unstable state along the critical mode(s) until Newton lands on a state
-        with the inertia of the stable side. Tries +φ, −φ, then doubles the amplitude."""
+        """Push the unstable state along the critical mode φ (for a multiple mode, the sum of
+        the computed ones) and let Newton find the stable branch.
+
+        Starts u + a φ/|φ|∞ with a = ±perturbation·length_scale·2^k, k = 0, 1, ... are tried
+        in that order (skipping those where the energy is not finite, e.g. J ≤ 1 in the gel);
+        the first whose Newton solution has the stable side's inertia wins. (Ordering the
+        starts by their energy does not work: a finite push along the linear mode also
+        stretches the structure, so only tiny pushes lower Π, and Newton falls back.)"""
         s = self.settings
         combined = modes[0].copy()
-        for v in modes[1:]:  # a multiple mode: perturb along one fixed combination
+        for v in modes[1:]:
             combined.axpy(1.0, v)
         peak = combined.norm(PETSc.NormType.INFINITY)
-        amplitude = s.perturbation * self.length_scale
+        base = s.perturbation * self.length_scale
+        amplitudes = [sign * base * 2.0**k for k in range(s.max_switch_attempts)
+                      for sign in (1.0, -1.0)]
         attempts = []
         self._last_switch_its = 0
-        for _ in range(s.max_switch_attempts):
-            for sign in (1.0, -1.0):
-                self._set_state(mu, x_unstable)
-                self.u.axpy(sign * amplitude / peak, combined)
-                self.solid.u.x.scatter_forward()
-                result = self.minimiser.solve()
-                self.total_iterations += result.iterations
-                if not result.converged:
-                    attempts.append(f"{sign * amplitude:+.3g} mm: {result.reason}")
-                    continue
-                inertia = self._inertia()
-                attempts.append(f"{sign * amplitude:+.3g} mm: {inertia.negative} negative")
-                if inertia.negative == target.negative:
-                    self._last_switch_its = result.iterations
-                    combined.destroy()
-                    return True, "; ".join(attempts), inertia
-            amplitude *= 2.0
+        for a in amplitudes:
+            self._set_state(mu, x_unstable)
+            self.u.axpy(a / peak, combined)
+            self.solid.u.x.scatter_forward()
+            if not np.isfinite(self.minimiser.assemble_energy()):
+                attempts.append(f"{a:+.3g} mm: energy not finite")
+                continue
+            result = self.minimiser.solve(max_iterations=s.switch_iterations)
+            self.total_iterations += result.iterations
+            if not result.converged:
+                attempts.append(f"{a:+.3g} mm: {result.reason}")
+                continue
+            inertia = self._inertia()
+            attempts.append(f"{a:+.3g} mm: {inertia.negative} negative")
+            if inertia.negative == target.negative:
+                self._last_switch_its = result.iterations
+                combined.destroy()
+                return True, "; ".join(attempts), inertia
         combined.destroy()
         return False, "; ".join(attempts), target
 

@@ -18,6 +18,7 @@ import ufl
 from petsc4py import PETSc
 
 from hydrofold import compat
+from hydrofold.timing import TIMINGS
 
 #: Newton with the critical-point line search (a secant on the directional derivative of Π,
 #: i.e. a line search on the energy; backtracking on |R| stalls next to bifurcations: measured
@@ -82,9 +83,10 @@ class EnergyMinimiser:
         self.bcs = list(bcs)
         residual = ufl.derivative(energy, u, ufl.TestFunction(V))
         tangent = ufl.derivative(residual, u, ufl.TrialFunction(V))
-        self.energy_form = dolfinx.fem.form(energy, jit_options=jit_options)
-        self.residual_form = dolfinx.fem.form(residual, jit_options=jit_options)
-        self.tangent_form = dolfinx.fem.form(tangent, jit_options=jit_options)
+        with TIMINGS.measure("jit"):
+            self.energy_form = dolfinx.fem.form(energy, jit_options=jit_options)
+            self.residual_form = dolfinx.fem.form(residual, jit_options=jit_options)
+            self.tangent_form = dolfinx.fem.form(tangent, jit_options=jit_options)
 
         self.b = compat.create_vector(self.residual_form)
         self.A = dolfinx.fem.petsc.create_matrix(self.tangent_form)
@@ -108,6 +110,10 @@ class EnergyMinimiser:
         self.u.x.scatter_forward()
 
     def _assemble_residual(self, snes: PETSc.SNES, x: PETSc.Vec, b: PETSc.Vec) -> None:
+        with TIMINGS.measure("newton_assembly"):
+            self._residual(x, b)
+
+    def _residual(self, x: PETSc.Vec, b: PETSc.Vec) -> None:
         self._copy_into_u(x)
         with b.localForm() as b_local:
             b_local.set(0.0)
@@ -117,16 +123,23 @@ class EnergyMinimiser:
         dolfinx.fem.petsc.set_bc(b, self.bcs, x, -1.0)
 
     def _assemble_tangent(self, snes: PETSc.SNES, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
-        A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, self.tangent_form, bcs=self.bcs)
-        A.assemble()
+        with TIMINGS.measure("newton_assembly"):
+            A.zeroEntries()
+            dolfinx.fem.petsc.assemble_matrix(A, self.tangent_form, bcs=self.bcs)
+            A.assemble()
 
     # -- public ----------------------------------------------------------------------------
-    def solve(self) -> SolveResult:
-        """Run Newton from the current ``u``; ``u`` holds the last iterate afterwards."""
+    def solve(self, max_iterations: int | None = None) -> SolveResult:
+        """Run Newton from the current ``u``; ``u`` holds the last iterate afterwards.
+        ``max_iterations`` overrides snes_max_it for this solve."""
         self.u.x.petsc_vec.copy(self.x)
         self.snes.setConvergenceHistory(reset=True)
-        self.snes.solve(None, self.x)
+        default_max_it = self.snes.getTolerances()[3]
+        if max_iterations is not None:
+            self.snes.setTolerances(max_it=max_iterations)
+        with TIMINGS.measure("newton"):
+            self.snes.solve(None, self.x)
+        self.snes.setTolerances(max_it=default_max_it)
         self._copy_into_u(self.x)
         reason = self.snes.getConvergedReason()
         norms, _ = self.snes.getConvergenceHistory()

@@ -23,6 +23,7 @@ from slepc4py import SLEPc
 
 from hydrofold import compat
 from hydrofold.solver.snes import EnergyMinimiser, set_options
+from hydrofold.timing import TIMINGS
 
 #: Factorisation for the inertia: MUMPS LDLᵀ (Cholesky on symmetric indefinite matrices).
 INERTIA_OPTIONS: dict[str, object] = {
@@ -82,12 +83,14 @@ class TangentAnalysis:
     def update(self) -> None:
         """Assemble and factorise K at the minimiser's current ``u``; everything below uses
         this factorisation until the next update."""
-        self.A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(self.A, self.minimiser.tangent_form,
-                                          bcs=self.minimiser.bcs)
-        self.A.assemble()
-        self.ksp.setOperators(self.A)
-        self.ksp.setUp()
+        with TIMINGS.measure("stability_assembly"):
+            self.A.zeroEntries()
+            dolfinx.fem.petsc.assemble_matrix(self.A, self.minimiser.tangent_form,
+                                              bcs=self.minimiser.bcs)
+            self.A.assemble()
+        with TIMINGS.measure("stability_factorisation"):
+            self.ksp.setOperators(self.A)
+            self.ksp.setUp()
 
     def inertia(self) -> Inertia:
         """Inertia of K as last updated."""
@@ -138,7 +141,8 @@ class TangentAnalysis:
         eps.setTolerances(tol=tol, max_it=500)
         eps.setOptionsPrefix(self.prefix + "eps_")
         eps.setFromOptions()
-        eps.solve()
+        with TIMINGS.measure("eigen"):
+            eps.solve()
         n = min(eps.getConverged(), count)
         values, vectors = [], []
         for i in range(n):

@@ -1,0 +1,64 @@
+"""Fields for ParaView (VTX/ADIOS2): displacement, swelling ratio J and von Mises stress."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import dolfinx
+import numpy as np
+import ufl
+
+from hydrofold.model import SwellingSolid
+
+
+class FieldWriter:
+    """Two VTX series in ``out``: displacement.bp (P2/Q2) and cells.bp (DG0: J, von Mises)."""
+
+    def __init__(self, solid: SwellingSolid, out: Path) -> None:
+        mesh = solid.mesh
+        self.solid = solid
+        Q = dolfinx.fem.functionspace(mesh, ("DG", 0))
+        self.J = dolfinx.fem.Function(Q, name="swelling_ratio")
+        self.vm = dolfinx.fem.Function(Q, name="von_mises_MPa")
+        self.region = dolfinx.fem.Function(Q, name="region")
+        points = Q.element.interpolation_points
+        points = points() if callable(points) else points  # method in 0.9, property in 0.10
+        self._expressions = []
+        tags = solid.dx.subdomain_data()
+        tdim = mesh.topology.dim
+        n_cells = mesh.topology.index_map(tdim).size_local + mesh.topology.index_map(tdim).num_ghosts
+        all_cells = np.arange(n_cells, dtype=np.int32)
+        for i, (name, region_tags) in enumerate(solid.regions.items()):
+            cells = (all_cells if tags is None
+                     else tags.indices[np.isin(tags.values, region_tags)]).astype(np.int32)
+            sigma = solid.cauchy_stress(name)
+            dev = sigma - ufl.tr(sigma) / 3 * ufl.Identity(3)
+            vm = dolfinx.fem.Expression(ufl.sqrt(1.5 * ufl.inner(dev, dev)), points)
+            J = dolfinx.fem.Expression(
+                solid.swelling_ratio(name) if name in solid.gel_constants
+                else ufl.det(solid.deformation_gradient()), points)
+            self._expressions.append((cells, vm, J))
+            self.region.x.array[Q.dofmap.list[cells].ravel()] = i
+        self.displacement = dolfinx.io.VTXWriter(mesh.comm, str(out / "displacement.bp"),
+                                                 [solid.u], engine="BP4")
+        self.cells = dolfinx.io.VTXWriter(mesh.comm, str(out / "cells.bp"),
+                                          [self.J, self.vm, self.region], engine="BP4")
+        self._Q = Q
+
+    def _update(self) -> None:
+        dofmap = self._Q.dofmap.list
+        for cells, vm, J in self._expressions:
+            if len(cells) == 0:
+                continue
+            self.vm.x.array[dofmap[cells].ravel()] = vm.eval(self.solid.mesh, cells).ravel()
+            self.J.x.array[dofmap[cells].ravel()] = J.eval(self.solid.mesh, cells).ravel()
+
+    def write(self, mu: float) -> None:
+        """Append the current state; the series 'time' is mu."""
+        self._update()
+        self.displacement.write(mu)
+        self.cells.write(mu)
+
+    def close(self) -> None:
+        self.displacement.close()
+        self.cells.close()

@@ -1,0 +1,93 @@
+"""Pictures: deformed-shape snapshots (pyvista, off-screen) and path plots (matplotlib)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import dolfinx
+import numpy as np
+
+from hydrofold.io import atomic
+
+_XVFB_STARTED = False
+
+
+def gather_deformed_grid(u: dolfinx.fem.Function):
+    """(cells, cell types, points, displacement) of the whole mesh on rank 0, else None.
+
+    The displacement is interpolated to the mesh's vertices (P1/Q1) for drawing.
+    """
+    mesh = u.function_space.mesh
+    V1 = dolfinx.fem.functionspace(mesh, ("Lagrange", 1, (3,)))
+    u1 = dolfinx.fem.Function(V1)
+    u1.interpolate(u)
+    topology, cell_types, x = dolfinx.plot.vtk_mesh(V1)
+    n_owned = mesh.topology.index_map(mesh.topology.dim).size_local
+    per_cell = topology[0] + 1
+    local = (topology.reshape(-1, per_cell)[:n_owned], cell_types[:n_owned], x,
+             u1.x.array.reshape(-1, 3)[: len(x)])
+    parts = mesh.comm.gather(local, root=0)
+    if mesh.comm.rank != 0:
+        return None
+    cells, types, points, values, offset = [], [], [], [], 0
+    for topo, ctypes, pts, vals in parts:
+        shifted = topo.copy()
+        shifted[:, 1:] += offset
+        cells.append(shifted)
+        types.append(ctypes)
+        points.append(pts)
+        values.append(vals)
+        offset += len(pts)
+    return (np.concatenate(cells).ravel(), np.concatenate(types), np.concatenate(points),
+            np.concatenate(values))
+
+
+def render_snapshot(path: Path, grid_data, title: str) -> None:
+    """Deformed shape coloured by the out-of-plane displacement (mm); rank 0 only."""
+    global _XVFB_STARTED
+    import pyvista
+
+    if not _XVFB_STARTED:
+        pyvista.OFF_SCREEN = True
+        try:
+            pyvista.start_xvfb()
+        except OSError:
+            pass  # a display or an off-screen VTK build is already there
+        _XVFB_STARTED = True
+    cells, types, points, u = grid_data
+    grid = pyvista.UnstructuredGrid(cells, types, points)
+    grid.point_data["u_z (mm)"] = u[:, 2]
+    grid.point_data["u"] = u
+    warped = grid.warp_by_vector("u", factor=1.0)
+    plotter = pyvista.Plotter(off_screen=True, window_size=(900, 700))
+    plotter.add_mesh(warped, scalars="u_z (mm)", cmap="viridis", show_edges=False)
+    plotter.add_text(title, font_size=12)
+    plotter.view_isometric()
+    plotter.camera.zoom(1.2)
+    atomic.write_with(path, lambda tmp: plotter.screenshot(str(tmp)))
+    plotter.close()
+
+
+def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
+                 critical_mu: list[float], title: str) -> None:
+    """FIG. 2(c): tracked out-of-plane displacements against mu, critical points marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    for name, uz in values.items():
+        ax.plot(mu, uz, ".-", label=f"{name} u_z")
+        for mu_c in critical_mu:
+            k = int(np.argmin(np.abs(mu - mu_c)))
+            ax.plot([mu_c], [uz[k]], "o", mfc="none", mec="red", ms=12)
+    for mu_c in critical_mu:
+        ax.axvline(mu_c, color="red", lw=0.8, ls=":")
+    ax.set_xlabel("chemical potential μ / kT")
+    ax.set_ylabel("out-of-plane displacement (mm)")
+    ax.set_title(title)
+    if values:
+        ax.legend()
+    atomic.write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    plt.close(fig)

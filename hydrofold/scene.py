@@ -1,0 +1,173 @@
+"""Scenes: geometry + materials + loading path in mu + support + solver and output settings.
+
+A scene is one TOML file in ``scenes/`` (documented key by key in docs/scenes.md); its
+``geometry`` key names a file in ``geometries/`` (relative to the scene file). Every table
+maps onto a dataclass here or in the modules it configures, so the defaults live in one place.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
+from hydrofold.geometry import PlateGeometry, check_holes, load_geometry
+from hydrofold.materials import DEFAULT_MATERIALS, ElasticParameters, GelParameters
+from hydrofold.solver.continuation import ContinuationSettings
+
+REPOSITORY = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class Support:
+    """How the plate is held.
+
+    * ``rigid`` (the paper's): the 3-2-1 support around ``centre`` (in-plane, mm) at height
+      ``z`` (default: the first layer interface), with the two other nodes ``arm`` mm away
+      along x and y. Removes the rigid motions and nothing else.
+    * ``clamp``: u = 0 on the named ``faces`` (bottom, top, outline, a hole's name, holes).
+    """
+
+    kind: str = choice(("rigid", "clamp"), "rigid")
+    centre: tuple[float, float] = (0.0, 0.0)
+    z: float | None = None
+    arm: float = positive(1.0)
+    faces: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Output:
+    """What a run writes besides path.csv, critical.json and run.json."""
+
+    track: list[str] = field(default_factory=list)  # geometry point names, tracked at z
+    track_z: float | None = None  # height of tracked nodes (default: first interface)
+    snapshots: list[float] = field(default_factory=list)  # mu of PNG snapshots
+    fields: bool = True  # VTX time series of displacement, J and stress
+    fields_every: int = positive(1)  # write every n-th path state
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    quadrature_degree: int = positive(4)
+    #: PETSc options (without prefix) overriding the Newton defaults, e.g. snes_rtol.
+    petsc: dict[str, str | float | int | bool] = field(default_factory=dict)
+    eigenvalues: int = positive(2)  # eigenpairs computed per state (nearest zero)
+
+
+@dataclass(frozen=True)
+class MeshOverride:
+    """Optional overrides of the geometry's [mesh] (refinement studies, CI-size runs)."""
+
+    size: float | None = None
+    rim_size: float | None = None
+
+
+@dataclass(frozen=True)
+class SceneFile:
+    """The raw tables of a scene file (materials resolved separately)."""
+
+    name: str
+    geometry: str
+    loading: ContinuationSettings
+    description: str = ""
+    materials: dict[str, dict] = field(default_factory=dict)
+    support: Support = field(default_factory=Support)
+    output: Output = field(default_factory=Output)
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    mesh: MeshOverride = field(default_factory=MeshOverride)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A scene ready to run: the file's settings, the geometry and all material parameters."""
+
+    path: Path
+    sha256: str
+    settings: SceneFile
+    geometry: PlateGeometry
+    materials: dict[str, GelParameters | ElasticParameters]
+
+    @property
+    def name(self) -> str:
+        return self.settings.name
+
+
+def _resolve_materials(table: dict[str, dict], where: str, needed: set[str]):
+    """[materials.NAME] tables over the defaults (gel, film, rim); ``kind`` = gel | elastic."""
+    materials = {}
+    for name in sorted(needed | set(table)):
+        values = dict(table.get(name, {}))
+        default = DEFAULT_MATERIALS.get(name)
+        kind = values.pop("kind", None)
+        if kind is None:
+            if default is None:
+                raise ConfigError(f"{where}.{name}: unknown material; give kind = \"gel\" or "
+                                  f"\"elastic\" and its parameters (defaults exist for "
+                                  f"{', '.join(DEFAULT_MATERIALS)})")
+            kind = "gel" if isinstance(default, GelParameters) else "elastic"
+        if kind not in ("gel", "elastic"):
+            raise ConfigError(f"{where}.{name}.kind: {kind!r} is not one of gel, elastic")
+        cls = GelParameters if kind == "gel" else ElasticParameters
+        base = dataclasses.asdict(default) if isinstance(default, cls) else {}
+        materials[name] = from_table(cls, {**base, **values}, f"{where}.{name}")
+    return materials
+
+
+def find_scene(name_or_path: str) -> Path:
+    """A scene file path, or a scene name looked up in ./scenes and the source tree's scenes/."""
+    candidate = Path(name_or_path)
+    if candidate.suffix == ".toml" or os.sep in name_or_path:
+        if not candidate.is_file():
+            raise ConfigError(f"{candidate}: no such scene file")
+        return candidate
+    for root in (Path.cwd() / "scenes", REPOSITORY / "scenes"):
+        if (root / f"{name_or_path}.toml").is_file():
+            return root / f"{name_or_path}.toml"
+    available = sorted(p.stem for p in (REPOSITORY / "scenes").glob("*.toml"))
+    raise ConfigError(f"no scene named {name_or_path!r}; available: {', '.join(available)}")
+
+
+def load_scene(name_or_path: str) -> Scene:
+    """Read and check a scene and its geometry; every problem is a ConfigError."""
+    path = find_scene(name_or_path)
+    raw = path.read_bytes()
+    table = load_toml(path)
+    settings = from_table(SceneFile, table, str(path))
+    geometry_path = (path.parent / settings.geometry).resolve()
+    geometry = load_geometry(geometry_path)
+    if settings.mesh.size or settings.mesh.rim_size:
+        mesh = dataclasses.replace(
+            geometry.mesh,
+            size=settings.mesh.size or geometry.mesh.size,
+            rim_size=settings.mesh.rim_size or geometry.mesh.rim_size,
+        )
+        geometry = dataclasses.replace(geometry, mesh=mesh)
+    try:
+        check_holes(geometry)
+    except ValueError as err:
+        raise ConfigError(f"{geometry_path}: {err}") from None
+    needed = {layer.material for layer in geometry.layers} | {r.material for r in geometry.rims}
+    materials = _resolve_materials(settings.materials, f"{path}: [materials]", needed)
+    if not any(isinstance(m, GelParameters) for n, m in materials.items() if n in needed):
+        raise ConfigError(f"{path}: no layer or rim is made of a gel, so mu drives nothing")
+    _check_names(settings, geometry, path)
+    return Scene(path, hashlib.sha256(raw).hexdigest(), settings, geometry, materials)
+
+
+def _check_names(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
+    faces = [*geometry.facet_tags(), "holes"]
+    if settings.support.kind == "clamp":
+        if not settings.support.faces:
+            raise ConfigError(f"{path}: [support] kind = \"clamp\" needs faces (one of "
+                              f"{', '.join(faces)})")
+        bad = [f for f in settings.support.faces if f not in faces]
+        if bad:
+            raise ConfigError(f"{path}: [support].faces: no face named {bad}; faces are "
+                              f"{', '.join(faces)}")
+    bad = [p for p in settings.output.track if p not in geometry.points]
+    if bad:
+        raise ConfigError(f"{path}: [output].track: no point named {bad}; the geometry "
+                          f"defines {', '.join(geometry.points) or 'none'}")
