@@ -51,6 +51,8 @@ def _convert(value: Any, tp: Any, where: str) -> Any:
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         options = [a for a in typing.get_args(tp) if a is not type(None)]
+        if type(value) in options:  # an exact match wins (keeps 2 an int in str|float|int)
+            return value
         errors = []
         for option in options:
             try:
@@ -65,7 +67,8 @@ def _convert(value: Any, tp: Any, where: str) -> Any:
         if origin is tuple and len(args) > 0 and args[-1] is not Ellipsis:
             if len(value) != len(args):
                 raise ConfigError(f"{where}: expected {len(args)} values, got {value!r}")
-            return tuple(_convert(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+            return tuple(_convert(v, a, f"{where}[{i}]")
+                         for i, (v, a) in enumerate(zip(value, args)))
         item = args[0] if args else Any
         converted = [_convert(v, item, f"{where}[{i}]") for i, v in enumerate(value)]
         return tuple(converted) if origin is tuple else converted

@@ -76,6 +76,22 @@ def _support(scene: Scene, plate: PlateMesh, solid: SwellingSolid):
     return rigid_support(solid.V, (*s.centre, z), s.arm)
 
 
+def _imperfection_force(scene: Scene, solid: SwellingSolid, z_default: float):
+    """Nodal force vector (scaled by the solid's stress scale) of the scene's imperfection."""
+    imperfection = scene.settings.imperfection
+    if imperfection is None:
+        return None
+    z = imperfection.z if imperfection.z is not None else z_default
+    tracker = PointTracker(solid, (*scene.geometry.points[imperfection.point], z))
+    force = solid.u.x.petsc_vec.duplicate()
+    with force.localForm() as local:
+        local.set(0.0)
+        if tracker.local is not None:  # owned by this rank
+            local.array[3 * tracker.local: 3 * tracker.local + 3] = (
+                np.asarray(imperfection.force) / solid.stress_scale)
+    return force
+
+
 def _versions() -> dict[str, str]:
     import dolfinx
     import gmsh
@@ -156,10 +172,11 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                               degree=scene.geometry.mesh.degree,
                               quadrature_degree=settings.solver.quadrature_degree)
         bcs = _support(scene, plate, solid)
-        minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=f"hf_{scene.name}_",
-                                    options=settings.solver.petsc)
         z_track = (settings.output.track_z if settings.output.track_z is not None
                    else scene.geometry.interfaces()[1])
+        force = _imperfection_force(scene, solid, z_track)
+        minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=f"hf_{scene.name}_",
+                                    options=settings.solver.petsc, external_force=force)
         trackers = {name: PointTracker(solid, (*scene.geometry.points[name], z_track))
                     for name in settings.output.track}
         info = {

@@ -39,6 +39,17 @@ class Support:
 
 
 @dataclass(frozen=True)
+class Imperfection:
+    """The classic alternative to branch switching: a small dead force at a named point
+    (geometry ``points``, at height ``z``, default the first interface) that breaks the
+    symmetry, so the path bends smoothly onto one branch. Force in N (MPa·mm²)."""
+
+    point: str
+    force: tuple[float, float, float]
+    z: float | None = None
+
+
+@dataclass(frozen=True)
 class Output:
     """What a run writes besides path.csv, critical.json and run.json."""
 
@@ -78,6 +89,7 @@ class SceneFile:
     output: Output = field(default_factory=Output)
     solver: SolverSettings = field(default_factory=SolverSettings)
     mesh: MeshOverride = field(default_factory=MeshOverride)
+    imperfection: Imperfection | None = None
 
 
 @dataclass(frozen=True)
@@ -167,6 +179,10 @@ def _check_names(settings: SceneFile, geometry: PlateGeometry, path: Path) -> No
         if bad:
             raise ConfigError(f"{path}: [support].faces: no face named {bad}; faces are "
                               f"{', '.join(faces)}")
+    if settings.imperfection and settings.imperfection.point not in geometry.points:
+        raise ConfigError(f"{path}: [imperfection].point: no point named "
+                          f"{settings.imperfection.point!r}; the geometry defines "
+                          f"{', '.join(geometry.points) or 'none'}")
     bad = [p for p in settings.output.track if p not in geometry.points]
     if bad:
         raise ConfigError(f"{path}: [output].track: no point named {bad}; the geometry "

@@ -67,6 +67,9 @@ class EnergyMinimiser:
         PETSc options prefix, e.g. ``"hydrofold_"``.
     options
         PETSc options (without prefix) that override :data:`DEFAULT_OPTIONS`.
+    external_force
+        Optional constant nodal force vector f (same units as Π per length): the energy
+        becomes Π − f·u (a dead load, e.g. a small imperfection force).
     """
 
     def __init__(
@@ -77,7 +80,9 @@ class EnergyMinimiser:
         prefix: str = "hydrofold_",
         options: Mapping[str, object] | None = None,
         jit_options: Mapping[str, object] | None = None,
+        external_force: PETSc.Vec | None = None,
     ) -> None:
+        self.external_force = external_force
         V = u.function_space
         self.u = u
         self.bcs = list(bcs)
@@ -120,6 +125,8 @@ class EnergyMinimiser:
         dolfinx.fem.petsc.assemble_vector(b, self.residual_form)
         dolfinx.fem.petsc.apply_lifting(b, [self.tangent_form], [self.bcs], x0=[x], alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        if self.external_force is not None:
+            b.axpy(-1.0, self.external_force)
         dolfinx.fem.petsc.set_bc(b, self.bcs, x, -1.0)
 
     def _assemble_tangent(self, snes: PETSc.SNES, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
@@ -151,9 +158,12 @@ class EnergyMinimiser:
         )
 
     def assemble_energy(self) -> float:
-        """Π at the current ``u`` (summed over ranks)."""
+        """Π (− f·u with an external force) at the current ``u``, summed over ranks."""
         local = dolfinx.fem.assemble_scalar(self.energy_form)
-        return self.u.function_space.mesh.comm.allreduce(local)
+        energy = self.u.function_space.mesh.comm.allreduce(local)
+        if self.external_force is not None:
+            energy -= self.external_force.dot(self.u.x.petsc_vec)
+        return energy
 
     def destroy(self) -> None:
         self.snes.destroy()

@@ -1,0 +1,99 @@
+"""Refinement study of the square's first buckling threshold mu_c (inertia change).
+
+    env/run python3 benchmarks/square_refinement.py [--levels 0.5x1 0.25x1 ...] [--out FILE]
+
+Each level "SIZExCELLS" meshes the square of geometries/square.toml with a structured grid of
+SIZE mm and CELLS hexahedra through each layer, follows the symmetric path from mu0 without
+branch switching until the first inertia change, and bisects mu_c to 1e-7. Results (mu_c,
+dofs, Newton iterations, wall time) go to benchmarks/results/square_refinement.json and are
+summarised in benchmarks/RESULTS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import platform
+import time
+from pathlib import Path
+
+from mpi4py import MPI
+
+from hydrofold.geometry import mesh_plate
+from hydrofold.io import atomic
+from hydrofold.model import SwellingSolid, rigid_support
+from hydrofold.scene import load_scene
+from hydrofold.solver.continuation import Continuation
+from hydrofold.solver.snes import EnergyMinimiser
+from hydrofold.timing import TIMINGS
+
+
+def threshold(size: float, cells: int, mu_end: float) -> dict:
+    scene = load_scene("square-ci")
+    geometry = scene.geometry
+    geometry = dataclasses.replace(
+        geometry,
+        mesh=dataclasses.replace(geometry.mesh, size=size),
+        layers=[dataclasses.replace(layer, cells=cells) for layer in geometry.layers],
+    )
+    TIMINGS.seconds.clear()
+    start = time.perf_counter()
+    plate = mesh_plate(geometry)
+    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.regions,
+                          {k: scene.materials[k] for k in plate.regions})
+    bcs = rigid_support(solid.V, (0.0, 0.0, geometry.interfaces()[1]), 1.0)
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=f"ref{size}x{cells}_")
+    settings = dataclasses.replace(scene.settings.loading, mu_end=mu_end, switch_branch=False,
+                                   bisection_tol=1e-7)
+    path = Continuation(solid, minimiser, settings, length_scale=geometry.thickness)
+    first = {}
+
+    def stop_after_first(point, modes):
+        first.update(dataclasses.asdict(point))
+        raise StopIteration
+
+    path.on_critical = stop_after_first
+    try:
+        path.run()
+    except StopIteration:
+        pass
+    return {
+        "size_mm": size, "cells_per_layer": cells,
+        "dofs": solid.V.dofmap.index_map.size_global * 3,
+        "mu_c": first.get("mu_c"), "bracket": first.get("bracket"),
+        "kind": first.get("kind"), "multiplicity": first.get("multiplicity"),
+        "newton_iterations": path.total_iterations,
+        "wall_seconds": round(time.perf_counter() - start, 1),
+        "timings": TIMINGS.as_dict(),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--levels", nargs="+", default=["0.5x1", "0.5x2", "0.25x1", "0.25x2"])
+    parser.add_argument("--mu-end", type=float, default=-0.0107)
+    parser.add_argument("--out", default="benchmarks/results/square_refinement.json")
+    args = parser.parse_args()
+    comm = MPI.COMM_WORLD
+    out = Path(args.out)
+    results = json.loads(out.read_text())["levels"] if out.exists() else []
+    for level in args.levels:
+        size, cells = level.split("x")
+        result = threshold(float(size), int(cells), args.mu_end)
+        results = [r for r in results
+                   if (r["size_mm"], r["cells_per_layer"]) != (float(size), int(cells))]
+        results.append(result)
+        if comm.rank == 0:
+            print(json.dumps({k: v for k, v in result.items() if k != "timings"}), flush=True)
+            atomic.write_text(out, json.dumps({
+                "command": "env/run python3 benchmarks/square_refinement.py --levels "
+                           + " ".join(args.levels),
+                "machine": f"{platform.node()} ({platform.machine()}), {comm.size} rank(s)",
+                "date": time.strftime("%Y-%m-%d"),
+                "levels": results,
+            }, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()

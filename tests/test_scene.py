@@ -1,0 +1,114 @@
+"""Scene and geometry files: every bad input gives one clear message and writes nothing."""
+
+import json
+import textwrap
+
+import pytest
+
+from hydrofold.cli import main
+from hydrofold.config import ConfigError
+from hydrofold.scene import load_scene
+
+GEOMETRY = """
+name = "plate"
+outline = { kind = "rectangle", width = 10.0, height = 10.0 }
+points = { corner = [5.0, 5.0] }
+[mesh]
+size = 2.5
+structured = true
+[[layers]]
+name = "gel"
+material = "gel"
+thickness = 0.1
+[[layers]]
+name = "film"
+material = "film"
+thickness = 0.1
+[[rims]]
+curves = ["outline"]
+width = 0.5
+"""
+
+SCENE = """
+name = "plate"
+geometry = "plate.toml"
+[loading]
+mu_start = -0.01
+mu_end = -0.011
+[output]
+track = ["corner"]
+"""
+
+
+def write(tmp_path, scene=SCENE, geometry=GEOMETRY):
+    (tmp_path / "plate.toml").write_text(textwrap.dedent(geometry))
+    path = tmp_path / "scene.toml"
+    path.write_text(textwrap.dedent(scene))
+    return path
+
+
+def test_good_scene_loads_with_defaults(tmp_path):
+    scene = load_scene(str(write(tmp_path)))
+    assert scene.materials["gel"].Nv == 0.001 and scene.materials["film"].E == 0.03
+    assert scene.materials["rim"].E == 3.0
+    assert scene.geometry.thickness == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize(
+    "scene, geometry, message",
+    [
+        (SCENE.replace("mu_end", "mu_edn"), GEOMETRY, "unknown key mu_edn; allowed: mu_start, mu_end"),
+        (SCENE + "[suport]\nkind = 'rigid'\n", GEOMETRY, "unknown key suport"),
+        (SCENE, GEOMETRY.replace("thickness = 0.1\n[[layers]]", "thickness = -0.1\n[[layers]]"),
+         "thickness: must be > 0"),
+        (SCENE, GEOMETRY.replace("size = 2.5", "size = 0"), "size: must be > 0"),
+        (SCENE, GEOMETRY.replace("width = 10.0", "width = 0.0"), "width and height must be > 0"),
+        (SCENE, GEOMETRY.replace('curves = ["outline"]', 'curves = ["outlne"]'),
+         "no curve named ['outlne']"),
+        (SCENE, GEOMETRY.replace("structured = true", "structured = false") +
+         '[[holes]]\nkind = "circle"\nname = "h"\ncenter = [4.8, 0.0]\nradius = 0.5\n',
+         "hole 'h' is not inside the outline"),
+        (SCENE, GEOMETRY.replace("structured = true", "structured = false") +
+         '[[holes]]\nkind = "circle"\nname = "a"\ncenter = [0.0, 0.0]\nradius = 1.0\n'
+         '[[holes]]\nkind = "circle"\nname = "b"\ncenter = [1.5, 0.0]\nradius = 1.0\n',
+         "holes 'a' and 'b' overlap"),
+        (SCENE.replace("mu_end = -0.011", "mu_end = -0.01"), GEOMETRY, "does not move"),
+        (SCENE.replace('track = ["corner"]', 'track = ["tip"]'), GEOMETRY, "no point named ['tip']"),
+        (SCENE + "[materials.film]\nE = -1.0\n", GEOMETRY, "E must be > 0"),
+        (SCENE + "[materials.film]\nkind = 'rubber'\n", GEOMETRY, "'rubber' is not one of gel, elastic"),
+        (SCENE + "[support]\nkind = 'clamp'\nfaces = ['left']\n", GEOMETRY, "no face named ['left']"),
+        (SCENE + "[support]\nkind = 'pinned'\n", GEOMETRY, "'pinned' is not one of rigid, clamp"),
+        (SCENE.replace('geometry = "plate.toml"', 'geometry = "nowhere.toml"'), GEOMETRY, "no such file"),
+    ],
+)
+def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):
+    path = write(tmp_path, scene, geometry)
+    with pytest.raises(ConfigError, match=None) as err:
+        load_scene(str(path))
+    assert message in str(err.value)
+    out = tmp_path / "results"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 2
+    stderr = capsys.readouterr().err
+    assert stderr.startswith("hydrofold run: error:") and message in stderr
+    assert stderr.count("\n") == 1  # one line, no traceback
+    assert not out.exists() and not (tmp_path / "results.partial").exists()
+
+
+def test_unknown_scene_name_lists_the_available_ones(capsys):
+    assert main(["run", "sqaure", "--quiet"]) == 2
+    assert "no scene named 'sqaure'; available:" in capsys.readouterr().err
+
+
+@pytest.mark.dolfinx
+def test_first_step_that_cannot_converge_leaves_a_status(tmp_path, capsys):
+    """Start far from the reference state with two Newton iterations allowed."""
+    scene = SCENE.replace("mu_start = -0.01", "mu_start = -0.3").replace(
+        "mu_end = -0.011", "mu_end = -0.31") + "[solver]\npetsc = { snes_max_it = 2 }\n"
+    path = write(tmp_path, scene)
+    out = tmp_path / "results"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 1
+    assert "step 0: no equilibrium at mu = -0.3" in capsys.readouterr().err
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "failed" and "step 0" in status["reason"]
+    assert (out / "path.csv").read_text().count("\n") == 1  # header only: nothing converged
+    assert not (tmp_path / "results.partial").exists()
