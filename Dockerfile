@@ -26,4 +26,5 @@ RUN hydrofold --version \
  && mpirun -n 2 python3 -m pytest -q -p no:cacheprovider tests/solver/test_snes_smoke.py
 
 WORKDIR /work
-CMD ["hydrofold", "swell", "--Nv", "0.001", "--chi", "0.1", "--mu=-0.03:0", "--out", "results/swell"]
+ENV HYDROFOLD_SCENES=/opt/hydrofold/scenes
+CMD ["hydrofold", "run", "square"]

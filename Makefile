@@ -13,7 +13,7 @@ test-mpi:
 	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900
 
 demo:
-	$(RUN) hydrofold swell --Nv 0.001 --chi 0.1 --mu -0.03:0 --out results/swell
+	$(RUN) hydrofold run square
 
 bootstrap:
 	env/bootstrap

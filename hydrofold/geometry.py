@@ -74,7 +74,8 @@ class Shape:
                                     cy + self.height / 2 * np.sin(t)])
         if self.kind == "rectangle":
             w, h = self.width / 2, self.height / 2
-            return np.array([[cx - w, cy - h], [cx + w, cy - h], [cx + w, cy + h], [cx - w, cy + h]])
+            return np.array([[cx - w, cy - h], [cx + w, cy - h],
+                             [cx + w, cy + h], [cx - w, cy + h]])
         return np.asarray(self.points, dtype=float)
 
     def distance(self, xy: np.ndarray) -> np.ndarray:
@@ -204,7 +205,8 @@ class PlateGeometry:
         names = [h.name for h in self.all_holes()]
         if any(not n for n in names):
             raise ValueError("holes: every hole needs a name (used for rims and faces)")
-        duplicates = sorted({n for n in names if names.count(n) > 1} | ({"outline", "holes"} & set(names)))
+        duplicates = sorted({n for n in names if names.count(n) > 1}
+                            | ({"outline", "holes"} & set(names)))
         if duplicates:
             raise ValueError(f"holes: duplicate or reserved names {duplicates}")
         known = self.curve_names()

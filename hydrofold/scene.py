@@ -129,16 +129,20 @@ def _resolve_materials(table: dict[str, dict], where: str, needed: set[str]):
 
 
 def find_scene(name_or_path: str) -> Path:
-    """A scene file path, or a scene name looked up in ./scenes and the source tree's scenes/."""
+    """A scene file path, or a scene name looked up in ./scenes, $HYDROFOLD_SCENES and the
+    source tree's scenes/."""
     candidate = Path(name_or_path)
     if candidate.suffix == ".toml" or os.sep in name_or_path:
         if not candidate.is_file():
             raise ConfigError(f"{candidate}: no such scene file")
         return candidate
-    for root in (Path.cwd() / "scenes", REPOSITORY / "scenes"):
+    roots = [Path.cwd() / "scenes", REPOSITORY / "scenes"]
+    if os.environ.get("HYDROFOLD_SCENES"):  # e.g. the Docker image's /opt/hydrofold/scenes
+        roots.insert(1, Path(os.environ["HYDROFOLD_SCENES"]))
+    for root in roots:
         if (root / f"{name_or_path}.toml").is_file():
             return root / f"{name_or_path}.toml"
-    available = sorted(p.stem for p in (REPOSITORY / "scenes").glob("*.toml"))
+    available = sorted({p.stem for root in roots for p in root.glob("*.toml")})
     raise ConfigError(f"no scene named {name_or_path!r}; available: {', '.join(available)}")
 
 

@@ -22,7 +22,8 @@ class Timings:
             self.calls[phase] += 1
 
     def as_dict(self) -> dict[str, dict[str, float]]:
-        return {k: {"seconds": round(v, 4), "calls": self.calls[k]} for k, v in self.seconds.items()}
+        return {k: {"seconds": round(v, 4), "calls": self.calls[k]}
+                for k, v in self.seconds.items()}
 
 
 #: Process-wide totals; runs reset them at start.

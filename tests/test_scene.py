@@ -57,7 +57,8 @@ def test_good_scene_loads_with_defaults(tmp_path):
 @pytest.mark.parametrize(
     "scene, geometry, message",
     [
-        (SCENE.replace("mu_end", "mu_edn"), GEOMETRY, "unknown key mu_edn; allowed: mu_start, mu_end"),
+        (SCENE.replace("mu_end", "mu_edn"), GEOMETRY,
+         "unknown key mu_edn; allowed: mu_start, mu_end"),
         (SCENE + "[suport]\nkind = 'rigid'\n", GEOMETRY, "unknown key suport"),
         (SCENE, GEOMETRY.replace("thickness = 0.1\n[[layers]]", "thickness = -0.1\n[[layers]]"),
          "thickness: must be > 0"),
@@ -73,12 +74,16 @@ def test_good_scene_loads_with_defaults(tmp_path):
          '[[holes]]\nkind = "circle"\nname = "b"\ncenter = [1.5, 0.0]\nradius = 1.0\n',
          "holes 'a' and 'b' overlap"),
         (SCENE.replace("mu_end = -0.011", "mu_end = -0.01"), GEOMETRY, "does not move"),
-        (SCENE.replace('track = ["corner"]', 'track = ["tip"]'), GEOMETRY, "no point named ['tip']"),
+        (SCENE.replace('track = ["corner"]', 'track = ["tip"]'), GEOMETRY,
+         "no point named ['tip']"),
         (SCENE + "[materials.film]\nE = -1.0\n", GEOMETRY, "E must be > 0"),
-        (SCENE + "[materials.film]\nkind = 'rubber'\n", GEOMETRY, "'rubber' is not one of gel, elastic"),
-        (SCENE + "[support]\nkind = 'clamp'\nfaces = ['left']\n", GEOMETRY, "no face named ['left']"),
+        (SCENE + "[materials.film]\nkind = 'rubber'\n", GEOMETRY,
+         "'rubber' is not one of gel, elastic"),
+        (SCENE + "[support]\nkind = 'clamp'\nfaces = ['left']\n", GEOMETRY,
+         "no face named ['left']"),
         (SCENE + "[support]\nkind = 'pinned'\n", GEOMETRY, "'pinned' is not one of rigid, clamp"),
-        (SCENE.replace('geometry = "plate.toml"', 'geometry = "nowhere.toml"'), GEOMETRY, "no such file"),
+        (SCENE.replace('geometry = "plate.toml"', 'geometry = "nowhere.toml"'), GEOMETRY,
+         "no such file"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):

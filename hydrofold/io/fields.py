@@ -26,7 +26,8 @@ class FieldWriter:
         self._expressions = []
         tags = solid.dx.subdomain_data()
         tdim = mesh.topology.dim
-        n_cells = mesh.topology.index_map(tdim).size_local + mesh.topology.index_map(tdim).num_ghosts
+        cell_map = mesh.topology.index_map(tdim)
+        n_cells = cell_map.size_local + cell_map.num_ghosts
         all_cells = np.arange(n_cells, dtype=np.int32)
         for i, (name, region_tags) in enumerate(solid.regions.items()):
             cells = (all_cells if tags is None

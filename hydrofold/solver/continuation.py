@@ -38,11 +38,17 @@ class ContinuationSettings:
     perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
     max_switch_attempts: int = 4
     switch_iterations: int = 15  # Newton iterations allowed per switching attempt
+    #: Newton's absolute tolerance, as a change of mu: converged when |R| is below the
+    #: residual a mu change of this size causes (|∂R/∂mu| · mu_tolerance), or on rtol. An
+    #: absolute number would sit below the round-off floor of the gel's large, cancelling
+    #: mixing and network stresses.
+    mu_tolerance: float = 1e-9
 
     def __post_init__(self) -> None:
         if self.mu_start == self.mu_end:
             raise ValueError(f"the mu path does not move: mu_start = mu_end = {self.mu_start}")
-        for name in ("step", "min_step", "max_step", "bisection_tol", "grow", "perturbation"):
+        for name in ("step", "min_step", "max_step", "bisection_tol", "grow", "perturbation",
+                     "mu_tolerance"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         if self.min_step > self.step or self.step > self.max_step:
@@ -165,6 +171,10 @@ class Continuation:
         s = self.settings
         sign = 1.0 if s.mu_end > s.mu_start else -1.0
         mu = s.mu_start
+        self.solid.mu = mu
+        load = self.analysis.load_vector()
+        self.minimiser.snes.setTolerances(atol=s.mu_tolerance * load.norm())
+        load.destroy()
         result = self._solve_at(mu, self.u.copy(), None, mu)
         if not result.converged:
             raise ContinuationError(

@@ -1,0 +1,70 @@
+"""The buckling threshold of the square bilayer with rims (first paper, FIG. 2).
+
+Two independent measurements on the CI mesh (scenes/square-ci.toml: 0.5 mm grid, one Q2
+hexahedron per layer, 25k dofs):
+* the inertia of the tangent changes at mu_c (bisected to 1e-6) on the symmetric path;
+* with a tiny symmetry-breaking corner force and no stability checks
+  (scenes/square-imperfect.toml) the corner displacement rises steepest at mu_c.
+Both run serially and under mpirun -n 2 and must give the same mu_c.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from hydrofold.run import run_scene
+from hydrofold.scene import load_scene
+
+pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
+
+#: Converged threshold and the CI mesh's error against it, from the refinement study
+#: (benchmarks/square_refinement.py; benchmarks/RESULTS.md): 0.25 mm grid, 1 cell per layer.
+MU_C_REFINED = -0.0104028
+#: Allowed |mu_c(CI) − MU_C_REFINED|: the measured CI-mesh error (5e-7), doubled, plus the
+#: bisection tolerance of the CI scene (1e-6).
+MU_C_TOLERANCE = 2e-6
+
+
+def _shared_tmp(tmp_path_factory, name):
+    path = tmp_path_factory.mktemp(name) if MPI.COMM_WORLD.rank == 0 else None
+    return MPI.COMM_WORLD.bcast(path, root=0)
+
+
+@pytest.fixture(scope="module")
+def ci_run(tmp_path_factory):
+    out = _shared_tmp(tmp_path_factory, "square-ci") / "square-ci"
+    status = run_scene(load_scene("square-ci"), out, progress=False)
+    return status, out
+
+
+def test_inertia_finds_a_bifurcation_at_the_refined_threshold(ci_run):
+    status, out = ci_run
+    assert status["state"] == "complete"
+    critical = json.loads((out / "critical.json").read_text())
+    first = critical[0]
+    assert first["found_by"] == "inertia change" and first["kind"] == "bifurcation"
+    assert first["bracket"][0] - first["bracket"][1] <= 1e-6 + 1e-12
+    assert abs(first["mu_c"] - MU_C_REFINED) <= MU_C_TOLERANCE
+    # After the switch the path is stable again and has left the symmetric shape.
+    rows = (out / "path.csv").read_text().splitlines()[1:]
+    last = rows[-1].split(",")
+    assert last[1] in ("switch", "step") and int(last[-2]) == 0
+    assert first["switched"]
+
+
+def test_steep_rise_of_the_imperfect_path_agrees(ci_run, tmp_path_factory):
+    _, out_ci = ci_run
+    mu_c = json.loads((out_ci / "critical.json").read_text())[0]["mu_c"]
+    out = _shared_tmp(tmp_path_factory, "square-imperfect") / "square-imperfect"
+    status = run_scene(load_scene("square-imperfect"), out, progress=False)
+    assert status["state"] == "complete"
+    data = np.genfromtxt(out / "path.csv", delimiter=",", names=True, dtype=None,
+                         encoding="utf-8")
+    mu, uz = data["mu"], data["corner_uz_mm"]
+    slope = np.abs(np.diff(uz) / np.diff(mu))
+    k = int(np.argmax(slope))
+    # The steepest segment is far steeper than the pre-buckling trend and contains mu_c.
+    assert slope[k] > 3 * np.median(slope[:k])
+    assert min(mu[k], mu[k + 1]) - 1e-6 <= mu_c <= max(mu[k], mu[k + 1]) + 1e-6
