@@ -76,6 +76,11 @@ def _support(scene: Scene, plate: PlateMesh, solid: SwellingSolid):
     return rigid_support(solid.V, (*s.centre, z), s.arm)
 
 
+def _options_prefix(name: str) -> str:
+    """PETSc options prefix of a scene's Newton solver: letters, digits and underscores."""
+    return "hf_" + "".join(c if c.isalnum() else "_" for c in name) + "_"
+
+
 def _imperfection_force(scene: Scene, solid: SwellingSolid, z_default: float):
     """Nodal force vector (scaled by the solid's stress scale) of the scene's imperfection."""
     imperfection = scene.settings.imperfection
@@ -175,7 +180,8 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         z_track = (settings.output.track_z if settings.output.track_z is not None
                    else scene.geometry.interfaces()[1])
         force = _imperfection_force(scene, solid, z_track)
-        minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=f"hf_{scene.name}_",
+        minimiser = EnergyMinimiser(solid.energy, solid.u, bcs,
+                                    prefix=_options_prefix(scene.name),
                                     options=settings.solver.petsc, external_force=force)
         trackers = {name: PointTracker(solid, (*scene.geometry.points[name], z_track))
                     for name in settings.output.track}
@@ -184,6 +190,7 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             "dofs": solid.V.dofmap.index_map.size_global * 3,
             "ranks": comm.size,
             "tracked_nodes": {k: t.node.tolist() for k, t in trackers.items()},
+            "newton": minimiser.describe(),
         }
         if settings.output.fields:
             fields = FieldWriter(solid, partial)
@@ -210,6 +217,8 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
 
         def on_critical(point: CriticalPoint, modes) -> None:
             critical.append(point)
+            with TIMINGS.measure("output"):
+                point.mode_files = _write_modes(solid, modes, partial, len(critical))
             _write_json(partial / "critical.json", [dataclasses.asdict(p) for p in critical], comm)
 
         path = Continuation(solid, minimiser, settings.loading,
@@ -235,6 +244,23 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         info["wall_seconds"] = round(time.perf_counter() - wall, 3)
         _finish(scene, partial, out, records, tracked, critical, status, info, comm)
     return status
+
+
+def _write_modes(solid: SwellingSolid, modes, out: Path, index: int) -> list[str]:
+    """Each critical mode as a VTX file ``mode_<point>_<j>.bp`` (scaled to max |φ| = 1)."""
+    import dolfinx
+
+    names = []
+    for j, mode in enumerate(modes):
+        phi = dolfinx.fem.Function(solid.V, name="mode")
+        mode.copy(phi.x.petsc_vec)
+        phi.x.petsc_vec.scale(1.0 / max(mode.norm(3), 1e-300))  # 3: NORM_INFINITY
+        phi.x.scatter_forward()
+        name = f"mode_{index}_{j}.bp"
+        with dolfinx.io.VTXWriter(solid.mesh.comm, str(out / name), [phi], engine="BP4") as w:
+            w.write(0.0)
+        names.append(name)
+    return names
 
 
 def _write_path(path: Path, records, tracked, comm) -> None:

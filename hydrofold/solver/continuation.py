@@ -38,11 +38,14 @@ class ContinuationSettings:
     perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
     max_switch_attempts: int = 4
     switch_iterations: int = 15  # Newton iterations allowed per switching attempt
+    #: Switch at mu_c + switch_offset·(mu_c − mu_start): far enough past the critical point
+    #: for the new branch to be distinct, close enough for the mode to point along it.
+    switch_offset: float = 0.1
     #: Newton's absolute tolerance, as a change of mu: converged when |R| is below the
     #: residual a mu change of this size causes (|∂R/∂mu| · mu_tolerance), or on rtol. An
     #: absolute number would sit below the round-off floor of the gel's large, cancelling
     #: mixing and network stresses.
-    mu_tolerance: float = 1e-9
+    mu_tolerance: float = 1e-12
 
     def __post_init__(self) -> None:
         if self.mu_start == self.mu_end:
@@ -132,13 +135,17 @@ class Continuation:
         x.copy(self.u)
         self.solid.u.x.scatter_forward()
 
-    def _solve_at(self, mu: float, start: PETSc.Vec, direction: PETSc.Vec | None,
-                  mu_from: float) -> SolveResult:
-        """Predict from (mu_from, start) along ``direction`` and correct at ``mu``."""
+    def _predict(self, mu: float, start: PETSc.Vec, direction: PETSc.Vec | None,
+                 mu_from: float) -> None:
         self._set_state(mu, start)
         if direction is not None:
             self.u.axpy(mu - mu_from, direction)
             self.solid.u.x.scatter_forward()
+
+    def _solve_at(self, mu: float, start: PETSc.Vec, direction: PETSc.Vec | None,
+                  mu_from: float) -> SolveResult:
+        """Predict from (mu_from, start) along ``direction`` and correct at ``mu``."""
+        self._predict(mu, start, direction, mu_from)
         result = self.minimiser.solve()
         self.total_iterations += result.iterations
         return result
@@ -194,7 +201,7 @@ class Continuation:
             if not result.converged:
                 h *= 0.5
                 self._set_state(mu, x_old)
-                self.analysis.update()
+                self._inertia()
                 x_old.destroy()
                 direction.destroy()
                 if h < s.min_step:
@@ -226,10 +233,13 @@ class Continuation:
     def _critical_point(self, step: int, mu_lo: float, x_lo: PETSc.Vec,
                         direction: PETSc.Vec, mu_hi: float, inertia_lo: Inertia,
                         inertia_hi: Inertia) -> tuple[float, Inertia]:
-        """Bisect [mu_lo, mu_hi] on the inertia and classify the critical point; then, at the
-        end of the step (mu_hi on entry, where the branches have separated), switch branch.
-        Returns the state the path continues from."""
+        """Bisect [mu_lo, mu_hi] on the inertia and classify the critical point; then switch
+        branch a little past it (see ``switch_offset``), where the branches have separated
+        but not by much. Returns the state the path continues from."""
         s = self.settings
+        # The step's start and its tangent stay for predicting the switching state: near
+        # mu_c the tangent is ill-conditioned (K is nearly singular along the mode).
+        mu_start, x_start, direction_start = mu_lo, x_lo, direction
         x_lo = x_lo.copy()
         x_hi = self.u.copy()
         mu_end, x_end, inertia_end = mu_hi, self.u.copy(), inertia_hi
@@ -267,35 +277,58 @@ class Continuation:
         self.on_critical(point, critical)
         self._accept(self._record(step, mu_hi, mu_hi - mu_lo, bracket_end, inertia_hi,
                                   "bisection"))
-        inertia = inertia_end
+        inertia, mu_next = inertia_end, mu_end
         kind, iterations = "step", 0
         if s.switch_branch and inertia_end.negative > inertia_lo.negative:
-            switched, note, inertia_new = self._switch_branch(mu_end, x_end, critical,
-                                                              inertia_lo)
-            point.switched, point.switch_note = switched, note
+            mu_s, x_s, inertia_s = self._switching_state(point.mu_c, mu_start, x_start,
+                                                         direction_start, mu_end, x_end,
+                                                         inertia_end)
+            switched, note, inertia_new = self._switch_branch(mu_s, x_s, critical, inertia_lo)
+            point.switched, point.switch_note = switched, f"at mu = {mu_s:.8g}: {note}"
             if switched:
                 inertia, kind, iterations = inertia_new, "switch", self._last_switch_its
+                mu_next = mu_s
+            if x_s is not x_end:
+                x_s.destroy()
         if kind == "step":  # stay on the path through the critical point
             self._set_state(mu_end, x_end)
             self.analysis.update()
-        self._accept(self._record(step, mu_end, mu_end - mu_hi,
+        self._accept(self._record(step, mu_next, mu_next - mu_hi,
                                   SolveResult(True, kind, iterations), inertia, kind))
         for v in modes.vectors:
             v.destroy()
         for v in (x_lo, x_hi, x_end, direction):
             v.destroy()
-        return mu_end, inertia
+        return mu_next, inertia
+
+    def _switching_state(self, mu_c: float, mu_from: float, x_from: PETSc.Vec,
+                         direction: PETSc.Vec, mu_end: float, x_end: PETSc.Vec,
+                         inertia_end: Inertia) -> tuple[float, PETSc.Vec, Inertia]:
+        """The state on the unstable path at mu_c + switch_offset·(mu_c − mu_start), predicted
+        from (mu_from, x_from) along ``direction``; the step's end if that comes first or the
+        solve fails."""
+        s = self.settings
+        mu_s = mu_c + s.switch_offset * (mu_c - s.mu_start)
+        if (mu_s - mu_end) * (mu_end - mu_c) >= 0:  # mu_s at or beyond the step's end
+            return mu_end, x_end, inertia_end
+        result = self._solve_at(mu_s, x_from, direction, mu_from)
+        if not result.converged:
+            return mu_end, x_end, inertia_end
+        return mu_s, self.u.copy(), self._inertia()
 
     def _switch_branch(self, mu: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
                        target: Inertia) -> tuple[bool, str, Inertia]:
         """Push the unstable state along the critical mode φ (for a multiple mode, the sum of
-        the computed ones) and let Newton find the stable branch.
+        the computed ones) and descend to the stable branch.
 
         Starts u + a φ/|φ|∞ with a = ±perturbation·length_scale·2^k, k = 0, 1, ... are tried
-        in that order (skipping those where the energy is not finite, e.g. J ≤ 1 in the gel);
-        the first whose Newton solution has the stable side's inertia wins. (Ordering the
-        starts by their energy does not work: a finite push along the linear mode also
-        stretches the structure, so only tiny pushes lower Π, and Newton falls back.)"""
+        in that order (skipping those where the energy is not finite, e.g. J ≤ 1 in the gel).
+        From each, a descent phase runs Newton on the shifted tangent K + σM with
+        σ = 2|λ_min| (M the mass matrix, λ_min the most negative eigenvalue at the unstable
+        state): K + σM is positive definite, every step lowers Π, and the component along φ
+        doubles per step instead of Newton being pulled back to the saddle. Plain Newton then
+        converges quadratically; the first start that ends with the stable side's inertia
+        wins. (Plain Newton from the pushed state mostly returns to the saddle or stalls.)"""
         s = self.settings
         combined = modes[0].copy()
         for v in modes[1:]:
@@ -304,6 +337,13 @@ class Continuation:
         base = s.perturbation * self.length_scale
         amplitudes = [sign * base * 2.0**k for k in range(s.max_switch_attempts)
                       for sign in (1.0, -1.0)]
+        self._set_state(mu, x_unstable)
+        self.analysis.update()
+        lowest = self.analysis.modes_nearest_zero(target.negative + 1)
+        sigma = 2.0 * abs(min(float(lowest.eigenvalues.min()), 0.0))
+        for v in lowest.vectors:
+            v.destroy()
+        self.minimiser.shift_matrix = self.analysis.mass_matrix()
         attempts = []
         self._last_switch_its = 0
         for a in amplitudes:
@@ -312,6 +352,13 @@ class Continuation:
             self.solid.u.x.scatter_forward()
             if not np.isfinite(self.minimiser.assemble_energy()):
                 attempts.append(f"{a:+.3g} mm: energy not finite")
+                continue
+            self.minimiser.shift = sigma
+            descent = self.minimiser.solve(max_iterations=s.switch_iterations, rtol=1e-4)
+            self.minimiser.shift = 0.0
+            self.total_iterations += descent.iterations
+            if not np.isfinite(self.minimiser.assemble_energy()):
+                attempts.append(f"{a:+.3g} mm: descent left the domain ({descent.reason})")
                 continue
             result = self.minimiser.solve(max_iterations=s.switch_iterations)
             self.total_iterations += result.iterations

@@ -36,6 +36,7 @@ DEFAULT_OPTIONS: dict[str, object] = {
     "pc_factor_mat_solver_type": "mumps",
     # Inertia from MUMPS in parallel needs the root node factorised without ScaLAPACK.
     "mat_mumps_icntl_13": 1,
+    "mat_mumps_icntl_24": 1,  # detect null pivots (zero eigenvalues)
     # Grow the workspace instead of failing on fill-in estimates that are too small.
     "mat_mumps_icntl_14": 80,
 }
@@ -83,6 +84,11 @@ class EnergyMinimiser:
         external_force: PETSc.Vec | None = None,
     ) -> None:
         self.external_force = external_force
+        #: Optional Hessian shift: the tangent becomes K + shift·shift_matrix (a positive
+        #: definite modification that makes Newton a descent method away from saddles).
+        self.shift = 0.0
+        self.shift_matrix: PETSc.Mat | None = None
+
         V = u.function_space
         self.u = u
         self.bcs = list(bcs)
@@ -131,22 +137,29 @@ class EnergyMinimiser:
 
     def _assemble_tangent(self, snes: PETSc.SNES, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
         with TIMINGS.measure("newton_assembly"):
-            A.zeroEntries()
-            dolfinx.fem.petsc.assemble_matrix(A, self.tangent_form, bcs=self.bcs)
-            A.assemble()
+            self.assemble_tangent(A)
+
+    def assemble_tangent(self, A: PETSc.Mat) -> None:
+        """K (+ shift·M) at the current ``u`` into ``A``, Dirichlet rows/columns removed."""
+        A.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(A, self.tangent_form, bcs=self.bcs)
+        A.assemble()
+        if self.shift:
+            A.axpy(self.shift, self.shift_matrix,
+                   structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
 
     # -- public ----------------------------------------------------------------------------
-    def solve(self, max_iterations: int | None = None) -> SolveResult:
+    def solve(self, max_iterations: int | None = None, rtol: float | None = None) -> SolveResult:
         """Run Newton from the current ``u``; ``u`` holds the last iterate afterwards.
-        ``max_iterations`` overrides snes_max_it for this solve."""
+        ``max_iterations`` and ``rtol`` override snes_max_it and snes_rtol for this solve."""
         self.u.x.petsc_vec.copy(self.x)
         self.snes.setConvergenceHistory(reset=True)
-        default_max_it = self.snes.getTolerances()[3]
-        if max_iterations is not None:
-            self.snes.setTolerances(max_it=max_iterations)
+        defaults = self.snes.getTolerances()  # rtol, atol, stol, max_it
+        self.snes.setTolerances(rtol=rtol if rtol is not None else defaults[0],
+                                max_it=max_iterations or defaults[3])
         with TIMINGS.measure("newton"):
             self.snes.solve(None, self.x)
-        self.snes.setTolerances(max_it=default_max_it)
+        self.snes.setTolerances(rtol=defaults[0], max_it=defaults[3])
         self._copy_into_u(self.x)
         reason = self.snes.getConvergedReason()
         norms, _ = self.snes.getConvergenceHistory()
@@ -156,6 +169,19 @@ class EnergyMinimiser:
             iterations=self.snes.getIterationNumber(),
             residual_norms=[float(r) for r in np.asarray(norms)],
         )
+
+    def describe(self) -> dict[str, str]:
+        """The solver PETSc actually set up (to catch options that did not apply); petsc4py
+        cannot query the line search, so that one is the requested option."""
+        pc = self.snes.getKSP().getPC()
+        return {
+            "prefix": self.prefix,
+            "snes": self.snes.getType(),
+            "linesearch": PETSc.Options(self.prefix).getString("snes_linesearch_type", ""),
+            "ksp": self.snes.getKSP().getType(),
+            "pc": pc.getType(),
+            "factor_solver": pc.getFactorSolverType() or "",
+        }
 
     def assemble_energy(self) -> float:
         """Π (− f·u with an external force) at the current ``u``, summed over ranks."""

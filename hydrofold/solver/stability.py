@@ -22,18 +22,8 @@ from petsc4py import PETSc
 from slepc4py import SLEPc
 
 from hydrofold import compat
-from hydrofold.solver.snes import EnergyMinimiser, set_options
+from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.timing import TIMINGS
-
-#: Factorisation for the inertia: MUMPS LDLᵀ (Cholesky on symmetric indefinite matrices).
-INERTIA_OPTIONS: dict[str, object] = {
-    "ksp_type": "preonly",
-    "pc_type": "cholesky",
-    "pc_factor_mat_solver_type": "mumps",
-    "mat_mumps_icntl_13": 1,  # inertia in parallel needs the root node without ScaLAPACK
-    "mat_mumps_icntl_14": 80,
-    "mat_mumps_icntl_24": 1,  # detect null pivots (zero eigenvalues)
-}
 
 
 @dataclass(frozen=True)
@@ -56,20 +46,20 @@ class Modes:
 
 
 class TangentAnalysis:
-    """Factorises the tangent of an :class:`EnergyMinimiser` at its current state."""
+    """Factorises the tangent of an :class:`EnergyMinimiser` at its current state.
+
+    It shares the minimiser's matrix and linear solver (MUMPS LDLᵀ): the factorisation made
+    for the inertia is the one the tangent predictor reuses. (SLEPc's shift-and-invert keeps
+    its own: handing it this solver broke the solver's setup.)
+    """
 
     def __init__(self, minimiser: EnergyMinimiser, load_form: ufl.Form | None = None,
                  prefix: str = "hydrofold_stability_") -> None:
         self.minimiser = minimiser
         self.prefix = prefix
         V = minimiser.u.function_space
-        self.A = dolfinx.fem.petsc.create_matrix(minimiser.tangent_form)
-        self.A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
-        set_options(prefix, INERTIA_OPTIONS)
-        self.ksp = PETSc.KSP().create(V.mesh.comm)
-        self.ksp.setOptionsPrefix(prefix)
-        self.ksp.setOperators(self.A)
-        self.ksp.setFromOptions()
+        self.A = minimiser.A
+        self.ksp = minimiser.snes.getKSP()
         mass = ufl.inner(ufl.TrialFunction(V), ufl.TestFunction(V)) * ufl.dx(
             metadata={"quadrature_degree": 2 * V.ufl_element().embedded_superdegree}
         )
@@ -84,10 +74,7 @@ class TangentAnalysis:
         """Assemble and factorise K at the minimiser's current ``u``; everything below uses
         this factorisation until the next update."""
         with TIMINGS.measure("stability_assembly"):
-            self.A.zeroEntries()
-            dolfinx.fem.petsc.assemble_matrix(self.A, self.minimiser.tangent_form,
-                                              bcs=self.minimiser.bcs)
-            self.A.assemble()
+            self.minimiser.assemble_tangent(self.A)
         with TIMINGS.measure("stability_factorisation"):
             self.ksp.setOperators(self.A)
             self.ksp.setUp()
@@ -161,7 +148,5 @@ class TangentAnalysis:
         return value
 
     def destroy(self) -> None:
-        self.ksp.destroy()
-        self.A.destroy()
         if self._M is not None:
             self._M.destroy()

@@ -45,6 +45,9 @@ def test_neo_hookean_converges_quadratically():
     u, energy, bcs = neo_hookean_block(shear=0.3)
     solver = EnergyMinimiser(energy, u, bcs, prefix="smoke_", options={"snes_rtol": 1e-12})
     result = solver.solve()
+    setup = solver.describe()
+    assert (setup["snes"], setup["linesearch"], setup["pc"], setup["factor_solver"]) == (
+        "newtonls", "cp", "cholesky", "mumps")
     assert result.converged, result.reason
     r = np.array(result.residual_norms)
     assert 3 <= result.iterations <= 10
