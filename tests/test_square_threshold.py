@@ -19,12 +19,17 @@ from hydrofold.scene import load_scene
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 
-#: Converged threshold and the CI mesh's error against it, from the refinement study
-#: (benchmarks/square_refinement.py; benchmarks/RESULTS.md): 0.25 mm grid, 1 cell per layer.
-MU_C_REFINED = -0.0104028
-#: Allowed |mu_c(CI) − MU_C_REFINED|: the measured CI-mesh error (5e-7), doubled, plus the
-#: bisection tolerance of the CI scene (1e-6).
-MU_C_TOLERANCE = 2e-6
+#: Converged threshold from the refinement study (benchmarks/square_refinement.py, numbers
+#: in benchmarks/RESULTS.md): mu_c = -0.0104023 / -0.0103858 / -0.0103833 on 0.5 / 0.25 /
+#: 0.125 mm grids (observed order 2.7), Richardson-extrapolated to -0.0103828.
+MU_C_CONVERGED = -0.0103828
+#: Stated tolerance of the CI mesh against it: its measured error is 1.95e-5 (5% of
+#: mu_c − mu0); 2.5e-5 adds the bisection tolerance and the extrapolation's uncertainty.
+MU_C_TOLERANCE = 2.5e-5
+#: mu_c of the CI scene as run serially on 2026-12-13 (bisection bracket 7.8e-7 wide): the
+#: serial and the 2-rank run must both reproduce it within the bisection tolerance.
+MU_C_CI = -0.010401953
+MU_C_CI_TOLERANCE = 1e-6
 
 
 def _shared_tmp(tmp_path_factory, name):
@@ -39,14 +44,15 @@ def ci_run(tmp_path_factory):
     return status, out
 
 
-def test_inertia_finds_a_bifurcation_at_the_refined_threshold(ci_run):
+def test_inertia_finds_a_bifurcation_at_the_converged_threshold(ci_run):
     status, out = ci_run
     assert status["state"] == "complete"
     critical = json.loads((out / "critical.json").read_text())
     first = critical[0]
     assert first["found_by"] == "inertia change" and first["kind"] == "bifurcation"
     assert first["bracket"][0] - first["bracket"][1] <= 1e-6 + 1e-12
-    assert abs(first["mu_c"] - MU_C_REFINED) <= MU_C_TOLERANCE
+    assert abs(first["mu_c"] - MU_C_CONVERGED) <= MU_C_TOLERANCE
+    assert abs(first["mu_c"] - MU_C_CI) <= MU_C_CI_TOLERANCE  # same serially and on 2 ranks
     # After the switch the path is stable again and has left the symmetric shape.
     rows = (out / "path.csv").read_text().splitlines()[1:]
     last = rows[-1].split(",")
