@@ -38,6 +38,7 @@ class ContinuationSettings:
     perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
     max_switch_attempts: int = 4
     switch_iterations: int = 15  # Newton iterations allowed per switching attempt
+    descent_iterations: int = 15  # shifted-tangent iterations before them (linear rate)
     #: Switch at mu_c + switch_offset·(mu_c − mu_start): far enough past the critical point
     #: for the new branch to be distinct, close enough for the mode to point along it.
     switch_offset: float = 0.1
@@ -354,7 +355,7 @@ class Continuation:
                 attempts.append(f"{a:+.3g} mm: energy not finite")
                 continue
             self.minimiser.shift = sigma
-            descent = self.minimiser.solve(max_iterations=s.switch_iterations, rtol=1e-4)
+            descent = self.minimiser.solve(max_iterations=s.descent_iterations, rtol=1e-4)
             self.minimiser.shift = 0.0
             self.total_iterations += descent.iterations
             if not np.isfinite(self.minimiser.assemble_energy()):
