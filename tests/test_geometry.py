@@ -1,0 +1,78 @@
+"""gmsh plates with holes, hole rows and rims: tags, faces and rim bands measured."""
+
+import math
+
+import dolfinx
+import numpy as np
+import pytest
+import ufl
+from mpi4py import MPI
+
+from hydrofold.geometry import (
+    RIM_TAG,
+    HoleRow,
+    Layer,
+    MeshSize,
+    PlateGeometry,
+    Rim,
+    Shape,
+    mesh_plate,
+)
+
+pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
+
+
+@pytest.fixture(scope="module")
+def plate():
+    geometry = PlateGeometry(
+        name="holes",
+        outline=Shape(kind="polygon", points=[(-5, -4), (5, -4), (5, 4), (-5, 4)]),
+        holes=[Shape(kind="circle", name="big", center=(-2.0, 0.0), radius=1.0)],
+        hole_rows=[HoleRow(name="fold", start=(2.0, -2.0), end=(2.0, 2.0), count=3,
+                           radius=0.3)],
+        layers=[Layer("gel", "gel", 0.1), Layer("film", "film", 0.05, cells=2)],
+        rims=[Rim(curves=["big"], width=0.4)],
+        mesh=MeshSize(size=0.8, rim_size=0.1),
+    )
+    return mesh_plate(geometry, MPI.COMM_WORLD)
+
+
+def integrate(mesh, measure):
+    one = dolfinx.fem.Constant(mesh, 1.0)
+    return mesh.comm.allreduce(dolfinx.fem.assemble_scalar(dolfinx.fem.form(one * measure)))
+
+
+def test_layers_holes_and_faces(plate):
+    mesh = plate.mesh
+    holes_area = math.pi * 1.0**2 + 3 * math.pi * 0.3**2
+    dx = ufl.Measure("dx", domain=mesh, subdomain_data=plate.cell_tags)
+    ds = ufl.Measure("ds", domain=mesh, subdomain_data=plate.facet_tags)
+    total = sum(integrate(mesh, dx(tuple(t))) for t in plate.regions.values())
+    # Polygonal hole boundaries in the mesh: a few 1e-3 of the hole area.
+    assert total == pytest.approx((80.0 - holes_area) * 0.15, rel=2e-3)
+    assert integrate(mesh, ds(plate.facet_names["bottom"])) == pytest.approx(
+        80.0 - holes_area, rel=2e-3)
+    assert integrate(mesh, ds(plate.facet_names["outline"])) == pytest.approx(36 * 0.15)
+    assert integrate(mesh, ds(plate.facet_names["big"])) == pytest.approx(
+        2 * math.pi * 0.15, rel=2e-3)
+    for i in range(3):
+        assert integrate(mesh, ds(plate.facet_names[f"fold{i}"])) == pytest.approx(
+            2 * math.pi * 0.3 * 0.15, rel=5e-3)
+    n_hole_facets = mesh.comm.allreduce(len(plate.facets("holes")))
+    n_named = sum(mesh.comm.allreduce(len(plate.facets(n))) for n in ["big", "fold0", "fold1",
+                                                                       "fold2"])
+    assert n_hole_facets == n_named > 0
+
+
+def test_rim_band_around_the_hole(plate):
+    mesh = plate.mesh
+    dx = ufl.Measure("dx", domain=mesh, subdomain_data=plate.cell_tags)
+    band = integrate(mesh, dx(RIM_TAG))
+    exact = math.pi * (1.4**2 - 1.0**2) * 0.15
+    # Cells whose centre lies within the width: refined to 0.1 mm, the band is resolved to a
+    # few per cent.
+    assert band == pytest.approx(exact, rel=0.05)
+    tags = plate.cell_tags
+    centres = dolfinx.mesh.compute_midpoints(mesh, 3, tags.indices[tags.values == RIM_TAG])
+    r = np.linalg.norm(centres[:, :2] - [-2.0, 0.0], axis=1)
+    assert np.all((r > 1.0) & (r < 1.4))
