@@ -19,12 +19,15 @@ COPY . /opt/hydrofold
 RUN python3 -m pip install --no-deps --no-build-isolation --break-system-packages /opt/hydrofold
 
 # The build proves the image works: the CLI, the free-swelling check and a dolfinx
-# hyperelastic solve (JIT, PETSc, MUMPS), serially and on two MPI ranks.
+# hyperelastic solve (JIT, PETSc, MUMPS), serially and on two MPI ranks, and a whole scene
+# (gmsh, continuation with stability checks, VTX fields, pyvista snapshots under xvfb).
 WORKDIR /opt/hydrofold
+ENV HYDROFOLD_SCENES=/opt/hydrofold/scenes
 RUN hydrofold --version \
  && python3 -m pytest -q -p no:cacheprovider tests/test_swelling.py tests/solver/test_snes_smoke.py \
- && mpirun -n 2 python3 -m pytest -q -p no:cacheprovider tests/solver/test_snes_smoke.py
+ && mpirun -n 2 python3 -m pytest -q -p no:cacheprovider tests/solver/test_snes_smoke.py \
+ && hydrofold run strip --quiet --out /tmp/strip && ls /tmp/strip/snapshot_mu-0.01200.png \
+ && rm -rf /tmp/strip
 
 WORKDIR /work
-ENV HYDROFOLD_SCENES=/opt/hydrofold/scenes
 CMD ["hydrofold", "run", "square"]
