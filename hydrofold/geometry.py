@@ -27,7 +27,9 @@ from hydrofold import compat
 from hydrofold.config import choice, positive
 
 RIM_TAG = 100
-FACET_BOTTOM, FACET_TOP, FACET_OUTLINE, FACET_HOLE = 1, 2, 3, 10
+FACET_BOTTOM, FACET_TOP, FACET_OUTLINE, FACET_HOLE, FACET_EDGE = 1, 2, 3, 10, 1000
+#: Side names of a rectangle outline, in the order of Shape.polyline().
+RECTANGLE_SIDES = ("y_min", "x_max", "y_max", "x_min")
 
 
 # -- 2D shapes --------------------------------------------------------------------------------
@@ -206,7 +208,8 @@ class PlateGeometry:
         if any(not n for n in names):
             raise ValueError("holes: every hole needs a name (used for rims and faces)")
         duplicates = sorted({n for n in names if names.count(n) > 1}
-                            | ({"outline", "holes"} & set(names)))
+                            | ({"outline", "holes", "bottom", "top", *self.outline_edges()}
+                               & set(names)))
         if duplicates:
             raise ValueError(f"holes: duplicate or reserved names {duplicates}")
         known = self.curve_names()
@@ -236,12 +239,32 @@ class PlateGeometry:
         """z of the layer boundaries, bottom (0) to top."""
         return [0.0, *np.cumsum([layer.thickness for layer in self.layers]).tolist()]
 
+    def outline_edges(self) -> dict[str, np.ndarray]:
+        """Straight sides of a rectangle (x_min, x_max, y_min, y_max) or polygon (edge0,
+        edge1, ...) outline, each as its two end points; empty for curved outlines."""
+        if self.outline.kind not in ("rectangle", "polygon"):
+            return {}
+        p = self.outline.polyline()
+        names = (RECTANGLE_SIDES if self.outline.kind == "rectangle"
+                 else [f"edge{k}" for k in range(len(p))])
+        return {name: np.array([p[k], p[(k + 1) % len(p)]]) for k, name in enumerate(names)}
+
     def facet_tags(self) -> dict[str, int]:
-        """Face name → facet tag value (side faces of named curves, bottom, top)."""
-        tags = {"bottom": FACET_BOTTOM, "top": FACET_TOP, "outline": FACET_OUTLINE}
+        """Face name → facet tag value: bottom, top, the outline's sides (each straight
+        side separately, else one ``outline``) and each hole's side."""
+        tags = {"bottom": FACET_BOTTOM, "top": FACET_TOP}
+        edges = self.outline_edges()
+        if edges:
+            tags.update({name: FACET_EDGE + k for k, name in enumerate(edges)})
+        else:
+            tags["outline"] = FACET_OUTLINE
         for i, hole in enumerate(self.all_holes()):
             tags[hole.name] = FACET_HOLE + i
         return tags
+
+    def face_names(self) -> list[str]:
+        """Every face name a scene may use: the facet tags plus the unions outline, holes."""
+        return [*self.facet_tags(), *(["outline"] if self.outline_edges() else []), "holes"]
 
 
 @dataclass
@@ -257,9 +280,12 @@ class PlateMesh:
     facet_names: dict[str, int]
 
     def facets(self, name: str) -> np.ndarray:
-        """Local boundary facets of a named face (``holes`` = all hole sides)."""
+        """Local boundary facets of a named face (``holes`` = all hole sides, ``outline`` =
+        all sides of the outline)."""
         if name == "holes":
             values = [self.facet_names[h.name] for h in self.geometry.all_holes()]
+        elif name == "outline" and self.geometry.outline_edges():
+            values = [self.facet_names[e] for e in self.geometry.outline_edges()]
         else:
             values = [self.facet_names[name]]
         return self.facet_tags.indices[np.isin(self.facet_tags.values, values)]
@@ -394,12 +420,31 @@ def _tag_faces(geometry: PlateGeometry, gmsh, bottom, top) -> None:
         point = np.array(gmsh.model.getValue(2, s, [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2]))
         if abs(point[2]) < 1e-12 or any(abs(point[2] - z) < 1e-12 for z in geometry.interfaces()):
             continue  # a horizontal face (interface between layers)
-        for name in ["outline", *[h.name for h in geometry.all_holes()]]:
-            if geometry.curves(name)[0].distance(np.array([point[:2]]))[0] < 1e-6:
+        for name, distance in _side_distances(geometry).items():
+            if distance(point[None, :2])[0] < 1e-6:
                 sides.setdefault(name, []).append(s)
                 break
     for name, surfaces in sides.items():
         gmsh.model.addPhysicalGroup(2, surfaces, tag=tags[name], name=name)
+
+
+def _side_distances(geometry: PlateGeometry) -> dict:
+    """Face name → in-plane distance function, for classifying the side faces."""
+    edges = geometry.outline_edges()
+    faces = {name: (lambda xy, seg=seg: _polyline_distance_open(seg, xy))
+             for name, seg in edges.items()}
+    if not edges:
+        faces["outline"] = geometry.outline.distance
+    for hole in geometry.all_holes():
+        faces[hole.name] = hole.distance
+    return faces
+
+
+def _polyline_distance_open(segment: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Distance of points (n, 2) to the straight segment between two points."""
+    a, b = segment
+    t = np.clip((xy - a) @ (b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+    return np.linalg.norm(xy - (a + t[:, None] * (b - a)), axis=1)
 
 
 def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,

@@ -174,7 +174,7 @@ def load_scene(name_or_path: str) -> Scene:
 
 
 def _check_names(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
-    faces = [*geometry.facet_tags(), "holes"]
+    faces = geometry.face_names()
     if settings.support.kind == "clamp":
         if not settings.support.faces:
             raise ConfigError(f"{path}: [support] kind = \"clamp\" needs faces (one of "

@@ -52,7 +52,11 @@ def test_layers_holes_and_faces(plate):
     assert total == pytest.approx((80.0 - holes_area) * 0.15, rel=2e-3)
     assert integrate(mesh, ds(plate.facet_names["bottom"])) == pytest.approx(
         80.0 - holes_area, rel=2e-3)
-    assert integrate(mesh, ds(plate.facet_names["outline"])) == pytest.approx(36 * 0.15)
+    outline = [plate.facet_names[f"edge{k}"] for k in range(4)]  # polygon sides, in order
+    assert integrate(mesh, ds(tuple(outline))) == pytest.approx(36 * 0.15)
+    assert integrate(mesh, ds(plate.facet_names["edge1"])) == pytest.approx(8 * 0.15)
+    assert mesh.comm.allreduce(len(plate.facets("outline"))) == sum(
+        mesh.comm.allreduce(len(plate.facets(f"edge{k}"))) for k in range(4))
     assert integrate(mesh, ds(plate.facet_names["big"])) == pytest.approx(
         2 * math.pi * 0.15, rel=2e-3)
     for i in range(3):

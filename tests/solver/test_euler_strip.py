@@ -69,3 +69,21 @@ def test_branch_switch_lands_on_stable_buckled_state(buckled_strip):
     uz = solid.u.x.array[2::3]
     deflection = solid.mesh.comm.allreduce(np.max(np.abs(uz)), op=MPI.MAX)
     assert deflection == pytest.approx(expected, rel=0.05)  # measured: 0.1668 vs 0.1639 mm
+
+
+def test_the_same_check_as_a_scene_file(buckled_strip, tmp_path_factory):
+    """scenes/euler-strip.toml: the gmsh strip, clamped on its named sides x_min, x_max."""
+    import json
+
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    gel, _, path, mu_c = buckled_strip
+    root = tmp_path_factory.mktemp("euler") if MPI.COMM_WORLD.rank == 0 else None
+    out = MPI.COMM_WORLD.bcast(root, root=0) / "euler-strip"
+    assert run_scene(load_scene("euler-strip"), out, progress=False)["state"] == "complete"
+    point = json.loads((out / "critical.json").read_text())[0]
+    assert point["kind"] == "bifurcation" and point["switched"]
+    assert (point["mu_c"] - gel.mu0) / (mu_c - gel.mu0) == pytest.approx(1.0, abs=0.05)
+    # Same mesh as the box of the fixture: the same threshold to the bisection tolerance.
+    assert point["mu_c"] == pytest.approx(path.critical_points[0].mu_c, abs=2e-8)
