@@ -43,3 +43,9 @@ def create_vector(form: dolfinx.fem.Form) -> PETSc.Vec:
         return dolfinx.fem.petsc.create_vector(form)
     return dolfinx.fem.petsc.create_vector(form.function_spaces[0])
 
+
+
+def interpolation_points(V: dolfinx.fem.FunctionSpace):
+    """Reference interpolation points of V's element (a method in 0.9, a property in 0.10)."""
+    points = V.element.interpolation_points
+    return points() if IS_0_9 else points

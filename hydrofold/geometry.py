@@ -431,20 +431,14 @@ def _tag_faces(geometry: PlateGeometry, gmsh, bottom, top) -> None:
 def _side_distances(geometry: PlateGeometry) -> dict:
     """Face name → in-plane distance function, for classifying the side faces."""
     edges = geometry.outline_edges()
-    faces = {name: (lambda xy, seg=seg: _polyline_distance_open(seg, xy))
+    # A closed polyline of two points is the segment itself.
+    faces = {name: (lambda xy, seg=seg: _polyline_distance(seg, xy))
              for name, seg in edges.items()}
     if not edges:
         faces["outline"] = geometry.outline.distance
     for hole in geometry.all_holes():
         faces[hole.name] = hole.distance
     return faces
-
-
-def _polyline_distance_open(segment: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Distance of points (n, 2) to the straight segment between two points."""
-    a, b = segment
-    t = np.clip((xy - a) @ (b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-    return np.linalg.norm(xy - (a + t[:, None] * (b - a)), axis=1)
 
 
 def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,

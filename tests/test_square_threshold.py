@@ -12,7 +12,6 @@ import json
 
 import numpy as np
 import pytest
-from mpi4py import MPI
 
 from hydrofold.run import run_scene
 from hydrofold.scene import load_scene
@@ -32,14 +31,9 @@ MU_C_CI = -0.010401953
 MU_C_CI_TOLERANCE = 1e-6
 
 
-def _shared_tmp(tmp_path_factory, name):
-    path = tmp_path_factory.mktemp(name) if MPI.COMM_WORLD.rank == 0 else None
-    return MPI.COMM_WORLD.bcast(path, root=0)
-
-
 @pytest.fixture(scope="module")
-def ci_run(tmp_path_factory):
-    out = _shared_tmp(tmp_path_factory, "square-ci") / "square-ci"
+def ci_run(shared_tmp):
+    out = shared_tmp("square-ci") / "square-ci"
     status = run_scene(load_scene("square-ci"), out, progress=False)
     return status, out
 
@@ -60,10 +54,10 @@ def test_inertia_finds_a_bifurcation_at_the_converged_threshold(ci_run):
     assert first["switched"]
 
 
-def test_steep_rise_of_the_imperfect_path_agrees(ci_run, tmp_path_factory):
+def test_steep_rise_of_the_imperfect_path_agrees(ci_run, shared_tmp):
     _, out_ci = ci_run
     mu_c = json.loads((out_ci / "critical.json").read_text())[0]["mu_c"]
-    out = _shared_tmp(tmp_path_factory, "square-imperfect") / "square-imperfect"
+    out = shared_tmp("square-imperfect") / "square-imperfect"
     status = run_scene(load_scene("square-imperfect"), out, progress=False)
     assert status["state"] == "complete"
     data = np.genfromtxt(out / "path.csv", delimiter=",", names=True, dtype=None,

@@ -8,6 +8,7 @@ import dolfinx
 import numpy as np
 import ufl
 
+from hydrofold import compat
 from hydrofold.model import SwellingSolid
 
 
@@ -21,8 +22,7 @@ class FieldWriter:
         self.J = dolfinx.fem.Function(Q, name="swelling_ratio")
         self.vm = dolfinx.fem.Function(Q, name="von_mises_MPa")
         self.region = dolfinx.fem.Function(Q, name="region")
-        points = Q.element.interpolation_points
-        points = points() if callable(points) else points  # method in 0.9, property in 0.10
+        points = compat.interpolation_points(Q)
         self._expressions = []
         tags = solid.dx.subdomain_data()
         tdim = mesh.topology.dim

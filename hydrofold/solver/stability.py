@@ -53,7 +53,7 @@ class TangentAnalysis:
     its own: handing it this solver broke the solver's setup.)
     """
 
-    def __init__(self, minimiser: EnergyMinimiser, load_form: ufl.Form | None = None,
+    def __init__(self, minimiser: EnergyMinimiser, load_form: ufl.Form,
                  prefix: str = "hydrofold_stability_") -> None:
         self.minimiser = minimiser
         self.prefix = prefix
@@ -65,10 +65,8 @@ class TangentAnalysis:
         )
         self.mass_form = dolfinx.fem.form(mass)
         self._M: PETSc.Mat | None = None
-        self.load_form = None
-        if load_form is not None:
-            residual_of_load = ufl.derivative(load_form, minimiser.u, ufl.TestFunction(V))
-            self.load_form = dolfinx.fem.form(residual_of_load)
+        self.load_form = dolfinx.fem.form(ufl.derivative(load_form, minimiser.u,
+                                                         ufl.TestFunction(V)))
 
     def update(self) -> None:
         """Assemble and factorise K at the minimiser's current ``u``; everything below uses
@@ -86,8 +84,6 @@ class TangentAnalysis:
 
     def load_vector(self) -> PETSc.Vec:
         """∂R/∂mu at the current state, zero on Dirichlet dofs."""
-        if self.load_form is None:
-            raise RuntimeError("TangentAnalysis was built without a load form")
         b = compat.create_vector(self.load_form)
         with b.localForm() as local:
             local.set(0.0)

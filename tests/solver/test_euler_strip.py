@@ -71,7 +71,7 @@ def test_branch_switch_lands_on_stable_buckled_state(buckled_strip):
     assert deflection == pytest.approx(expected, rel=0.05)  # measured: 0.1668 vs 0.1639 mm
 
 
-def test_the_same_check_as_a_scene_file(buckled_strip, tmp_path_factory):
+def test_the_same_check_as_a_scene_file(buckled_strip, shared_tmp):
     """scenes/euler-strip.toml: the gmsh strip, clamped on its named sides x_min, x_max."""
     import json
 
@@ -79,8 +79,7 @@ def test_the_same_check_as_a_scene_file(buckled_strip, tmp_path_factory):
     from hydrofold.scene import load_scene
 
     gel, _, path, mu_c = buckled_strip
-    root = tmp_path_factory.mktemp("euler") if MPI.COMM_WORLD.rank == 0 else None
-    out = MPI.COMM_WORLD.bcast(root, root=0) / "euler-strip"
+    out = shared_tmp("euler") / "euler-strip"
     assert run_scene(load_scene("euler-strip"), out, progress=False)["state"] == "complete"
     point = json.loads((out / "critical.json").read_text())[0]
     assert point["kind"] == "bifurcation" and point["switched"]
