@@ -1,0 +1,50 @@
+"""Cost of one residual and one tangent assembly on the CI square mesh (25 215 dofs).
+
+    env/run python3 benchmarks/assembly_cost.py [-O3 -march=native ...]
+
+Extra arguments are passed to the C compiler of the FFCx JIT (default flags otherwise).
+Prints the JIT time and the mean of three assemblies of each form, at mu = -0.0102.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import dolfinx.fem.petsc
+
+from hydrofold.geometry import mesh_plate
+from hydrofold.model import SwellingSolid
+from hydrofold.scene import load_scene
+from hydrofold.solver.snes import EnergyMinimiser
+
+
+def mean_seconds(assemble, repeats: int = 3) -> float:
+    assemble()  # warm-up
+    start = time.perf_counter()
+    for _ in range(repeats):
+        assemble().destroy()
+    return (time.perf_counter() - start) / repeats
+
+
+def main() -> None:
+    flags = sys.argv[1:]
+    scene = load_scene("square-ci")
+    plate = mesh_plate(scene.geometry)
+    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.regions,
+                          {k: scene.materials[k] for k in plate.regions})
+    start = time.perf_counter()
+    jit = {"cffi_extra_compile_args": flags} if flags else None
+    minimiser = EnergyMinimiser(solid.energy, solid.u, [], prefix="assembly_cost_",
+                                jit_options=jit)
+    print(f"compiler flags: {flags or 'dolfinx defaults'}")
+    print(f"jit (s, 0 if cached): {time.perf_counter() - start:.2f}")
+    solid.mu = -0.0102
+    residual = mean_seconds(lambda: dolfinx.fem.petsc.assemble_vector(minimiser.residual_form))
+    tangent = mean_seconds(lambda: dolfinx.fem.petsc.assemble_matrix(minimiser.tangent_form))
+    print(f"residual assembly (s): {residual:.4f}")
+    print(f"tangent assembly (s): {tangent:.4f}")
+
+
+if __name__ == "__main__":
+    main()
