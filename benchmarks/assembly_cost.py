@@ -31,8 +31,8 @@ def main() -> None:
     flags = sys.argv[1:]
     scene = load_scene("square-ci")
     plate = mesh_plate(scene.geometry)
-    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.regions,
-                          {k: scene.materials[k] for k in plate.regions})
+    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
+                          {k: scene.materials[k] for k in plate.materials})
     start = time.perf_counter()
     jit = {"cffi_extra_compile_args": flags} if flags else None
     minimiser = EnergyMinimiser(solid.energy, solid.u, [], prefix="assembly_cost_",

@@ -40,8 +40,8 @@ def threshold(size: float, cells: int, mu_end: float) -> dict:
     TIMINGS.seconds.clear()
     start = time.perf_counter()
     plate = mesh_plate(geometry)
-    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.regions,
-                          {k: scene.materials[k] for k in plate.regions})
+    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
+                          {k: scene.materials[k] for k in plate.materials})
     bcs = rigid_support(solid.V, (0.0, 0.0, geometry.interfaces()[1]), 1.0)
     minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=f"ref{size}x{cells}_")
     settings = dataclasses.replace(scene.settings.loading, mu_end=mu_end, switch_branch=False,

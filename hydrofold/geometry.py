@@ -10,8 +10,13 @@ curve, through the whole stack: it stands for the rolled edge ("tube") of the fi
 stiff beam of about that width bonded along the free boundary. The mesh is refined to
 ``rim_size`` inside the bands so they are resolved by at least a couple of cells.
 
-Cell tags: layer i (0-based, bottom first) has tag ``i + 1``; rim j overrides with
-``RIM_TAG + j``. Facet tags: ``bottom``, ``top``, and the side faces of each named curve.
+A region (``[[regions]]``: a shape in the plane and a layer → material map) gives the layers
+of the cells whose centre lies inside it other materials: a different stack there, e.g. gel
+and film swapped along a valley fold. Stacks keep their layer thicknesses, so the mesh stays
+one extrusion; the region's boundary follows the cells (align the mesh with it).
+
+Cell tags: layer i (0-based, bottom first) has tag ``i + 1``; in region r, ``REGION_TAG +
+10 r + i``; rim j overrides both with ``RIM_TAG + j``. Facet tags: ``bottom``, ``top``, and the side faces of each named curve.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from hydrofold import compat
 from hydrofold.config import choice, positive
 
 RIM_TAG = 100
+REGION_TAG = 1000
 FACET_BOTTOM, FACET_TOP, FACET_OUTLINE, FACET_HOLE, FACET_EDGE = 1, 2, 3, 10, 1000
 #: Side names of a rectangle outline, in the order of Shape.polyline().
 RECTANGLE_SIDES = ("y_min", "x_max", "y_max", "x_min")
@@ -169,6 +175,16 @@ class Rim:
 
 
 @dataclass(frozen=True)
+class Region:
+    """A part of the plate with its own stack: in the cells whose centre lies inside
+    ``shape``, layer ``name`` is made of ``materials[name]`` (layers not named keep theirs)."""
+
+    name: str
+    shape: Shape
+    materials: dict[str, str]
+
+
+@dataclass(frozen=True)
 class MeshSize:
     """Target in-plane element sizes (mm)."""
 
@@ -195,6 +211,7 @@ class PlateGeometry:
     holes: list[Shape] = field(default_factory=list)
     hole_rows: list[HoleRow] = field(default_factory=list)
     rims: list[Rim] = field(default_factory=list)
+    regions: list[Region] = field(default_factory=list)
     #: Named in-plane points (mm) whose displacement a scene can track.
     points: dict[str, tuple[float, float]] = field(default_factory=dict)
     description: str = ""
@@ -212,6 +229,14 @@ class PlateGeometry:
                                & set(names)))
         if duplicates:
             raise ValueError(f"holes: duplicate or reserved names {duplicates}")
+        layer_names = [layer.name for layer in self.layers]
+        if len(self.layers) > 10:
+            raise ValueError(f"layers: at most 10, got {len(self.layers)}")
+        for region in self.regions:
+            bad = sorted(set(region.materials) - set(layer_names))
+            if bad:
+                raise ValueError(f"regions: region {region.name!r} names layers {bad} that "
+                                 f"do not exist; layers are {layer_names}")
         known = self.curve_names()
         for rim in self.rims:
             bad = [c for c in rim.curves if c not in known]
@@ -275,8 +300,8 @@ class PlateMesh:
     mesh: dolfinx.mesh.Mesh
     cell_tags: dolfinx.mesh.MeshTags
     facet_tags: dolfinx.mesh.MeshTags
-    #: material name → cell tag values (layers and rims)
-    regions: dict[str, list[int]]
+    #: material name → cell tag values (layers, regions' layers, rims)
+    materials: dict[str, list[int]]
     facet_names: dict[str, int]
 
     def facets(self, name: str) -> np.ndarray:
@@ -443,7 +468,7 @@ def _side_distances(geometry: PlateGeometry) -> dict:
 
 def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
                verbose: bool = False) -> PlateMesh:
-    """Mesh ``geometry`` with gmsh on rank 0 and distribute it; tag rims by distance."""
+    """Mesh ``geometry`` with gmsh on rank 0 and distribute it; tag regions and rims."""
     import gmsh
 
     gmsh.initialize(["-nt", "1"], interruptible=False)
@@ -462,26 +487,34 @@ def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
         mesh, cell_tags, facet_tags = compat.mesh_from_gmsh(gmsh.model, comm, rank=0, gdim=3)
     finally:
         gmsh.finalize()
-    cell_tags, regions = _tag_rims(geometry, mesh, cell_tags)
-    return PlateMesh(geometry, mesh, cell_tags, facet_tags, regions, geometry.facet_tags())
+    cell_tags, materials = _tag_cells(geometry, mesh, cell_tags)
+    return PlateMesh(geometry, mesh, cell_tags, facet_tags, materials, geometry.facet_tags())
 
 
-def _tag_rims(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh, layer_tags):
+def _tag_cells(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh, layer_tags):
+    """Cell tags of layers, regions and rims (module docstring) and material → tags."""
     tdim = mesh.topology.dim
     imap = mesh.topology.index_map(tdim)
     cells = np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32)
     values = np.zeros(len(cells), dtype=np.int32)
     values[layer_tags.indices] = layer_tags.values
     midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
-    regions: dict[str, list[int]] = {}
+    materials: dict[str, list[int]] = {}
     for i, layer in enumerate(geometry.layers):
-        regions.setdefault(layer.material, []).append(i + 1)
+        materials.setdefault(layer.material, []).append(i + 1)
+    layer_of_cell = values.copy()
+    for r, region in enumerate(geometry.regions):
+        inside = _inside(region.shape.polyline(), midpoints[:, :2])
+        for i, layer in enumerate(geometry.layers):
+            tag = REGION_TAG + 10 * r + i
+            values[inside & (layer_of_cell == i + 1)] = tag
+            materials.setdefault(region.materials.get(layer.name, layer.material), []).append(tag)
     for j, rim in enumerate(geometry.rims):
         distance = np.min([shape.distance(midpoints) for name in rim.curves
                            for shape in geometry.curves(name)], axis=0)
         values[distance < rim.width] = RIM_TAG + j
-        regions.setdefault(rim.material, []).append(RIM_TAG + j)
-    return dolfinx.mesh.meshtags(mesh, tdim, cells, values), regions
+        materials.setdefault(rim.material, []).append(RIM_TAG + j)
+    return dolfinx.mesh.meshtags(mesh, tdim, cells, values), materials
 
 
 def load_geometry(path) -> PlateGeometry:

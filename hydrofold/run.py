@@ -171,8 +171,8 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     try:
         with TIMINGS.measure("mesh"):
             plate = mesh_plate(scene.geometry, comm)
-        solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.regions,
-                              {k: v for k, v in scene.materials.items() if k in plate.regions},
+        solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
+                              {k: v for k, v in scene.materials.items() if k in plate.materials},
                               degree=scene.geometry.mesh.degree,
                               quadrature_degree=settings.solver.quadrature_degree)
         bcs = _support(scene, plate, solid)

@@ -47,7 +47,7 @@ def test_layers_holes_and_faces(plate):
     holes_area = math.pi * 1.0**2 + 3 * math.pi * 0.3**2
     dx = ufl.Measure("dx", domain=mesh, subdomain_data=plate.cell_tags)
     ds = ufl.Measure("ds", domain=mesh, subdomain_data=plate.facet_tags)
-    total = sum(integrate(mesh, dx(tuple(t))) for t in plate.regions.values())
+    total = sum(integrate(mesh, dx(tuple(t))) for t in plate.materials.values())
     # Polygonal hole boundaries in the mesh: a few 1e-3 of the hole area.
     assert total == pytest.approx((80.0 - holes_area) * 0.15, rel=2e-3)
     assert integrate(mesh, ds(plate.facet_names["bottom"])) == pytest.approx(
@@ -80,3 +80,36 @@ def test_rim_band_around_the_hole(plate):
     centres = dolfinx.mesh.compute_midpoints(mesh, 3, tags.indices[tags.values == RIM_TAG])
     r = np.linalg.norm(centres[:, :2] - [-2.0, 0.0], axis=1)
     assert np.all((r > 1.0) & (r < 1.4))
+
+
+def test_region_swaps_the_stack_of_a_fold_line():
+    """A valley fold: gel and film swapped in a band across a strip (mesh aligned with it)."""
+    from hydrofold.geometry import REGION_TAG, Region
+
+    band = Shape(kind="rectangle", center=(0.0, 0.0), width=2.0, height=4.0)
+    geometry = PlateGeometry(
+        name="valley",
+        outline=Shape(kind="rectangle", width=10.0, height=2.0),
+        layers=[Layer("bottom", "gel", 0.1), Layer("top", "film", 0.05)],
+        regions=[Region(name="valley", shape=band,
+                        materials={"bottom": "film", "top": "gel"})],
+        mesh=MeshSize(size=0.5, structured=True),
+    )
+    plate = mesh_plate(geometry, MPI.COMM_WORLD)
+    dx = ufl.Measure("dx", domain=plate.mesh, subdomain_data=plate.cell_tags)
+    volume = {name: integrate(plate.mesh, dx(tuple(tags)))
+              for name, tags in plate.materials.items()}
+    # Outside the 2 mm band (8 × 2 mm): gel below, film above; inside (2 × 2 mm) swapped.
+    assert volume["gel"] == pytest.approx(16 * 0.1 + 4 * 0.05)
+    assert volume["film"] == pytest.approx(16 * 0.05 + 4 * 0.1)
+    assert sorted(plate.materials["gel"]) == [1, REGION_TAG + 1]
+
+
+def test_region_naming_a_missing_layer_is_refused():
+    from hydrofold.geometry import Region
+
+    with pytest.raises(ValueError, match=r"region 'hinge' names layers \['gell'\]"):
+        PlateGeometry(name="x", outline=Shape(kind="rectangle", width=1.0, height=1.0),
+                      layers=[Layer("gel", "gel", 0.1)], mesh=MeshSize(size=0.5),
+                      regions=[Region(name="hinge", shape=Shape(kind="circle", radius=0.2),
+                                      materials={"gell": "film"})])

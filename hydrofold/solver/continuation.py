@@ -4,7 +4,8 @@ Each step: tangent predictor du/dmu = −K⁻¹ ∂R/∂mu (K factorised at the 
 SNES corrector, then the inertia of the new tangent. The step grows when Newton is fast and
 halves when it fails; below ``min_step`` the run stops with :class:`ContinuationError` and the
 last converged state kept. When the number of negative eigenvalues changes between two
-states, the critical chemical potential is located by bisection, its modes are computed and
+states, the critical chemical potential is bracketed on the inertia (trial points by regula
+falsi on the crossing eigenvalue, see ``_trial_point``), its modes are computed and
 classified, and (optionally) the solution is pushed off the unstable branch along the modes.
 """
 
@@ -18,7 +19,7 @@ from petsc4py import PETSc
 
 from hydrofold.model import SwellingSolid
 from hydrofold.solver.snes import EnergyMinimiser, SolveResult
-from hydrofold.solver.stability import Inertia, TangentAnalysis
+from hydrofold.solver.stability import Inertia, TangentAnalysis, nearest_of_sign
 
 
 @dataclass(frozen=True)
@@ -125,6 +126,7 @@ class Continuation:
         self.records: list[StepRecord] = []
         self.critical_points: list[CriticalPoint] = []
         self.total_iterations = 0
+        self._last_eigenvalues = np.array([])  # solver units, set by _lowest_eigenvalue
 
     # -- helpers ---------------------------------------------------------------------------
     @property
@@ -154,10 +156,13 @@ class Continuation:
     def _lowest_eigenvalue(self, negative: int) -> float:
         """Lowest of the eigenvalues nearest zero (asks for all negative ones and more)."""
         modes = self.analysis.modes_nearest_zero(negative + self.eigenvalue_count)
-        value = float(modes.eigenvalues.min()) if len(modes.eigenvalues) else float("nan")
         for v in modes.vectors:
             v.destroy()
-        return value * self.solid.stress_scale
+        values = modes.eigenvalues
+        if not len(values):
+            return float("nan")
+        self._last_eigenvalues = values
+        return float(values.min()) * self.solid.stress_scale
 
     def _record(self, step: int, mu: float, dmu: float, result: SolveResult,
                 inertia: Inertia, kind: str) -> StepRecord:
@@ -234,7 +239,8 @@ class Continuation:
     def _critical_point(self, step: int, mu_lo: float, x_lo: PETSc.Vec,
                         direction: PETSc.Vec, mu_hi: float, inertia_lo: Inertia,
                         inertia_hi: Inertia) -> tuple[float, Inertia]:
-        """Bisect [mu_lo, mu_hi] on the inertia and classify the critical point; then switch
+        """Shrink [mu_lo, mu_hi] on the inertia to ``bisection_tol`` (trial points from the
+        eigenvalue nearest zero, see :meth:`_trial_point`) and classify the critical point; then switch
         branch a little past it (see ``switch_offset``), where the branches have separated
         but not by much. Returns the state the path continues from."""
         s = self.settings
@@ -245,20 +251,34 @@ class Continuation:
         x_hi = self.u.copy()
         mu_end, x_end, inertia_end = mu_hi, self.u.copy(), inertia_hi
         direction = direction.copy()
+        # The crossing eigenvalue: the one nearest zero, positive on the side with fewer
+        # negative eigenvalues, negative on the other.
+        sign_lo = 1.0 if inertia_hi.negative > inertia_lo.negative else -1.0
+        f_lo = nearest_of_sign(self._last_eigenvalues, sign_lo)
+        f_hi = self._nearest_eigenvalue(-sign_lo)
+        kept = 0  # +1/−1: how often in a row the lo/hi end was kept (Illinois rule)
         while abs(mu_hi - mu_lo) > s.bisection_tol:
-            mu_mid = 0.5 * (mu_lo + mu_hi)
+            mu_mid = self._trial_point(mu_lo, f_lo, mu_hi, f_hi)
             result = self._solve_at(mu_mid, x_lo, direction, mu_lo)
             if not result.converged:
                 break  # keep the bracket we have; say so in the record
             mid = self._inertia()
-            if mid.negative == inertia_lo.negative:
-                mu_lo = mu_mid
+            on_lo_side = mid.negative == inertia_lo.negative
+            f_mid = self._nearest_eigenvalue(sign_lo if on_lo_side else -sign_lo)
+            if on_lo_side:
+                mu_lo, f_lo = mu_mid, f_mid
                 self.u.copy(x_lo)
                 direction.destroy()
                 direction = self.analysis.tangent_direction()
+                kept = min(kept, 0) - 1
+                if kept <= -2:
+                    f_hi *= 0.5
             else:
-                mu_hi, inertia_hi = mu_mid, mid
+                mu_hi, inertia_hi, f_hi = mu_mid, mid, f_mid
                 self.u.copy(x_hi)
+                kept = max(kept, 0) + 1
+                if kept >= 2:
+                    f_lo *= 0.5
         # Modes at the unstable end of the bracket.
         self._set_state(mu_hi, x_hi)
         self.analysis.update()
@@ -301,6 +321,25 @@ class Continuation:
         for v in (x_lo, x_hi, x_end, direction):
             v.destroy()
         return mu_next, inertia
+
+    def _trial_point(self, mu_lo: float, f_lo: float, mu_hi: float, f_hi: float) -> float:
+        """Next trial mu inside the bracket: where the eigenvalue nearest zero, linear between
+        the ends (values f_lo, f_hi), changes sign, kept ``bisection_tol``/2 inside the
+        bracket so that a good guess closes it at the next trial; the midpoint when the end
+        values do not change sign. The inertia at the trial, not this guess, decides which
+        end moves, so a poor guess costs a trial and never the bracket."""
+        if not (np.isfinite(f_lo) and np.isfinite(f_hi)) or f_lo * f_hi >= 0:
+            return 0.5 * (mu_lo + mu_hi)
+        guess = mu_lo + f_lo / (f_lo - f_hi) * (mu_hi - mu_lo)
+        lo, hi = sorted((mu_lo, mu_hi))
+        margin = 0.5 * self.settings.bisection_tol
+        return min(max(guess, lo + margin), hi - margin)
+
+    def _nearest_eigenvalue(self, sign: float) -> float:
+        """Estimate of the tangent's (as last updated) eigenvalue of that sign nearest zero."""
+        if not self.settings.check_stability:
+            return float("nan")
+        return self.analysis.nearest_zero_estimate(sign)
 
     def _switching_state(self, mu_c: float, mu_from: float, x_from: PETSc.Vec,
                          direction: PETSc.Vec, mu_end: float, x_end: PETSc.Vec,

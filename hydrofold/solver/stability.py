@@ -6,6 +6,9 @@
 * Modes: the eigenpairs of K φ = λ M φ nearest zero (SLEPc, shift-and-invert), M the L² mass
   matrix, so λ has units of stiffness per volume (MPa/mm² after scaling back) and does not
   depend on the mesh size the way the eigenvalues of K alone would.
+* Next to a critical point the eigenvalue nearest zero is estimated by subspace iteration on
+  the factorisation already made for the inertia (:meth:`TangentAnalysis.
+  nearest_zero_estimate`): a few triangular solves, where SLEPc would factorise again.
 * Type of a critical point: a mode orthogonal to the load vector ∂R/∂mu is a bifurcation
   (a new branch crosses the path), otherwise a limit point (the path folds back).
 """
@@ -17,6 +20,7 @@ from dataclasses import dataclass
 import dolfinx
 import dolfinx.fem.petsc
 import numpy as np
+import scipy.linalg
 import ufl
 from petsc4py import PETSc
 from slepc4py import SLEPc
@@ -65,6 +69,7 @@ class TangentAnalysis:
         )
         self.mass_form = dolfinx.fem.form(mass)
         self._M: PETSc.Mat | None = None
+        self._block: list[PETSc.Vec] = []  # warm start of eigenvalues_nearest_zero
         self.load_form = dolfinx.fem.form(ufl.derivative(load_form, minimiser.u,
                                                          ufl.TestFunction(V)))
 
@@ -136,6 +141,69 @@ class TangentAnalysis:
         order = np.argsort(values)
         return Modes(np.asarray(values)[order], [vectors[i] for i in order])
 
+    def nearest_zero_estimate(self, sign: float, tol: float = 1e-3, max_iterations: int = 10,
+                              guards: int = 2) -> float:
+        """Estimate of the eigenvalue of K φ = λ M φ of the given sign nearest zero (scaled
+        units), K as last updated, by subspace iteration on 1 + ``guards`` vectors
+        warm-started from the previous call's: cheap (triangular solves with the
+        factorisation made for the inertia, no new one), accurate when that eigenvalue is
+        well separated, as next to a critical point. NaN if the Ritz value does not settle
+        to ``tol`` (relative) or none has that sign."""
+        M = self.mass_matrix()
+        block = self._block
+        while len(block) < 1 + guards:
+            v = self.A.createVecRight()
+            v.setRandom()
+            dolfinx.fem.petsc.set_bc(v, self.minimiser.bcs, alpha=0.0)
+            block.append(v)
+        work = block[0].duplicate()
+        previous, estimate = None, float("nan")
+        for _ in range(max_iterations):
+            images = []
+            for v in block:
+                M.mult(v, work)
+                y = v.duplicate()
+                self.ksp.solve(work, y)
+                images.append(y)
+                v.destroy()
+            values, block = self._rayleigh_ritz(images, M)
+            nearest = nearest_of_sign(values, sign)
+            if previous is not None and abs(nearest - previous) <= tol * abs(nearest):
+                estimate = nearest
+                break
+            previous = nearest
+        work.destroy()
+        self._block = block
+        return estimate
+
+    def _rayleigh_ritz(self, basis: list[PETSc.Vec], M: PETSc.Mat
+                       ) -> tuple[np.ndarray, list[PETSc.Vec]]:
+        """Ritz pairs of (K, M) on span(basis) (consumed): the basis is M-orthonormalised
+        (Gram–Schmidt, twice), then the projected K is diagonalised."""
+        work = basis[0].duplicate()
+        for i, v in enumerate(basis):
+            for _ in range(2):
+                M.mult(v, work)
+                for q in basis[:i]:
+                    v.axpy(-q.dot(work), q)
+            M.mult(v, work)
+            v.scale(1.0 / np.sqrt(v.dot(work)))
+        n = len(basis)
+        Kr = np.empty((n, n))
+        for j, v in enumerate(basis):
+            self.A.mult(v, work)
+            Kr[:, j] = [q.dot(work) for q in basis]
+        values, C = scipy.linalg.eigh(0.5 * (Kr + Kr.T))
+        ritz = []
+        for k in range(n):
+            v = basis[0].duplicate()
+            v.set(0.0)
+            v.maxpy(C[:, k], basis)
+            ritz.append(v)
+        for v in (*basis, work):
+            v.destroy()
+        return values, ritz
+
     def load_alignment(self, mode: PETSc.Vec) -> float:
         """|φ·∂R/∂mu| / (‖φ‖ ‖∂R/∂mu‖): ≈ 0 at a bifurcation, O(1) at a limit point."""
         b = self.load_vector()
@@ -144,5 +212,13 @@ class TangentAnalysis:
         return value
 
     def destroy(self) -> None:
+        for v in self._block:
+            v.destroy()
         if self._M is not None:
             self._M.destroy()
+
+
+def nearest_of_sign(values, sign: float) -> float:
+    """Of ``values``, the one of the given sign nearest zero; NaN if there is none."""
+    candidates = [float(v) for v in values if v * sign > 0]
+    return min(candidates, key=abs) if candidates else float("nan")
