@@ -100,6 +100,104 @@ def _run(args: argparse.Namespace) -> int:
     return 0 if status["state"] == "complete" else 1
 
 
+def _bilayer_material(args: argparse.Namespace):
+    from hydrofold.bilayer import TABLE1, BilayerInputError
+
+    changes = {k: getattr(args, k) for k in ("D", "C0", "Omega", "E1", "E2")
+               if getattr(args, k, None) is not None}
+    try:
+        return TABLE1.replace(**changes)
+    except BilayerInputError as err:
+        raise CliError(str(err)) from None
+
+
+def _bilayer_curvature(args: argparse.Namespace) -> int:
+    from hydrofold.bilayer import BilayerInputError, actuation_time, curvature, final_curvature
+
+    material = _bilayer_material(args)
+    try:
+        times = np.array([float(v) for v in args.t.split(",")])
+        kappa = np.atleast_1d(curvature(times, args.h1, args.h2, material))
+        t85 = actuation_time(args.h1, args.h2, material, args.fraction)
+        final = final_curvature(args.h1, args.h2, material.E1, material.E2,
+                                material.equilibrium_stretch)
+    except ValueError as err:  # BilayerInputError, or a bad number in --t
+        raise CliError(str(err) if isinstance(err, BilayerInputError)
+                       else f"--t: expected comma-separated times in s, got {args.t!r}") from None
+    print(f"PEGDA h1 = {args.h1} mm, PPGDMA h2 = {args.h2} mm, E1 = {material.E1} MPa, "
+          f"E2 = {material.E2} MPa, D = {material.D} mm²/s")
+    print(f"final curvature {final:.6g} 1/mm; t{args.fraction * 100:g} = {t85:.6g} s")
+    for t, k in zip(times, kappa):
+        print(f"  t = {t:10.4g} s   κ = {k:.6g} 1/mm")
+    return 0
+
+
+def _bilayer_figure(args: argparse.Namespace) -> int:
+    from hydrofold.bilayer.figures import FIGURES, write_figures
+
+    names = args.names
+    bad = [n for n in names if n not in FIGURES and n != "all"]
+    if bad:
+        raise CliError(f"unknown figure {bad}; figures are {sorted(FIGURES)} or all")
+    results = write_figures(names, Path(args.out))
+    for name, result in results.items():
+        print(f"fig {name}: {result['files']['png']} and {result['files']['csv']}")
+    return 0
+
+
+def _bilayer_design(args: argparse.Namespace) -> int:
+    from hydrofold.bilayer.design import DesignError, design_modulus, design_thicknesses
+
+    material = _bilayer_material(args)
+    try:
+        if args.total_thickness is None:
+            design = design_thicknesses(args.curvature, args.time, material, args.fraction)
+        else:
+            design = design_modulus(args.curvature, args.time, args.total_thickness, material,
+                                    args.fraction)
+    except DesignError as err:
+        raise CliError(str(err)) from None
+    print(f"PEGDA h1 = {design.h1:.6g} mm, PPGDMA h2 = {design.h2:.6g} mm, "
+          f"E1 = {design.E1:g} MPa, E2 = {design.E2:.6g} MPa")
+    print(f"final curvature {design.final_curvature:.6g} 1/mm, "
+          f"t{args.fraction * 100:g} = {design.actuation_time:.6g} s")
+    return 0
+
+
+def _add_bilayer_parser(sub) -> None:
+    bilayer = sub.add_parser("bilayer", help="PEGDA/PPGDMA bilayer model (second paper)")
+    commands = bilayer.add_subparsers(dest="bilayer_command", required=True)
+
+    def material_options(p) -> None:
+        p.add_argument("--D", type=float, help="water diffusivity in PEGDA, mm²/s (2.7e-5)")
+        p.add_argument("--C0", type=float, help="equilibrium water concentration, mol/L (4.2)")
+        p.add_argument("--Omega", type=float, help="molar volume of water, L/mol (0.18)")
+        p.add_argument("--E1", type=float, help="PEGDA modulus, MPa (27)")
+        p.add_argument("--E2", type=float, help="PPGDMA modulus, MPa (10)")
+        p.add_argument("--fraction", type=float, default=0.85,
+                       help="actuation time = time to this fraction of the final curvature")
+
+    kappa = commands.add_parser("curvature", help="curvature against time, t85 (Eqs. 9, 10)")
+    kappa.add_argument("--h1", type=float, required=True, help="PEGDA thickness, mm")
+    kappa.add_argument("--h2", type=float, required=True, help="PPGDMA thickness, mm")
+    kappa.add_argument("--t", default="1,10,30,100,300", help="times in s, comma-separated")
+    material_options(kappa)
+    kappa.set_defaults(func=_bilayer_curvature)
+
+    figure = commands.add_parser("figure", help="Figs. 3A/B, 3C, 3D, 4, 5 as PNG + CSV")
+    figure.add_argument("names", nargs="+", help="3ab 3c 3d 4 5, or all")
+    figure.add_argument("--out", default="results/bilayer", help="directory for the files")
+    figure.set_defaults(func=_bilayer_figure)
+
+    design = commands.add_parser("design", help="layer thicknesses (or E2) for a target")
+    design.add_argument("--curvature", type=float, required=True, help="final curvature, 1/mm")
+    design.add_argument("--time", type=float, required=True, help="actuation time, s")
+    design.add_argument("--total-thickness", type=float, default=None,
+                        help="fix h1 + h2 (mm) and design the PPGDMA modulus instead")
+    material_options(design)
+    design.set_defaults(func=_bilayer_design)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hydrofold", description=__doc__)
     parser.add_argument("--version", action="version", version=f"hydrofold {hydrofold.__version__}")
@@ -120,6 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="results directory (default results/<scene>)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
+
+    _add_bilayer_parser(sub)
     return parser
 
 
