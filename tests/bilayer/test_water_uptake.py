@@ -1,0 +1,76 @@
+"""Water diffusion into the PEGDA of a layered plate (dolfinx) against Eq. (3)."""
+
+import math
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from hydrofold.bilayer import TABLE1
+from hydrofold.bilayer.diffusion import WaterUptake
+from hydrofold.bilayer.model import relative_concentration
+from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
+
+pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
+
+H1, H2 = 0.051, 0.2
+
+
+def _uptake(tau: float) -> float:
+    k = 2 * np.arange(400) + 1
+    return 1 - float(np.sum(8 / (k**2 * math.pi**2) * np.exp(-(k**2) * math.pi**2 * tau / 4)))
+
+
+def _interface_value(uptake: WaterUptake, z: float) -> float:
+    coords = uptake.V.tabulate_dof_coordinates()[: uptake.V.dofmap.index_map.size_local]
+    at = np.abs(coords[:, 2] - z) < 1e-9
+    comm = uptake.V.mesh.comm
+    total = comm.allreduce(float(uptake.C.x.array[: len(at)][at].sum()))
+    return total / comm.allreduce(int(at.sum()))
+
+
+def test_uniform_layer_follows_the_1d_solution():
+    geometry = PlateGeometry(
+        name="uptake", outline=Shape(kind="rectangle", width=2.0, height=1.0),
+        layers=[Layer("support", "ppgdma", H2, cells=1), Layer("active", "pegda", H1, cells=4)],
+        mesh=MeshSize(size=0.5, structured=True))
+    uptake = WaterUptake(mesh_plate(geometry, MPI.COMM_WORLD))
+    for t in (2.0, 10.0, 40.0):
+        uptake.advance_to(t, steps=40)
+        tau = TABLE1.D * t / H1**2
+        assert uptake.mean_concentration() / TABLE1.C0 == pytest.approx(_uptake(tau), rel=0.01)
+        interface = relative_concentration(0.0, tau)
+        assert _interface_value(uptake, H2) / TABLE1.C0 == pytest.approx(
+            float(interface), abs=0.01)
+    uptake.destroy()
+
+
+def test_thin_pegda_region_saturates_first():
+    """Grayscale PEGDA: 2 layers thick on the right half, 1 on the left (a geometry region
+    turns the middle layer into PPGDMA there); the thin side fills first."""
+    left = Shape(kind="rectangle", center=(-1.0, 0.0), width=2.0, height=2.0)
+    geometry = PlateGeometry(
+        name="grayscale", outline=Shape(kind="rectangle", width=4.0, height=1.0),
+        layers=[Layer("support", "ppgdma", H2), Layer("middle", "pegda", H1, cells=2),
+                Layer("active", "pegda", H1, cells=2)],
+        regions=[Region(name="thin", shape=left, materials={"middle": "ppgdma"})],
+        mesh=MeshSize(size=0.5, structured=True))
+    uptake = WaterUptake(mesh_plate(geometry, MPI.COMM_WORLD))
+    uptake.advance_to(10.0, steps=30)
+    # Concentration at the bottom of each side's PEGDA: z = H2 + H1 (thin) and z = H2 (thick).
+    coords = uptake.V.tabulate_dof_coordinates()[: uptake.V.dofmap.index_map.size_local]
+    comm = uptake.V.mesh.comm
+
+    def mean_at(x_sign: float, z: float) -> float:
+        at = (np.abs(coords[:, 2] - z) < 1e-9) & (coords[:, 0] * x_sign > 0.75)
+        return comm.allreduce(float(uptake.C.x.array[: len(at)][at].sum())) / comm.allreduce(
+            int(at.sum()))
+
+    thin_bottom, thick_bottom = mean_at(-1.0, H2 + H1), mean_at(1.0, H2)
+    tau_thin, tau_thick = TABLE1.D * 10.0 / H1**2, TABLE1.D * 10.0 / (2 * H1) ** 2
+    assert thin_bottom / TABLE1.C0 == pytest.approx(float(relative_concentration(0, tau_thin)),
+                                                    abs=0.02)
+    assert thick_bottom / TABLE1.C0 == pytest.approx(
+        float(relative_concentration(0, tau_thick)), abs=0.02)
+    assert thin_bottom > 2 * thick_bottom
+    uptake.destroy()
