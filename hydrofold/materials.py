@@ -126,3 +126,58 @@ def neo_hookean_energy_density(F: ufl.core.expr.Expr, c: ElasticConstants) -> uf
     """ψ = G/2 (I1 − 3 − 2 ln J) + λ/2 (ln J)², MPa."""
     J = ufl.det(F)
     return 0.5 * c.G * (ufl.tr(F.T * F) - 3 - 2 * ufl.ln(J)) + 0.5 * c.lmbda * ufl.ln(J) ** 2
+
+
+# -- elastic solids swelling by a prescribed eigenstretch (PEGDA/PPGDMA bilayers) ------------
+@dataclass(frozen=True)
+class EigenstrainParameters:
+    """Neo-Hookean solid (E in MPa, nu) that swells by an isotropic eigenstretch λs.
+
+    F = Fe·λs with Fe the elastic part; the energy per reference (unswollen) volume is
+    λs³ ψ(Fe), ψ the compressible neo-Hookean of :func:`neo_hookean_energy_density`, so a
+    uniform λs with F = λs I is stress free and small strains give linear elasticity with the
+    eigenstrain ln λs. ``stretch`` is the uniform λs a :class:`EigenstrainConstants` starts
+    with (e.g. the equilibrium swelling stretch); a λs(x) field is passed as a Function.
+    """
+
+    E: float  # MPa
+    nu: float
+    stretch: float = 1.0
+
+    def __post_init__(self) -> None:
+        ElasticParameters(self.E, self.nu)  # validates E and nu
+        if not self.stretch > 0:
+            raise ValueError(f"stretch must be > 0, got {self.stretch}")
+
+    @property
+    def elastic(self) -> ElasticParameters:
+        """The material without its eigenstretch."""
+        return ElasticParameters(self.E, self.nu)
+
+
+class EigenstrainConstants:
+    """(G, λ) as fem.Constant and the eigenstretch λs: a fem.Constant (uniform, from
+    ``material.stretch`` unless given) or a dolfinx Function (a field, e.g. λs(z, t) at
+    quadrature points). A Python number is refused: it would be compiled into the form."""
+
+    def __init__(
+        self,
+        mesh: dolfinx.mesh.Mesh,
+        material: EigenstrainParameters,
+        stretch: dolfinx.fem.Constant | dolfinx.fem.Function | None = None,
+    ) -> None:
+        if stretch is None:
+            stretch = dolfinx.fem.Constant(mesh, material.stretch)
+        if not isinstance(stretch, dolfinx.fem.Constant | dolfinx.fem.Function):
+            raise TypeError("the eigenstretch must be a fem.Constant or a fem.Function, got "
+                            f"{type(stretch).__name__}")
+        self.parameters = material
+        self.elastic = ElasticConstants(mesh, material.elastic)
+        self.stretch = stretch
+
+
+def eigenstrain_energy_density(
+    F: ufl.core.expr.Expr, c: EigenstrainConstants
+) -> ufl.core.expr.Expr:
+    """λs³ ψ(F/λs) per reference volume, MPa (ψ: :func:`neo_hookean_energy_density`)."""
+    return c.stretch**3 * neo_hookean_energy_density(F / c.stretch, c.elastic)

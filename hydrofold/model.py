@@ -16,15 +16,18 @@ import ufl
 from mpi4py import MPI
 
 from hydrofold.materials import (
+    EigenstrainConstants,
+    EigenstrainParameters,
     ElasticConstants,
     ElasticParameters,
     GelConstants,
     GelParameters,
+    eigenstrain_energy_density,
     gel_energy_density,
     neo_hookean_energy_density,
 )
 
-Material = GelParameters | ElasticParameters
+Material = GelParameters | ElasticParameters | EigenstrainParameters
 
 
 class SwellingSolid:
@@ -43,6 +46,11 @@ class SwellingSolid:
         Lagrange degree of the displacement (2: P2 tetrahedra / Q2 hexahedra).
     quadrature_degree
         Explicit quadrature degree of the energy integrals.
+    stretch_fields
+        Material name → eigenstretch field λs (a Function) for :class:`EigenstrainParameters`
+        materials whose swelling is not uniform (e.g. from :mod:`hydrofold.bilayer.diffusion`);
+        the others swell uniformly by their ``stretch``, a fem.Constant in
+        :attr:`eigenstrain_constants`.
     """
 
     def __init__(
@@ -53,6 +61,7 @@ class SwellingSolid:
         materials: Mapping[str, Material],
         degree: int = 2,
         quadrature_degree: int = 4,
+        stretch_fields: Mapping[str, dolfinx.fem.Function] | None = None,
     ) -> None:
         missing = sorted(set(regions) - set(materials))
         if missing:
@@ -73,6 +82,8 @@ class SwellingSolid:
         F = self._F
         self.gel_constants: dict[str, GelConstants] = {}
         self.elastic_constants: dict[str, ElasticConstants] = {}
+        self.eigenstrain_constants: dict[str, EigenstrainConstants] = {}
+        stretch_fields = stretch_fields or {}
         self.densities: dict[str, ufl.core.expr.Expr] = {}
         #: Region name → its integration measure (the whole mesh without cell tags).
         self.measures: dict[str, ufl.Measure] = {}
@@ -83,6 +94,10 @@ class SwellingSolid:
             if isinstance(material, GelParameters):
                 constants = self.gel_constants[name] = GelConstants(mesh, material)
                 density = gel_energy_density(F, constants)
+            elif isinstance(material, EigenstrainParameters):
+                constants = self.eigenstrain_constants[name] = EigenstrainConstants(
+                    mesh, material, stretch_fields.get(name))
+                density = eigenstrain_energy_density(F, constants)
             else:
                 constants = self.elastic_constants[name] = ElasticConstants(mesh, material)
                 density = neo_hookean_energy_density(F, constants)

@@ -126,10 +126,13 @@ class WaterUptake:
         comm = self.V.mesh.comm
         return comm.allreduce(dolfinx.fem.assemble_scalar(self._mean_form)) / self._active_volume
 
-    def swelling_stretch(self) -> ufl.core.expr.Expr:
-        """λs = (1 + ΩC)^(1/3) as a UFL expression of the current C (for an eigenstrain)."""
-        omega = dolfinx.fem.Constant(self.V.mesh, self.material.Omega)
-        return (1 + omega * self.C) ** (1.0 / 3.0)
+    def swelling_stretch(self, out: dolfinx.fem.Function | None = None) -> dolfinx.fem.Function:
+        """λs = (1 + ΩC)^(1/3) of the current C, interpolated (nodally, in C's space) into
+        ``out`` or a new Function: the eigenstretch field of the PEGDA."""
+        if out is None:
+            out = dolfinx.fem.Function(self.V, name="swelling_stretch")
+        out.x.array[:] = (1.0 + self.material.Omega * self.C.x.array) ** (1.0 / 3.0)
+        return out
 
     def destroy(self) -> None:
         self.ksp.destroy()

@@ -1,0 +1,98 @@
+# # Sequential "S" strip (second paper, Fig. 7A)
+#
+# A PPGDMA strip carries PEGDA on the bottom of its left half (51 µm) and on the top of its
+# right half (102 µm) (`geometries/s-strip.toml`, which documents every choice). In water the
+# thin half curls one way within about a minute, the thick half the other way over several
+# minutes: an S that forms in sequence. Water diffuses in dolfinx into the PEGDA cells
+# (one-way coupling), its concentration sets the eigenstretch λs = (1 + ΩC)^(1/3), and the
+# elastic strip (ν = 0.49, large rotations) is solved at each output time.
+#
+# Run with `env/run python3 demos/s_strip.py [--size MM] [--out DIR]` (about 10 min at the
+# default 0.5 mm grid on 2 cores; `--size 1` for a quick look). Writes `actuation.csv`
+# (time, curvature of each half, PEGDA mean concentration), `curvature.png` (FEM against the
+# 1D model of Eq. 9 for each half) and snapshots.
+
+# +
+import argparse
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+from mpi4py import MPI
+
+from hydrofold.bilayer import curvature
+from hydrofold.bilayer.sequential import SequentialActuation
+from hydrofold.geometry import load_geometry, mesh_plate
+from hydrofold.io import atomic
+from hydrofold.io.render import gather_deformed_grid, render_snapshot
+
+# -
+
+parser = argparse.ArgumentParser(description=__doc__)
+parser.add_argument("--size", type=float, default=0.5, help="in-plane element size, mm")
+parser.add_argument("--out", default="results/s-strip")
+args = parser.parse_args()
+out = Path(args.out)
+rank0 = MPI.COMM_WORLD.rank == 0
+
+# The geometry file is the whole description; only the element size is overridden here.
+
+geometry = load_geometry(Path(__file__).parents[1] / "geometries" / "s-strip.toml")
+geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(geometry.mesh, size=args.size))
+plate = mesh_plate(geometry)
+
+# Each half's curvature: the change of cross-section rotation across it, away from the
+# 1 mm next to the middle where the two stacks meet.
+
+parts = {"thin half": (-10.0, -1.0), "thick half": (1.0, 10.0)}
+analytic = {"thin half": (0.051, 0.584), "thick half": (0.102, 0.533)}  # h1, h2 (mm)
+strip = SequentialActuation(plate, parts)
+times = [2.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0, 600.0]
+snapshot_times = {20.0, 60.0, 240.0, 600.0}
+
+rows = []
+for t in times:
+    start = time.perf_counter()
+    record = strip.advance_to(t)
+    rows.append([t, *record.curvatures.values(), record.mean_concentration])
+    if rank0:
+        values = ", ".join(f"{k} {v:+.4f}/mm" for k, v in record.curvatures.items())
+        print(f"t = {t:6.1f} s: {values}, mean C {record.mean_concentration:.3f} mol/L "
+              f"({record.newton_iterations} Newton its, {time.perf_counter() - start:.1f} s)",
+              flush=True)
+    if t in snapshot_times:
+        grid = gather_deformed_grid(strip.solid.u)
+        if rank0:
+            render_snapshot(out / f"snapshot_t{t:05.0f}s.png", grid, f"S strip, t = {t:g} s")
+
+# Results: a CSV and the curvature of each half against time next to the 1D model (Eq. 9)
+# of a strip with that half's stack. The signs differ: the halves bend to opposite sides.
+
+if rank0:
+    header = "time_s," + ",".join(f"{k.replace(' ', '_')}_curvature_per_mm" for k in parts)
+    lines = [header + ",mean_concentration_mol_per_L"]
+    lines += [",".join(f"{v:.8g}" for v in row) for row in rows]
+    atomic.write_text(out / "actuation.csv", "\n".join(lines) + "\n")
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    data = np.array(rows)
+    t_fine = np.linspace(0, times[-1], 300)
+    for k, (name, (h1, h2)) in enumerate(analytic.items()):
+        fem = np.abs(data[:, 1 + k])
+        ax.plot(data[:, 0], fem / fem[-1], "o-", color=f"C{k}", label=f"{name}: FEM")
+        model = curvature(t_fine, h1, h2)
+        ax.plot(t_fine, model / model[-1], "--", color=f"C{k}", label=f"{name}: Eq. (9)")
+    ax.axhline(0.85, color="k", lw=0.5, ls=":")
+    ax.set_xlabel("time in water (s)")
+    ax.set_ylabel("|κ| / |κ(600 s)|")
+    ax.set_title("S strip: the thin half first")
+    ax.legend(fontsize=8)
+    atomic.write_with(out / "curvature.png", lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    print(f"wrote {out / 'actuation.csv'}, {out / 'curvature.png'} and snapshots")
+strip.destroy()
