@@ -18,13 +18,11 @@ import dataclasses
 import time
 from pathlib import Path
 
-import numpy as np
 from mpi4py import MPI
 
 from hydrofold.bilayer import curvature
-from hydrofold.bilayer.sequential import SequentialActuation
+from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry, mesh_plate
-from hydrofold.io import atomic
 from hydrofold.io.render import gather_deformed_grid, render_snapshot
 
 # -
@@ -42,20 +40,19 @@ geometry = load_geometry(Path(__file__).parents[1] / "geometries" / "s-strip.tom
 geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(geometry.mesh, size=args.size))
 plate = mesh_plate(geometry)
 
-# Each half's curvature: the change of cross-section rotation across it, away from the
-# 1 mm next to the middle where the two stacks meet.
+# Each half's curvature: the change of the thickness fibres' rotation along its centre line,
+# away from the 1 mm next to the middle where the two stacks meet and 0.5 mm from the ends.
 
-parts = {"thin half": (-10.0, -1.0), "thick half": (1.0, 10.0)}
+parts = {"thin half": Part((-9.5, 0.0), (-1.0, 0.0), half_width=1.0),
+         "thick half": Part((1.0, 0.0), (9.5, 0.0), half_width=1.0)}
 analytic = {"thin half": (0.051, 0.584), "thick half": (0.102, 0.533)}  # h1, h2 (mm)
 strip = SequentialActuation(plate, parts)
 times = [2.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0, 600.0]
 snapshot_times = {20.0, 60.0, 240.0, 600.0}
 
-rows = []
 for t in times:
     start = time.perf_counter()
     record = strip.advance_to(t)
-    rows.append([t, *record.curvatures.values(), record.mean_concentration])
     if rank0:
         values = ", ".join(f"{k} {v:+.4f}/mm" for k, v in record.curvatures.items())
         print(f"t = {t:6.1f} s: {values}, mean C {record.mean_concentration:.3f} mol/L "
@@ -69,30 +66,8 @@ for t in times:
 # Results: a CSV and the curvature of each half against time next to the 1D model (Eq. 9)
 # of a strip with that half's stack. The signs differ: the halves bend to opposite sides.
 
+models = {name: (lambda t, h=h: curvature(t, *h)) for name, h in analytic.items()}
+write_actuation(out, strip.records, models, "S strip: the thin half first")
 if rank0:
-    header = "time_s," + ",".join(f"{k.replace(' ', '_')}_curvature_per_mm" for k in parts)
-    lines = [header + ",mean_concentration_mol_per_L"]
-    lines += [",".join(f"{v:.8g}" for v in row) for row in rows]
-    atomic.write_text(out / "actuation.csv", "\n".join(lines) + "\n")
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
-    data = np.array(rows)
-    t_fine = np.linspace(0, times[-1], 300)
-    for k, (name, (h1, h2)) in enumerate(analytic.items()):
-        fem = np.abs(data[:, 1 + k])
-        ax.plot(data[:, 0], fem / fem[-1], "o-", color=f"C{k}", label=f"{name}: FEM")
-        model = curvature(t_fine, h1, h2)
-        ax.plot(t_fine, model / model[-1], "--", color=f"C{k}", label=f"{name}: Eq. (9)")
-    ax.axhline(0.85, color="k", lw=0.5, ls=":")
-    ax.set_xlabel("time in water (s)")
-    ax.set_ylabel("|κ| / |κ(600 s)|")
-    ax.set_title("S strip: the thin half first")
-    ax.legend(fontsize=8)
-    atomic.write_with(out / "curvature.png", lambda tmp: fig.savefig(tmp, format="png", dpi=150))
     print(f"wrote {out / 'actuation.csv'}, {out / 'curvature.png'} and snapshots")
 strip.destroy()

@@ -16,7 +16,8 @@ and film swapped along a valley fold. Stacks keep their layer thicknesses, so th
 one extrusion; the region's boundary follows the cells (align the mesh with it).
 
 Cell tags: layer i (0-based, bottom first) has tag ``i + 1``; in region r, ``REGION_TAG +
-10 r + i``; rim j overrides both with ``RIM_TAG + j``. Facet tags: ``bottom``, ``top``, and the side faces of each named curve.
+10 r + i``; rim j overrides both with ``RIM_TAG + j``. Facet tags: ``bottom``, ``top``,
+and the side faces of each named curve.
 """
 
 from __future__ import annotations

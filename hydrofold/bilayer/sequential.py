@@ -13,13 +13,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import dolfinx
 import numpy as np
+from mpi4py import MPI
 
 from hydrofold.bilayer.diffusion import WaterUptake
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
 from hydrofold.geometry import PlateMesh
+from hydrofold.io import atomic
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
 from hydrofold.model import SwellingSolid, rigid_support
 from hydrofold.solver.snes import EnergyMinimiser
@@ -28,27 +31,54 @@ from hydrofold.solver.snes import EnergyMinimiser
 PAPER_NU = 0.49
 
 
-def section_rotation(u: dolfinx.fem.Function, x: float, tol: float = 1e-8) -> float:
-    """Rotation (rad, about y, positive from +z towards +x) of the material cross-section at
-    reference x: direction of the least-squares line through its deformed nodes, as a
-    function of their reference height. Collective; the same value on every rank."""
+def section_rotation(u: dolfinx.fem.Function, origin, direction, half_width: float,
+                     slab: float) -> float:
+    """Rotation (rad) about the in-plane axis n ⟂ e of the material's thickness fibres at
+    the section through ``origin`` normal to the in-plane unit vector e = ``direction``
+    (positive from +z towards +e). The deformed nodes of the slab |(X − origin)·e| ≤ slab/2,
+    |(X − origin)·n| ≤ half_width are fitted (least squares) as an affine map of their
+    reference coordinates (X·e, X·n, Z); the rotation is that of its Z column. Collective;
+    the same value on every rank."""
     V = u.function_space
     n_owned = V.dofmap.index_map.size_local
     X = V.tabulate_dof_coordinates()[:n_owned]
-    on = np.abs(X[:, 0] - x) < tol
-    values = u.x.array.reshape(-1, 3)[:n_owned][on]
-    z = X[on, 2]
-    xd, zd = X[on, 0] + values[:, 0], z + values[:, 2]
-    # Sums for the two fits x_def = a + b z, z_def = c + d z.
-    local = np.array([len(z), z.sum(), (z * z).sum(), xd.sum(), (xd * z).sum(), zd.sum(),
-                      (zd * z).sum()])
-    n, sz, szz, sx, sxz, sd, sdz = V.mesh.comm.allreduce(local)
-    if n < 2:
-        raise ValueError(f"no cross-section of nodes at x = {x}")
-    denominator = n * szz - sz * sz
-    b = (n * sxz - sz * sx) / denominator
-    d = (n * sdz - sz * sd) / denominator
-    return float(np.arctan2(b, d))
+    e = np.array([direction[0], direction[1], 0.0]) / np.hypot(*direction)
+    n = np.array([-e[1], e[0], 0.0])
+    rel = X - np.array([origin[0], origin[1], 0.0])
+    chosen = (np.abs(rel @ e) <= 0.5 * slab + 1e-9) & (np.abs(rel @ n) <= half_width + 1e-9)
+    basis = np.column_stack([np.ones(chosen.sum()), rel[chosen] @ e, rel[chosen] @ n,
+                             X[chosen, 2]])
+    deformed = X[chosen] + u.x.array.reshape(-1, 3)[:n_owned][chosen]
+    comm = V.mesh.comm
+    normal = comm.allreduce(basis.T @ basis)
+    rhs = comm.allreduce(basis.T @ deformed)
+    if np.linalg.matrix_rank(normal) < 4:
+        raise ValueError(f"too few nodes for a section at {origin} (slab {slab} mm)")
+    fibre = np.linalg.solve(normal, rhs)[3]  # ∂x/∂Z, the deformed thickness direction
+    return float(np.arctan2(fibre @ e, fibre[2]))
+
+
+@dataclass(frozen=True)
+class Part:
+    """A straight band of the plate (mm): from ``start`` to ``end``, ``half_width`` wide on
+    each side; its curvature is the bending about the band's in-plane normal."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    half_width: float
+    spacing: float = 0.5  # mm between the sections; each fits the nodes within ±spacing
+
+    def curvature(self, u: dolfinx.fem.Function) -> float:
+        """Total fibre rotation from start to end per unit reference length (1/mm),
+        unwrapped section by section (a part may curl past half a turn)."""
+        p0, p1 = np.asarray(self.start, float), np.asarray(self.end, float)
+        length = float(np.linalg.norm(p1 - p0))
+        count = max(2, int(np.ceil(length / self.spacing)) + 1)
+        stations = [p0 + s * (p1 - p0) for s in np.linspace(0.0, 1.0, count)]
+        rotations = np.unwrap([section_rotation(u, p, p1 - p0, self.half_width,
+                                                  2 * self.spacing)
+                               for p in stations])
+        return float(rotations[-1] - rotations[0]) / length
 
 
 @dataclass
@@ -62,10 +92,11 @@ class ActuationRecord:
 class SequentialActuation:
     """Water uptake and the quasi-static shape of ``plate`` through time.
 
-    ``parts`` maps a name to the reference x range (mm) whose curvature is reported; the
-    rigid motions are removed by the 3-2-1 support at ``centre`` (mm)."""
+    ``parts`` maps a name to a reference segment (start, end, half width; points in mm)
+    along which the curvature is reported; the rigid motions are removed by the 3-2-1
+    support at ``centre`` (mm)."""
 
-    def __init__(self, plate: PlateMesh, parts: Mapping[str, tuple[float, float]],
+    def __init__(self, plate: PlateMesh, parts: Mapping[str, Part],
                  material: BilayerMaterial = TABLE1, nu: float = PAPER_NU,
                  centre: tuple[float, float] = (0.0, 0.0), prefix: str = "hydrofold_seq_"
                  ) -> None:
@@ -86,19 +117,7 @@ class SequentialActuation:
         self.records: list[ActuationRecord] = []
 
     def curvature(self, part: str) -> float:
-        """Total rotation across the part per unit reference length (1/mm), the rotation
-        unwrapped through every node section in it (a half may curl past half a turn)."""
-        x0, x1 = self.parts[part]
-        stations = self._stations(x0, x1)
-        rotations = np.unwrap([section_rotation(self.solid.u, x) for x in stations])
-        return float(rotations[-1] - rotations[0]) / (stations[-1] - stations[0])
-
-    def _stations(self, x0: float, x1: float) -> np.ndarray:
-        """x of the node sections in [x0, x1] (every rank the same)."""
-        V = self.solid.V
-        x = V.tabulate_dof_coordinates()[: V.dofmap.index_map.size_local, 0]
-        local = np.unique(np.round(x[(x >= x0 - 1e-9) & (x <= x1 + 1e-9)], 9))
-        return np.unique(np.concatenate(V.mesh.comm.allgather(local)))
+        return self.parts[part].curvature(self.solid.u)
 
     def advance_to(self, time: float, first_increment: float = 0.125,
                    max_halvings: int = 8) -> ActuationRecord:
@@ -146,3 +165,41 @@ class SequentialActuation:
     def destroy(self) -> None:
         self.newton.destroy()
         self.water.destroy()
+
+
+def write_actuation(out: Path, records: list[ActuationRecord],
+                    models: Mapping[str, Callable[[np.ndarray], np.ndarray]] | None = None,
+                    title: str = "") -> None:
+    """``actuation.csv`` (time, each part's curvature, PEGDA mean concentration) and
+    ``curvature.png`` (each part's |κ| over its last value against time; dashed, the given
+    1D models κ(t) of a part's stack, e.g. Eq. 9); rank 0 writes."""
+    if MPI.COMM_WORLD.rank != 0 or not records:
+        return
+    names = list(records[0].curvatures)
+    header = ",".join(["time_s", *(f"{n}_curvature_per_mm" for n in names),
+                       "mean_concentration_mol_per_L"])
+    rows = [[r.time, *r.curvatures.values(), r.mean_concentration] for r in records]
+    atomic.write_text(out / "actuation.csv", "\n".join(
+        [header, *(",".join(f"{v:.8g}" for v in row) for row in rows)]) + "\n")
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    data = np.array(rows)
+    t_fine = np.linspace(0.0, data[-1, 0], 300)
+    for k, name in enumerate(names):
+        fem = np.abs(data[:, 1 + k])
+        ax.plot(data[:, 0], fem / fem[-1], "o-", ms=3, color=f"C{k}", label=f"{name}: FEM")
+        if models and name in models:
+            model = models[name](t_fine)
+            ax.plot(t_fine, model / model[-1], "--", color=f"C{k}", label=f"{name}: 1D model")
+    ax.axhline(0.85, color="k", lw=0.5, ls=":")
+    ax.set_xlabel("time in water (s)")
+    ax.set_ylabel("|κ| / |κ(last time)|")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    atomic.write_with(out / "curvature.png", lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    plt.close(fig)

@@ -240,9 +240,9 @@ class Continuation:
                         direction: PETSc.Vec, mu_hi: float, inertia_lo: Inertia,
                         inertia_hi: Inertia) -> tuple[float, Inertia]:
         """Shrink [mu_lo, mu_hi] on the inertia to ``bisection_tol`` (trial points from the
-        eigenvalue nearest zero, see :meth:`_trial_point`) and classify the critical point; then switch
-        branch a little past it (see ``switch_offset``), where the branches have separated
-        but not by much. Returns the state the path continues from."""
+        eigenvalue nearest zero, see :meth:`_trial_point`) and classify the critical point;
+        then switch branch a little past it (see ``switch_offset``), where the branches have
+        separated but not by much. Returns the state the path continues from."""
         s = self.settings
         # The step's start and its tangent stay for predicting the switching state: near
         # mu_c the tangent is ill-conditioned (K is nearly singular along the mode).

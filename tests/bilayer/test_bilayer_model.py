@@ -16,9 +16,9 @@ from hydrofold.bilayer import (
     curvature,
     final_curvature,
     mean_swelling_stretch,
+    model,
     swelling_stretch_profile,
 )
-from hydrofold.bilayer import model
 
 LAMBDA_E = TABLE1.equilibrium_stretch
 

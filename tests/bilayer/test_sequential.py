@@ -7,7 +7,7 @@ import pytest
 from mpi4py import MPI
 
 from hydrofold.bilayer import curvature
-from hydrofold.bilayer.sequential import SequentialActuation, section_rotation
+from hydrofold.bilayer.sequential import Part, SequentialActuation, section_rotation
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
 
 pytestmark = [pytest.mark.dolfinx]
@@ -28,21 +28,26 @@ def _two_halves(length: float = 8.0, size: float = 1.0) -> PlateGeometry:
 
 def test_section_rotation_of_a_rigid_rotation():
     plate = mesh_plate(_two_halves())
-    strip = SequentialActuation(plate, {"left": (-4.0, -0.5)})
+    strip = SequentialActuation(plate, {"left": Part((-3.5, 0.0), (-0.5, 0.0), 0.5)})
     angle = 0.3
     u = strip.solid.u
     X = strip.solid.V.tabulate_dof_coordinates()
     R = np.array([[math.cos(angle), 0, math.sin(angle)], [0, 1, 0],
                   [-math.sin(angle), 0, math.cos(angle)]])
     u.x.array[:] = ((X @ R.T) - X).ravel()
-    assert section_rotation(u, -2.0) == pytest.approx(angle, rel=1e-12)
+    assert section_rotation(u, (-2.0, 0.0), (1.0, 0.0), 0.5, 1.0) == pytest.approx(angle,
+                                                                                 rel=1e-12)
+    # Along y the fibres of this rotation about y do not turn.
+    assert section_rotation(u, (-2.0, 0.0), (0.0, 1.0), 0.5, 1.0) == pytest.approx(0.0,
+                                                                                 abs=1e-12)
     assert strip.curvature("left") == pytest.approx(0.0, abs=1e-12)
     strip.destroy()
 
 
 def test_thin_half_bends_first_and_the_halves_bend_apart():
     plate = mesh_plate(_two_halves(), MPI.COMM_WORLD)
-    strip = SequentialActuation(plate, {"thin": (-4.0, -0.5), "thick": (0.5, 4.0)})
+    strip = SequentialActuation(plate, {"thin": Part((-3.5, 0.0), (-0.5, 0.0), 0.5),
+                                        "thick": Part((0.5, 0.0), (3.5, 0.0), 0.5)})
     early = strip.advance_to(30.0).curvatures
     final = strip.advance_to(3000.0).curvatures
     # Opposite faces: opposite signs; at 30 s the thin half is much nearer its final shape.
