@@ -176,7 +176,7 @@ def write_actuation(out: Path, records: list[ActuationRecord],
     if MPI.COMM_WORLD.rank != 0 or not records:
         return
     names = list(records[0].curvatures)
-    header = ",".join(["time_s", *(f"{n}_curvature_per_mm" for n in names),
+    header = ",".join(["time_s", *(f"{n.replace(' ', '_')}_curvature_per_mm" for n in names),
                        "mean_concentration_mol_per_L"])
     rows = [[r.time, *r.curvatures.values(), r.mean_concentration] for r in records]
     atomic.write_text(out / "actuation.csv", "\n".join(
