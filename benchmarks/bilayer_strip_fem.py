@@ -41,6 +41,7 @@ from hydrofold.bilayer.strip_fem import (
     StripMaterials,
     finite_strain_arc,
 )
+from hydrofold.io import atomic
 
 H1, H2 = 0.051, 0.584  # mm
 SMALL = TABLE1.replace(Omega=TABLE1.Omega / 400)  # λs − 1 = 6.3e-4: small strain
@@ -138,13 +139,15 @@ def width_study(widths: list[float], length: float, size: float,
                "edge_over_eq10": round(m["edge_interior"] / eq10, 5),
                "mid_width_end_over_eq10": round(m["mid_width_end"] / eq10, 5),
                "edge_end_over_eq10": round(m["edge_end"] / eq10, 5),
+               "transverse_over_eq10": round(m["transverse"] / eq10, 5),
                "bending_parameter": round(width**2 * m["mid_width_interior"] / (H1 + H2), 4),
                "plane_strain_linear_over_eq10": 1 + PAPER_NU,
                "plane_strain_arc_over_eq10": round(plane_strain_arc / eq10, 5)}
         rows.append(row)
         say(f"[{label}] width {width:g} mm: mid-width {row['mid_width_over_eq10']}, edge "
-            f"{row['edge_over_eq10']} x Eq. 10 (W² κ / h = {row['bending_parameter']}; "
-            f"{result['dofs']} dofs, {result['wall_seconds']} s)")
+            f"{row['edge_over_eq10']}, across the width {row['transverse_over_eq10']} x Eq. 10 "
+            f"(W² κ / h = {row['bending_parameter']}; {result['dofs']} dofs, "
+            f"{result['wall_seconds']} s)")
     return rows
 
 
@@ -169,22 +172,28 @@ def main() -> None:
         "strip": {**dataclasses.asdict(narrow), "nu": PAPER_NU,
                   "material": dataclasses.asdict(TABLE1)},
     })
+    sections = []
     if not args.skip_validation:
-        results["validation"] = {
-            "paper": validation(narrow, TABLE1, args.times, "paper"),
-            "small_strain_omega_over_400": validation(narrow, SMALL, args.times, "small"),
-        }
+        sections += [("validation", "paper", lambda: validation(narrow, TABLE1, args.times,
+                                                                "paper")),
+                     ("validation", "small_strain_omega_over_400",
+                      lambda: validation(narrow, SMALL, args.times, "small"))]
     if not args.skip_widths:
-        results["widths"] = {
-            "paper": width_study(args.widths, args.length, args.size, TABLE1, "paper"),
-            "small_strain_omega_over_400": width_study(args.widths, args.length, args.size,
-                                                       SMALL, "small"),
-        }
-    if comm.rank == 0:
-        from hydrofold.io import atomic
+        sections += [("widths", "paper", lambda: width_study(args.widths, args.length,
+                                                             args.size, TABLE1, "paper")),
+                     ("widths", "small_strain_omega_over_400",
+                      lambda: width_study(args.widths, args.length, args.size, SMALL,
+                                          "small"))]
+    for group, name, run in sections:  # the file is rewritten after each section
+        results.setdefault(group, {})[name] = run()
+        write(out, results)
 
-        atomic.write_text(out, json.dumps(results, indent=2) + "\n")  # temp file + os.replace
-        print(f"wrote {out}")
+
+def write(out: Path, results: dict) -> None:
+    """Write ``results`` as JSON on rank 0: a temporary file, then os.replace."""
+    if MPI.COMM_WORLD.rank == 0:
+        atomic.write_text(out, json.dumps(results, indent=2) + "\n")
+        print(f"wrote {out}", flush=True)
 
 
 if __name__ == "__main__":

@@ -360,14 +360,33 @@ class BilayerStripFEM:
         """1/R (1/mm) of the least-squares circle through the deformed interface line."""
         return 1.0 / fit_circle(self.interface_line(y))[2]
 
+    def transverse_curvature(self) -> float:
+        """Curvature (1/mm) across the width of the middle cross-section's interface line:
+        1/R of the circle through its deformed (y, z) (mirrored in the quarter model),
+        positive when it bends the same way as along the length (synclastic, a sphere),
+        negative when anticlastic, ~0 for cylindrical bending (plane strain)."""
+        X, u = self._nodes()
+        tol = self._tolerance()
+        on = (np.abs(X[:, 0]) < tol) & (np.abs(X[:, 2] - self.strip.h_passive) < tol)
+        rows = np.concatenate(self.mesh.comm.allgather(
+            np.column_stack([X[on, 1] + u[on, 1], X[on, 2] + u[on, 2]])))
+        if self.strip.quarter:
+            rows = np.concatenate([rows, rows * [-1.0, 1.0]])
+        y, z = rows[:, 0], rows[:, 1]
+        if np.ptp(z) < 1e-12 * self.strip.width:
+            return 0.0
+        sign = -np.sign(np.polyfit(y, z, 2)[0])  # edges below the middle: synclastic
+        return float(sign / fit_circle(rows)[2])
+
     def measure(self) -> dict[str, float]:
         """All curvature measures (1/mm): whole cross-sections, mid-width line, edge line,
-        circle fit of the mid-width interface."""
+        circle fit of the mid-width interface, and across the width at the middle."""
         whole, mid, edge = (self.curvature(y) for y in (None, 0.0, self.strip.width / 2))
         return {"end": whole["end"], "interior": whole["interior"],
                 "mid_width_end": mid["end"], "mid_width_interior": mid["interior"],
                 "edge_end": edge["end"], "edge_interior": edge["interior"],
-                "circle_fit": self.circle_fit_curvature()}
+                "circle_fit": self.circle_fit_curvature(),
+                "transverse": self.transverse_curvature()}
 
     def destroy(self) -> None:
         self.analysis.destroy()
