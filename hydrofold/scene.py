@@ -65,7 +65,7 @@ class SolverSettings:
     quadrature_degree: int = positive(4)
     #: PETSc options (without prefix) overriding the Newton defaults, e.g. snes_rtol.
     petsc: dict[str, str | float | int | bool] = field(default_factory=dict)
-    eigenvalues: int = positive(2)  # eigenpairs computed per state (nearest zero)
+    eigenvalues: int = positive(2)  # eigenpairs computed at a critical point (nearest zero)
 
 
 @dataclass(frozen=True)

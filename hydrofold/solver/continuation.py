@@ -153,12 +153,22 @@ class Continuation:
         self.total_iterations += result.iterations
         return result
 
+    def _eigenvalues_nearest_zero(self, count: int) -> np.ndarray:
+        """The ``count`` eigenvalues nearest zero (solver units, ascending) of the tangent as
+        last updated: subspace iteration on its factorisation, SLEPc if that does not
+        settle."""
+        values = self.analysis.eigenvalues_nearest_zero(count)
+        if values is None:
+            modes = self.analysis.modes_nearest_zero(count)
+            for v in modes.vectors:
+                v.destroy()
+            values = modes.eigenvalues
+        return values
+
     def _lowest_eigenvalue(self, negative: int) -> float:
-        """Lowest of the eigenvalues nearest zero (asks for all negative ones and more)."""
-        modes = self.analysis.modes_nearest_zero(negative + self.eigenvalue_count)
-        for v in modes.vectors:
-            v.destroy()
-        values = modes.eigenvalues
+        """Lowest of the eigenvalues nearest zero (asks for all negative ones and the
+        smallest positive one, which a critical point's bracket needs)."""
+        values = self._eigenvalues_nearest_zero(negative + 1)
         if not len(values):
             return float("nan")
         self._last_eigenvalues = values
@@ -379,10 +389,8 @@ class Continuation:
                       for sign in (1.0, -1.0)]
         self._set_state(mu, x_unstable)
         self.analysis.update()
-        lowest = self.analysis.modes_nearest_zero(target.negative + 1)
-        sigma = 2.0 * abs(min(float(lowest.eigenvalues.min()), 0.0))
-        for v in lowest.vectors:
-            v.destroy()
+        lowest = self._eigenvalues_nearest_zero(target.negative + 1)
+        sigma = 2.0 * abs(min(float(lowest.min()), 0.0))
         self.minimiser.shift_matrix = self.analysis.mass_matrix()
         attempts = []
         self._last_switch_its = 0

@@ -6,9 +6,10 @@
 * Modes: the eigenpairs of K φ = λ M φ nearest zero (SLEPc, shift-and-invert), M the L² mass
   matrix, so λ has units of stiffness per volume (MPa/mm² after scaling back) and does not
   depend on the mesh size the way the eigenvalues of K alone would.
-* Next to a critical point the eigenvalue nearest zero is estimated by subspace iteration on
-  the factorisation already made for the inertia (:meth:`TangentAnalysis.
-  nearest_zero_estimate`): a few triangular solves, where SLEPc would factorise again.
+* The eigenvalues nearest zero of every state on the path, and the crossing eigenvalue next
+  to a critical point, come from subspace iteration on the factorisation already made for
+  the inertia (:meth:`TangentAnalysis.eigenvalues_nearest_zero`): a few triangular solves,
+  where SLEPc would factorise again. SLEPc computes the modes at critical points.
 * Type of a critical point: a mode orthogonal to the load vector ∂R/∂mu is a bifurcation
   (a new branch crosses the path), otherwise a limit point (the path folds back).
 """
@@ -141,68 +142,77 @@ class TangentAnalysis:
         order = np.argsort(values)
         return Modes(np.asarray(values)[order], [vectors[i] for i in order])
 
+    def eigenvalues_nearest_zero(self, count: int, tol: float = 1e-6,
+                                 max_iterations: int = 30, guards: int = 2) -> np.ndarray | None:
+        """The ``count`` eigenvalues of K φ = λ M φ nearest zero (scaled units, ascending),
+        K as last updated, by subspace iteration on the factorisation made for the inertia
+        (see :meth:`_subspace_iteration`); None if they do not settle to ``tol``."""
+        def nearest(values: np.ndarray) -> np.ndarray:
+            return np.sort(values[np.argsort(np.abs(values))[:count]])
+        return self._subspace_iteration(count + guards, nearest, tol, max_iterations)
+
     def nearest_zero_estimate(self, sign: float, tol: float = 1e-3, max_iterations: int = 10,
                               guards: int = 2) -> float:
         """Estimate of the eigenvalue of K φ = λ M φ of the given sign nearest zero (scaled
-        units), K as last updated, by subspace iteration on 1 + ``guards`` vectors
-        warm-started from the previous call's: cheap (triangular solves with the
-        factorisation made for the inertia, no new one), accurate when that eigenvalue is
-        well separated, as next to a critical point. NaN if the Ritz value does not settle
-        to ``tol`` (relative) or none has that sign."""
+        units), K as last updated (see :meth:`_subspace_iteration`); NaN if it does not
+        settle to ``tol`` (relative) or none has that sign."""
+        def nearest(values: np.ndarray) -> np.ndarray:
+            return np.array([nearest_of_sign(values, sign)])
+        found = self._subspace_iteration(1 + guards, nearest, tol, max_iterations)
+        return float("nan") if found is None else float(found[0])
+
+    def _subspace_iteration(self, size: int, watched, tol: float, max_iterations: int
+                            ) -> np.ndarray | None:
+        """Subspace iteration with K⁻¹M on ``size`` vectors, warm-started from the previous
+        call's block (padded with random vectors): cheap, since K⁻¹ is a pair of triangular
+        solves with the factorisation already made, where SLEPc would factorise again.
+        Each iteration maps the block V to Y = K⁻¹ M V and takes the Ritz pairs of (K, M) on
+        span Y from Yᵀ K Y = Yᵀ M V and Yᵀ M Y: one solve and one product with M per vector.
+        Stops when ``watched(ritz_values)`` changes by at most ``tol`` (relative) between
+        two iterations and returns it; None if that does not happen in ``max_iterations``.
+        The eigenvalues nearest zero converge like (λ/λ_size+1)^k: fast when the block
+        reaches past a gap, as next to a critical point."""
         M = self.mass_matrix()
         block = self._block
-        while len(block) < 1 + guards:
+        rng = np.random.default_rng([len(block), self.A.getComm().rank])
+        while len(block) < size:
             v = self.A.createVecRight()
-            v.setRandom()
+            v.array[:] = rng.standard_normal(v.getLocalSize())  # distinct on every rank
             dolfinx.fem.petsc.set_bc(v, self.minimiser.bcs, alpha=0.0)
             block.append(v)
-        work = block[0].duplicate()
-        previous, estimate = None, float("nan")
-        for _ in range(max_iterations):
-            images = []
-            for v in block:
-                M.mult(v, work)
-                y = v.duplicate()
-                self.ksp.solve(work, y)
-                images.append(y)
-                v.destroy()
-            values, block = self._rayleigh_ritz(images, M)
-            nearest = nearest_of_sign(values, sign)
-            if previous is not None and abs(nearest - previous) <= tol * abs(nearest):
-                estimate = nearest
-                break
-            previous = nearest
-        work.destroy()
-        self._block = block
-        return estimate
-
-    def _rayleigh_ritz(self, basis: list[PETSc.Vec], M: PETSc.Mat
-                       ) -> tuple[np.ndarray, list[PETSc.Vec]]:
-        """Ritz pairs of (K, M) on span(basis) (consumed): the basis is M-orthonormalised
-        (Gram–Schmidt, twice), then the projected K is diagonalised."""
-        work = basis[0].duplicate()
-        for i, v in enumerate(basis):
-            for _ in range(2):
-                M.mult(v, work)
-                for q in basis[:i]:
-                    v.axpy(-q.dot(work), q)
-            M.mult(v, work)
-            v.scale(1.0 / np.sqrt(v.dot(work)))
-        n = len(basis)
-        Kr = np.empty((n, n))
-        for j, v in enumerate(basis):
-            self.A.mult(v, work)
-            Kr[:, j] = [q.dot(work) for q in basis]
-        values, C = scipy.linalg.eigh(0.5 * (Kr + Kr.T))
-        ritz = []
-        for k in range(n):
-            v = basis[0].duplicate()
-            v.set(0.0)
-            v.maxpy(C[:, k], basis)
-            ritz.append(v)
-        for v in (*basis, work):
+        for v in block[size:]:
             v.destroy()
-        return values, ritz
+        del block[size:]
+        Mv = [M.createVecLeft() for _ in block]
+        for v, w in zip(block, Mv):
+            M.mult(v, w)
+        previous, found = None, None
+        with TIMINGS.measure("eigen_subspace"):
+            for _ in range(max_iterations):
+                Y = [v.duplicate() for v in block]
+                MY = [v.duplicate() for v in block]
+                for y, my, w in zip(Y, MY, Mv):
+                    self.ksp.solve(w, y)
+                    M.mult(y, my)
+                Kr = np.array([[y.dot(w) for w in Mv] for y in Y])
+                Mr = np.array([[y.dot(my) for my in MY] for y in Y])
+                values, C = scipy.linalg.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+                for v, w, k in zip(block, Mv, range(size)):
+                    v.set(0.0)
+                    v.maxpy(C[:, k], Y)
+                    w.set(0.0)
+                    w.maxpy(C[:, k], MY)
+                for v in (*Y, *MY):
+                    v.destroy()
+                current = watched(values)
+                if (previous is not None and np.all(np.isfinite(current))
+                        and np.all(np.abs(current - previous) <= tol * np.abs(current))):
+                    found = current
+                    break
+                previous = current
+        for w in Mv:
+            w.destroy()
+        return found
 
     def load_alignment(self, mode: PETSc.Vec) -> float:
         """|φ·∂R/∂mu| / (‖φ‖ ‖∂R/∂mu‖): ≈ 0 at a bifurcation, O(1) at a limit point."""

@@ -1,0 +1,47 @@
+"""Eigenvalues of the tangent: the subspace iteration on the shared factorisation against
+SLEPc's shift-and-invert, and the inertia count against them."""
+
+import numpy as np
+import pytest
+import ufl
+
+from hydrofold.solver.snes import EnergyMinimiser
+from hydrofold.solver.stability import TangentAnalysis
+from tests.solver.test_snes_smoke import neo_hookean_block
+
+pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
+
+
+@pytest.fixture(scope="module")
+def analysis():
+    """The sheared block's tangent at its equilibrium, factorised."""
+    u, energy, bcs = neo_hookean_block(shear=0.3)
+    minimiser = EnergyMinimiser(energy, u, bcs, prefix="stability_test_")
+    assert minimiser.solve().converged
+    x = ufl.SpatialCoordinate(u.function_space.mesh)
+    analysis = TangentAnalysis(minimiser, x[0] * ufl.dx)  # load form unused here
+    analysis.update()
+    yield analysis
+    analysis.destroy()
+    minimiser.destroy()
+
+
+def test_subspace_iteration_matches_slepc(analysis):
+    reference = analysis.modes_nearest_zero(3)
+    for v in reference.vectors:
+        v.destroy()
+    assert len(reference.eigenvalues) == 3
+    values = analysis.eigenvalues_nearest_zero(3, tol=1e-10, max_iterations=200)
+    assert values is not None
+    np.testing.assert_allclose(values, reference.eigenvalues, rtol=1e-8)
+    # Warm-started from that block, a second call settles at once to the same values.
+    again = analysis.eigenvalues_nearest_zero(3, tol=1e-10, max_iterations=3)
+    np.testing.assert_allclose(again, reference.eigenvalues, rtol=1e-8)
+
+
+def test_estimate_of_sign_and_inertia_agree(analysis):
+    assert analysis.inertia().negative == 0  # a clamped, sheared block is stable
+    positive = analysis.nearest_zero_estimate(1.0, tol=1e-8, max_iterations=100)
+    values = analysis.eigenvalues_nearest_zero(1, tol=1e-10, max_iterations=200)
+    assert positive == pytest.approx(values[0], rel=1e-6)
+    assert np.isnan(analysis.nearest_zero_estimate(-1.0, max_iterations=5))
