@@ -11,8 +11,9 @@ finite-strain arc references that explain the gap at the paper's swelling.
 Width study: strips of ``--widths`` mm at the paper's swelling and at Ω/400 (quarter model
 with mirror conditions; in-plane size min(size, width/4)): curvature along the mid-width line
 and along the edge against Eq. (10), and the plane-strain references.
-Results go to benchmarks/results/bilayer_strip_fem.json (written atomically; a run with
---skip-... keeps the other section of an existing file).
+Results go to benchmarks/results/bilayer_strip_fem.json, rewritten atomically after each
+section; a run with --skip-... keeps the other sections of an existing file, and
+``provenance`` records the command, machine and date of each section.
 """
 
 from __future__ import annotations
@@ -165,13 +166,11 @@ def main() -> None:
     out = Path(args.out)
     results = json.loads(out.read_text()) if out.exists() else {}
     narrow = StripGeometry(length=args.length, size=args.size)
-    results.update({
-        "command": f"{COMMAND} {' '.join(sys.argv[1:])}".strip(),
-        "machine": f"{platform.node()} ({platform.machine()}), {comm.size} rank(s)",
-        "date": time.strftime("%Y-%m-%d"),
-        "strip": {**dataclasses.asdict(narrow), "nu": PAPER_NU,
-                  "material": dataclasses.asdict(TABLE1)},
-    })
+    command = f"{COMMAND} {' '.join(sys.argv[1:])}".strip()
+    machine = f"{platform.node()} ({platform.machine()}), {comm.size} rank(s)"
+    results["strip"] = {**dataclasses.asdict(narrow), "nu": PAPER_NU,
+                        "material": dataclasses.asdict(TABLE1),
+                        "small_strain_material": dataclasses.asdict(SMALL)}
     sections = []
     if not args.skip_validation:
         sections += [("validation", "paper", lambda: validation(narrow, TABLE1, args.times,
@@ -186,6 +185,8 @@ def main() -> None:
                                           "small"))]
     for group, name, run in sections:  # the file is rewritten after each section
         results.setdefault(group, {})[name] = run()
+        results.setdefault("provenance", {})[f"{group}.{name}"] = {
+            "command": command, "machine": machine, "date": time.strftime("%Y-%m-%d")}
         write(out, results)
 
 

@@ -70,7 +70,7 @@ from hydrofold.model import point_constraints
 from hydrofold.solver.snes import EnergyMinimiser, SolveResult
 from hydrofold.solver.stability import TangentAnalysis
 
-ACTIVE, PASSIVE = "PEGDA", "PPGDMA"
+ACTIVE, PASSIVE = "pegda", "ppgdma"  # material names, as in hydrofold.bilayer.diffusion
 #: Poisson's ratio of both rubbers in the paper's ABAQUS model ("to approximate the
 #: incompressible behaviour of rubbers").
 PAPER_NU = 0.49
