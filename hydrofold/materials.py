@@ -177,7 +177,9 @@ class EigenstrainConstants:
 
 
 def eigenstrain_energy_density(
-    F: ufl.core.expr.Expr, c: EigenstrainConstants
+    F: ufl.core.expr.Expr, c: EigenstrainConstants, stretch: ufl.core.expr.Expr | None = None
 ) -> ufl.core.expr.Expr:
-    """λs³ ψ(F/λs) per reference volume, MPa (ψ: :func:`neo_hookean_energy_density`)."""
-    return c.stretch**3 * neo_hookean_energy_density(F / c.stretch, c.elastic)
+    """λs³ ψ(F/λs) per reference volume, MPa (ψ: :func:`neo_hookean_energy_density`);
+    λs is ``c.stretch`` unless ``stretch`` (e.g. a ufl.variable of it) is given."""
+    stretch = c.stretch if stretch is None else stretch
+    return stretch**3 * neo_hookean_energy_density(F / stretch, c.elastic)

@@ -131,13 +131,46 @@ class SwellingSolid:
         for constants in self.gel_constants.values():
             constants.mu.value = value
 
+    @property
+    def load(self) -> float:
+        """The continuation parameter: the gels' chemical potential :attr:`mu` or, in a
+        solid without gel, the eigenstretch λs shared by its uniformly swelling
+        eigenstrain materials (free-swelling PEGDA/PPGDMA plates)."""
+        if self.gel_constants:
+            return self.mu
+        values = {float(c.stretch.value) for c in self._uniform_eigenstrains()}
+        return values.pop() if len(values) == 1 else float("nan")
+
+    @load.setter
+    def load(self, value: float) -> None:
+        if self.gel_constants:
+            self.mu = value
+            return
+        for c in self._uniform_eigenstrains():
+            c.stretch.value = value
+
+    def _uniform_eigenstrains(self) -> list[EigenstrainConstants]:
+        uniform = [c for c in self.eigenstrain_constants.values()
+                   if isinstance(c.stretch, dolfinx.fem.Constant)]
+        if not uniform:
+            raise ValueError("no load parameter: the solid has neither a gel nor an "
+                             "eigenstrain material with a uniform stretch")
+        return uniform
+
     def load_derivative_energy(self) -> ufl.Form:
-        """∂(Π/S)/∂mu as a form: −Σ_gels ∫ kT/v (J_dry − 1)/λ0³ dX / S (linear in mu)."""
+        """∂(Π/S)/∂load as a form. Gels: −Σ_gels ∫ kT/v (J_dry − 1)/λ0³ dX / S (linear in
+        mu); otherwise Σ ∫ ∂(λs³ ψ(F/λs))/∂λs dX / S over the uniform eigenstrains."""
         F = self.deformation_gradient()
         total = 0
         for name, c in self.gel_constants.items():
             J_dry = ufl.det(c.lam0 * F)
             total += -c.kT_over_v * (J_dry - 1) / c.lam0**3 * self.measures[name]
+        if not self.gel_constants:
+            for name, c in self.eigenstrain_constants.items():
+                if c in self._uniform_eigenstrains():
+                    stretch = ufl.variable(c.stretch)
+                    density = eigenstrain_energy_density(F, c, stretch)
+                    total += ufl.diff(density, stretch) * self.measures[name]
         return self._inverse_scale * total
 
 

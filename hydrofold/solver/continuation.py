@@ -1,4 +1,8 @@
-"""Continuation in the chemical potential with stability detection and branch switching.
+"""Continuation in the load parameter with stability detection and branch switching.
+
+The parameter is the solid's :attr:`~hydrofold.model.SwellingSolid.load`: the chemical
+potential mu of the gels (called mu below), or the eigenstretch λs of a gel-free swelling
+solid (the PEGDA/PPGDMA plates of :mod:`hydrofold.bilayer.plates`).
 
 Each step: tangent predictor du/dmu = −K⁻¹ ∂R/∂mu (K factorised at the last converged state),
 SNES corrector, then the inertia of the new tangent. The step grows when Newton is fast and
@@ -134,7 +138,7 @@ class Continuation:
         return self.solid.u.x.petsc_vec
 
     def _set_state(self, mu: float, x: PETSc.Vec) -> None:
-        self.solid.mu = mu
+        self.solid.load = mu
         x.copy(self.u)
         self.solid.u.x.scatter_forward()
 
@@ -194,7 +198,7 @@ class Continuation:
         s = self.settings
         sign = 1.0 if s.mu_end > s.mu_start else -1.0
         mu = s.mu_start
-        self.solid.mu = mu
+        self.solid.load = mu
         load = self.analysis.load_vector()
         self.minimiser.snes.setTolerances(atol=s.mu_tolerance * load.norm())
         load.destroy()

@@ -1,0 +1,435 @@
+"""Directional bending of free-swelling PEGDA/PPGDMA polygon plates (second paper, Figs. 8-9).
+
+A plate (a geometry file with a ``pegda`` layer on a ``ppgdma`` layer) swells by a uniform
+eigenstretch λs in its PEGDA (the paper's "constant volume expansion", no diffusion), raised
+from 1 to the equilibrium stretch of Eq. 5 by :class:`~hydrofold.solver.continuation.
+Continuation` with the inertia check and branch switching. Small mismatch bends the plate
+into a nearly spherical cap; at a bifurcation it turns nearly cylindrical, about one axis.
+That axis is read off the curvature tensor at the centre. The alternative axis (the chosen
+one turned by 90°) is imposed by holding points of that line at z = 0, as the paper
+"imposes extra constraints", and the two total elastic energies are compared.
+
+Support (free swelling): the centre node is fixed, u_y = 0 at (arm, 0) stops in-plane
+rotation, u_z = 0 at centre + arm·e and centre + arm·n (e the axis direction, n ⟂ e) stops
+the two tilts: a rigid-motion support, no reactions. Units: mm, MPa, mJ.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import dolfinx
+import dolfinx.fem.petsc
+import numpy as np
+import ufl
+from mpi4py import MPI
+
+from hydrofold.bilayer.model import TABLE1, BilayerMaterial, swelling_stretch
+from hydrofold.geometry import PlateMesh
+from hydrofold.materials import EigenstrainParameters, ElasticParameters
+from hydrofold.model import SwellingSolid, point_constraints
+from hydrofold.solver.continuation import Continuation, ContinuationSettings, CriticalPoint
+from hydrofold.solver.snes import EnergyMinimiser
+
+#: Poisson's ratio of both rubbers in the paper's FEM ("to approximate incompressibility").
+PAPER_NU = 0.49
+ACTIVE, PASSIVE = "pegda", "ppgdma"  # layer material names in the plate geometry files
+
+
+@dataclass(frozen=True)
+class PlateLoading:
+    """The path in λs and its step control (λs − 1 is ~0.2 at the paper's swelling)."""
+
+    stretch_end: float = float(swelling_stretch(TABLE1.C0, TABLE1))
+    step: float = 0.004
+    max_step: float = 0.02
+    min_step: float = 1e-6
+    bisection_tol: float = 1e-5
+    perturbation: float = 0.1  # switching amplitude, in plate thicknesses
+    max_switch_attempts: int = 2  # amplitudes ×1, ×2, each sign
+
+    def settings(self) -> ContinuationSettings:
+        return ContinuationSettings(
+            mu_start=1.0, mu_end=self.stretch_end, step=self.step, max_step=self.max_step,
+            min_step=self.min_step, bisection_tol=self.bisection_tol,
+            perturbation=self.perturbation, max_switch_attempts=self.max_switch_attempts)
+
+
+@dataclass
+class PlateState:
+    """One converged state: λs, curvature tensor at the centre (1/mm), energy (mJ)."""
+
+    stretch: float
+    kind: str
+    negative_eigenvalues: int
+    curvatures: tuple[float, float]  # principal, |κ1| ≥ |κ2|
+    axis_deg: float  # direction of the bending axis (the κ2 direction), degrees in [0, 180)
+    energy: float
+
+
+@dataclass
+class BendingResult:
+    """A run to the final swelling: its path, critical points and final state."""
+
+    states: list[PlateState]
+    critical: list[CriticalPoint] = field(default_factory=list)
+    constrained_axis_deg: float | None = None
+
+    @property
+    def final(self) -> PlateState:
+        return self.states[-1]
+
+
+def plate_solid(plate: PlateMesh, material: BilayerMaterial = TABLE1,
+                nu: float = PAPER_NU) -> SwellingSolid:
+    """PEGDA (eigenstrain neo-Hookean, λs = 1 to start) on PPGDMA (neo-Hookean)."""
+    parameters = {ACTIVE: EigenstrainParameters(material.E1, nu, 1.0),
+                  PASSIVE: ElasticParameters(material.E2, nu)}
+    unknown = sorted(set(plate.materials) - set(parameters))
+    if unknown:
+        raise ValueError(f"plate geometry {plate.geometry.name!r}: materials {unknown} not "
+                         f"allowed; a plate has layers of {sorted(parameters)}")
+    return SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
+                         {k: parameters[k] for k in plate.materials},
+                         degree=plate.geometry.mesh.degree)
+
+
+def axis_support(V: dolfinx.fem.FunctionSpace, axis_deg: float, arm: float,
+                 held: Sequence[float] = ()) -> list[dolfinx.fem.DirichletBC]:
+    """The rigid-motion support of the module docstring in the frame of the axis at
+    ``axis_deg``, plus u_z = 0 at the points at the signed distances ``held`` (mm) from the
+    centre along the axis (the constraint that imposes bending about it). Bottom face."""
+    a = np.radians(axis_deg)
+    e, n = np.array([np.cos(a), np.sin(a), 0.0]), np.array([-np.sin(a), np.cos(a), 0.0])
+    bcs = (point_constraints(V, (0.0, 0.0, 0.0), (0, 1, 2))
+           + point_constraints(V, (arm, 0.0, 0.0), (1,))
+           + point_constraints(V, arm * e, (2,))
+           + point_constraints(V, arm * n, (2,)))
+    for d in held:
+        bcs += point_constraints(V, d * e, (2,))
+    return bcs
+
+
+def curvature_at_centre(u: dolfinx.fem.Function, radius: float) -> np.ndarray:
+    """Curvature tensor (1/mm, 2 × 2, in the reference x-y frame) of the deformed bottom face
+    at the centre: its nodes within ``radius`` of the centre are fitted by a quartic graph
+    z(p, q) = c + g·(p, q) + ½ (p, q) κ (p, q)ᵀ + cubic + quartic terms in a frame whose z is
+    the fitted normal (two passes: the first finds the normal). The higher terms keep κ
+    exact to O((κ r)⁴) where a plain quadric is off by ~(κ r)²/4 (8 % at κ r = 0.6).
+    Collective; the same on every rank. Needs at least 25 nodes in the disc."""
+    V = u.function_space
+    n_owned = V.dofmap.index_map.size_local
+    X = V.tabulate_dof_coordinates()[:n_owned]
+    near = (np.abs(X[:, 2]) < 1e-9) & (np.hypot(X[:, 0], X[:, 1]) <= radius)
+    x = X[near] + u.x.array.reshape(-1, 3)[:n_owned][near]
+    comm = V.mesh.comm
+    count = comm.allreduce(len(x))
+    if count < 25:
+        raise ValueError(f"curvature fit: only {count} bottom-face nodes within {radius} mm "
+                         "of the centre (need 25); use a larger radius or a finer mesh")
+    centre = comm.allreduce(x.sum(axis=0)) / count
+    frame = np.eye(3)
+    for _ in range(2):
+        p, q, z = ((x - centre) @ frame.T).T  # coordinates in the current frame
+        basis = np.column_stack([p**i * q**j for d in range(5) for i, j in
+                                 ((d - j, j) for j in range(d + 1))])
+        coef = np.linalg.solve(comm.allreduce(basis.T @ basis), comm.allreduce(basis.T @ z))
+        normal = frame.T @ np.array([-coef[1], -coef[2], 1.0])
+        normal /= np.linalg.norm(normal)
+        t1 = frame[0] - (frame[0] @ normal) * normal
+        t1 /= np.linalg.norm(t1)
+        frame = np.array([t1, np.cross(normal, t1), normal])
+    # basis order: 1, p, q, p², pq, q², ...: z = ... + c3 p² + c4 pq + c5 q²
+    kappa = np.array([[2 * coef[3], coef[4]], [coef[4], 2 * coef[5]]])
+    # Back to the reference in-plane frame (the tangent frame is nearly aligned with it).
+    R = frame[:2, :2]
+    return R.T @ kappa @ R
+
+
+def principal(kappa: np.ndarray) -> tuple[tuple[float, float], float]:
+    """Principal curvatures (|κ1| ≥ |κ2|) and the bending-axis angle: the direction of κ2
+    (the generator of a cylinder), degrees in [0, 180)."""
+    values, vectors = np.linalg.eigh(kappa)
+    order = np.argsort(-np.abs(values))
+    k1, k2 = values[order]
+    generator = vectors[:, order[1]]
+    return (float(k1), float(k2)), float(np.degrees(np.arctan2(generator[1], generator[0])) % 180)
+
+
+def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
+                material: BilayerMaterial = TABLE1, nu: float = PAPER_NU,
+                constrained_axis_deg: float | None = None, fit_radius: float = 1.5,
+                arm: float = 1.0, progress=None) -> tuple[BendingResult, SwellingSolid]:
+    """Swell the plate to ``loading.stretch_end``. Free (stability and branch switching on)
+    or, with ``constrained_axis_deg``, bending imposed about that axis by u_z = 0 at ±0.4
+    and ±0.8 of the plate's inradius along it. Returns the result and the solid in its
+    final state (call ``minimiser``-free; the solver objects are destroyed)."""
+    solid = plate_solid(plate, material, nu)
+    inradius = float(plate.geometry.outline.distance(np.zeros((1, 2)))[0])
+    axis = 0.0 if constrained_axis_deg is None else constrained_axis_deg
+    held = () if constrained_axis_deg is None else [s * f * inradius for s in (-1, 1)
+                                                    for f in (0.4, 0.8)]
+    bcs = axis_support(solid.V, axis, arm, held)
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs,
+                                prefix=f"hf_plate_{plate.geometry.name.replace('-', '_')}_")
+    settings = loading.settings()
+    if constrained_axis_deg is not None:  # the imposed shape is followed, not left
+        settings = dataclasses.replace(settings, switch_branch=False)
+    result = BendingResult([], constrained_axis_deg=constrained_axis_deg)
+
+    def on_state(record, solid: SwellingSolid) -> None:
+        curvatures, axis_deg = principal(curvature_at_centre(solid.u, fit_radius))
+        result.states.append(PlateState(record.mu, record.kind, record.negative_eigenvalues,
+                                        curvatures, axis_deg, record.energy))
+        if progress is not None:
+            progress(result.states[-1])
+
+    path = Continuation(solid, minimiser, settings, length_scale=plate.geometry.thickness,
+                        on_state=on_state,
+                        on_critical=lambda point, modes: result.critical.append(point))
+    try:
+        path.run()
+    finally:
+        path.destroy()
+        minimiser.destroy()
+    return result, solid
+
+
+def cell_energies(solid: SwellingSolid) -> np.ndarray:
+    """Elastic energy (mJ = MPa mm³) of each owned cell: ∫ ψ dX per cell."""
+    Q = dolfinx.fem.functionspace(solid.mesh, ("DG", 0))
+    q = ufl.TestFunction(Q)
+    form = sum(density * q * solid.measures[name] for name, density in solid.densities.items())
+    vector = dolfinx.fem.petsc.assemble_vector(dolfinx.fem.form(form))
+    n = Q.dofmap.index_map.size_local
+    values = vector.array[:n].copy()
+    vector.destroy()
+    return values
+
+
+def areal_energy_density(solid: SwellingSolid) -> tuple[np.ndarray, np.ndarray] | None:
+    """Energy per reference area (mJ/mm²) of each column of cells through the thickness,
+    with the column's footprint (k × 4 × 2 corner coordinates, mm), on rank 0 (else None).
+    The plate is an extrusion, so the cells of a column share their footprint."""
+    mesh = solid.mesh
+    n = mesh.topology.index_map(3).size_local
+    energies = cell_energies(solid)
+    vertices = dolfinx.mesh.entities_to_geometry(mesh, 3, np.arange(n, dtype=np.int32))
+    bottom = np.array([_footprint(mesh.geometry.x[v]) for v in vertices]).reshape(-1, 4, 2)
+    gathered = mesh.comm.gather((bottom, energies), root=0)
+    if mesh.comm.rank != 0:
+        return None
+    footprints = np.concatenate([g[0] for g in gathered])
+    energies = np.concatenate([g[1] for g in gathered])
+    keys = np.round(footprints.mean(axis=1), 6)
+    unique, index = np.unique(keys, axis=0, return_inverse=True)
+    index = index.ravel()
+    total = np.bincount(index, weights=energies)
+    first = np.zeros(len(unique), dtype=int)
+    first[index[::-1]] = np.arange(len(index))[::-1]
+    shapes = footprints[first]
+    p = shapes
+    area = 0.5 * np.abs(np.sum(p[:, :, 0] * np.roll(p[:, :, 1], -1, axis=1)
+                               - np.roll(p[:, :, 0], -1, axis=1) * p[:, :, 1], axis=1))
+    return shapes, total / area
+
+
+def _footprint(corners: np.ndarray) -> np.ndarray:
+    """The 4 lowest of a hexahedron's 8 corners (x, y), in order around their centre."""
+    low = corners[np.argsort(corners[:, 2])[:4], :2]
+    angle = np.arctan2(*(low - low.mean(axis=0)).T[::-1])
+    return low[np.argsort(angle)]
+
+
+def edge_energy_ratios(outline: np.ndarray, shapes: np.ndarray, density: np.ndarray,
+                       band: float) -> list[float]:
+    """For each edge of the polygon ``outline`` (k × 2, in order), the mean areal energy
+    density of the columns within ``band`` of the edge's middle 60 %, divided by that of the
+    interior (farther than 2·band from every edge). Below 1: the edge relaxes (edge
+    effect)."""
+    centres = shapes.mean(axis=1)
+    k = len(outline)
+    distances = []
+    for i in range(k):
+        a, b = outline[i], outline[(i + 1) % k]
+        t = np.clip((centres - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+        distances.append((t, np.linalg.norm(centres - (a + t[:, None] * (b - a)), axis=1)))
+    nearest = np.min([d for _, d in distances], axis=0)
+    interior = density[nearest > 2 * band].mean()
+    ratios = []
+    for t, d in distances:
+        chosen = (d <= band) & (t > 0.2) & (t < 0.8)
+        ratios.append(float(density[chosen].mean() / interior))
+    return ratios
+
+
+# -- the study: the free run and bending imposed about each candidate axis -------------------
+@dataclass
+class AxisComparison:
+    """The free run and runs with bending imposed about candidate axes (degrees from +x)."""
+
+    name: str
+    free: BendingResult
+    imposed: dict[float, BendingResult]
+    edge_ratios: dict[str, list[float]]  # run label → per outline edge
+
+    def runs(self) -> dict[str, BendingResult]:
+        return {"free": self.free, **{f"axis {a:g}°": r for a, r in self.imposed.items()}}
+
+    @property
+    def preferred_axis(self) -> float:
+        """The candidate axis of lowest imposed energy."""
+        return min(self.imposed, key=lambda a: self.imposed[a].final.energy)
+
+    @property
+    def energy_saving(self) -> float:
+        """(E_other − E_preferred) / E_other over the two candidates of lowest energy."""
+        energies = sorted(r.final.energy for r in self.imposed.values())
+        return (energies[1] - energies[0]) / energies[1]
+
+
+def outline_polygon(plate: PlateMesh) -> np.ndarray:
+    """Corners of a polygon or rectangle outline, in order (mm)."""
+    shape = plate.geometry.outline
+    if shape.kind == "polygon":
+        return np.asarray(shape.points, dtype=float)
+    if shape.kind == "rectangle":
+        (cx, cy), w, h = shape.center, 0.5 * shape.width, 0.5 * shape.height
+        return np.array([[cx - w, cy - h], [cx + w, cy - h], [cx + w, cy + h], [cx - w, cy + h]])
+    raise ValueError(f"plate geometry {plate.geometry.name!r}: outline kind {shape.kind!r} "
+                     "not allowed for the edge analysis; use 'polygon' or 'rectangle'")
+
+
+def compare_axes(plate: PlateMesh, axes: Sequence[float] = (90.0, 0.0),
+                 loading: PlateLoading = PlateLoading(), band: float = 1.0,
+                 progress=None) -> tuple[AxisComparison, dict]:
+    """The free run, then one run per candidate axis with bending imposed about it.
+    Returns the comparison and, on rank 0, the energy maps {label: (shapes, density)}
+    (``band``, mm: the edge band of :func:`edge_energy_ratios`)."""
+    polygon = outline_polygon(plate)
+    maps, ratios, results = {}, {}, {}
+    for axis in (None, *axes):
+        label = "free" if axis is None else f"axis {axis:g}°"
+        result, solid = run_bending(plate, loading, constrained_axis_deg=axis,
+                                    progress=None if progress is None
+                                    else (lambda s, label=label: progress(label, s)))
+        results[axis] = result
+        gathered = areal_energy_density(solid)
+        if gathered is not None:
+            maps[label] = gathered
+            ratios[label] = edge_energy_ratios(polygon, *gathered, band)
+        ratios[label] = plate.mesh.comm.bcast(ratios.get(label), root=0)
+    free = results.pop(None)
+    return AxisComparison(plate.geometry.name, free, results, ratios), maps
+
+
+def write_comparison(out, comparison: AxisComparison, maps: dict,
+                     polygon: np.ndarray) -> dict:
+    """path_<run>.csv, energy_density.png, curvatures.png and summary.json in ``out``;
+    returns the summary. An edge counts as relaxing (edge effect) where its ratio of
+    :func:`edge_energy_ratios` is below the mean over all edges and runs of the plate.
+    Rank 0 writes (call on every rank)."""
+    import json
+    from pathlib import Path
+
+    from hydrofold.io import atomic
+
+    out = Path(out)
+    threshold = float(np.mean([r for v in comparison.edge_ratios.values() for r in v]))
+    runs = comparison.runs()
+    summary = {
+        "name": comparison.name,
+        "critical_points": [dataclasses.asdict(c) for c in comparison.free.critical],
+        "runs": {label: _final_summary(r) for label, r in runs.items()},
+        "preferred_axis_deg": comparison.preferred_axis,
+        "energy_saving": comparison.energy_saving,
+        "edge_ratios": comparison.edge_ratios,
+        "edge_threshold": threshold,
+        "edges_with_edge_effect": {k: int(sum(r < threshold for r in v))
+                                   for k, v in comparison.edge_ratios.items()},
+    }
+    if MPI.COMM_WORLD.rank != 0:
+        return summary
+    for label, result in runs.items():
+        rows = ["stretch,kind,negative_eigenvalues,kappa1_per_mm,kappa2_per_mm,axis_deg,"
+                "energy_mJ"]
+        rows += [f"{s.stretch:.8g},{s.kind},{s.negative_eigenvalues},{s.curvatures[0]:.6g},"
+                 f"{s.curvatures[1]:.6g},{s.axis_deg:.3f},{s.energy:.10g}" for s in result.states]
+        tag = label.replace("axis ", "axis").replace("°", "")
+        atomic.write_text(out / f"path_{tag}.csv", "\n".join(rows) + "\n")
+    _plot_maps(out / "energy_density.png", comparison, maps, polygon, threshold)
+    _plot_curvatures(out / "curvatures.png", comparison)
+    atomic.write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def _final_summary(result: BendingResult) -> dict:
+    final = result.final
+    return {"stretch": final.stretch, "energy_mJ": final.energy,
+            "kappa_per_mm": list(final.curvatures), "axis_deg": final.axis_deg,
+            "negative_eigenvalues": final.negative_eigenvalues,
+            "imposed_axis_deg": result.constrained_axis_deg}
+
+
+def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray,
+               threshold: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+
+    from hydrofold.io import atomic
+
+    runs = comparison.runs()
+    vmax = max(float(np.percentile(d, 99)) for _, d in maps.values())
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs), 4.2), layout="constrained")
+    for ax, (label, result) in zip(axes, runs.items()):
+        shapes, density = maps[label]
+        collection = PolyCollection(shapes, array=density, cmap="viridis", clim=(0, vmax),
+                                    edgecolors="none")
+        ax.add_collection(collection)
+        axis = result.final.axis_deg if result.constrained_axis_deg is None \
+            else result.constrained_axis_deg
+        a, r = np.radians(axis), np.abs(polygon).max()
+        ax.plot([-r * np.cos(a), r * np.cos(a)], [-r * np.sin(a), r * np.sin(a)], "w--", lw=1)
+        for i, ratio in enumerate(comparison.edge_ratios[label]):
+            if ratio < threshold:
+                ax.plot(*(0.5 * (polygon[i] + polygon[(i + 1) % len(polygon)])), "rx", ms=9,
+                        mew=2)
+        closed = np.vstack([polygon, polygon[:1]])
+        ax.plot(closed[:, 0], closed[:, 1], "k-", lw=0.8)
+        ax.set_aspect("equal")
+        ax.set_title(f"{label}: E = {result.final.energy:.4f} mJ", fontsize=9)
+        ax.set_xlabel("x (mm)")
+    fig.colorbar(collection, ax=axes, label="elastic energy per area (mJ/mm²)")
+    fig.suptitle(f"{comparison.name}: axis {comparison.preferred_axis:g}° saves "
+                 f"{100 * comparison.energy_saving:.2f} % (x: edge effect)")
+    atomic.write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    plt.close(fig)
+
+
+def _plot_curvatures(path, comparison: AxisComparison) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hydrofold.io import atomic
+
+    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    states = comparison.free.states
+    s = np.array([st.stretch for st in states])
+    k = np.array([st.curvatures for st in states])
+    ax.plot(s, np.abs(k[:, 0]), "o-", ms=3, label="|κ1| (free)")
+    ax.plot(s, np.abs(k[:, 1]), "s-", ms=3, label="|κ2| (free)")
+    for c in comparison.free.critical:
+        ax.axvline(c.mu_c, color="k", ls=":", lw=0.8)
+    ax.set_xlabel("PEGDA eigenstretch λs")
+    ax.set_ylabel("principal curvature at the centre (1/mm)")
+    ax.set_title(f"{comparison.name}: sphere → cylinder (dotted: critical points)")
+    ax.legend(fontsize=8)
+    atomic.write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    plt.close(fig)

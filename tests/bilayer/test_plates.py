@@ -1,0 +1,104 @@
+"""Free-swelling bilayer plates: the eigenstretch as load parameter, the curvature fit, the
+energy maps, and the small-mismatch spherical cap against Eq. (10)."""
+
+import dataclasses
+from pathlib import Path
+
+import dolfinx
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from hydrofold.bilayer import final_curvature
+from hydrofold.bilayer.model import TABLE1
+from hydrofold.bilayer.plates import (
+    PlateLoading,
+    areal_energy_density,
+    cell_energies,
+    curvature_at_centre,
+    plate_solid,
+    principal,
+    run_bending,
+)
+from hydrofold.geometry import load_geometry, mesh_plate
+from hydrofold.solver.snes import EnergyMinimiser
+
+pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
+GEOMETRIES = Path(__file__).parents[2] / "geometries"
+
+
+def coarse_plate(name: str, size: float):
+    geometry = load_geometry(GEOMETRIES / f"plate-{name}.toml")
+    return mesh_plate(dataclasses.replace(
+        geometry, mesh=dataclasses.replace(geometry.mesh, size=size)))
+
+
+@pytest.fixture(scope="module")
+def pentagon():
+    return coarse_plate("pentagon", 1.0)
+
+
+def test_load_derivative_is_the_energy_derivative_in_the_stretch(pentagon):
+    solid = plate_solid(pentagon)
+    solid.u.interpolate(lambda x: np.vstack([0.01 * x[1], 0.02 * x[0] ** 2, 0.03 * x[0] * x[1]]))
+    minimiser = EnergyMinimiser(solid.energy, solid.u, [], prefix="plates_test_")
+    form = dolfinx.fem.form(solid.load_derivative_energy())
+    solid.load = 1.1
+    assert solid.load == pytest.approx(1.1)
+    derivative = MPI.COMM_WORLD.allreduce(dolfinx.fem.assemble_scalar(form))
+    h = 1e-6
+    energies = []
+    for s in (1.1 - h, 1.1 + h):
+        solid.load = s
+        energies.append(minimiser.assemble_energy())
+    assert derivative == pytest.approx((energies[1] - energies[0]) / (2 * h), rel=1e-6)
+    minimiser.destroy()
+
+
+def test_curvature_fit_recovers_a_cylinder():
+    """The bottom face mapped onto a cylinder of curvature 0.4/mm about an axis at 30°."""
+    solid = plate_solid(coarse_plate("pentagon", 0.8))
+    kappa, a = 0.4, np.radians(30.0)
+    n = np.array([-np.sin(a), np.cos(a)])
+
+    def cylinder(x):
+        s = n[0] * x[0] + n[1] * x[1]  # distance across the axis
+        along = s - np.sin(kappa * s) / kappa  # arc length s kept
+        dz = (1 - np.cos(kappa * s)) / kappa
+        return np.vstack([-along * n[0], -along * n[1], dz])
+
+    solid.u.interpolate(cylinder)
+    (k1, k2), axis = principal(curvature_at_centre(solid.u, 1.5))
+    assert k1 == pytest.approx(kappa, rel=1e-2)  # measured 0.8 % low (a quadric: 8 % high)
+    assert abs(k2) < 1e-2 * kappa
+    assert axis == pytest.approx(30.0, abs=0.5)
+
+
+def test_energy_map_adds_up_to_the_total(pentagon):
+    solid = plate_solid(pentagon)
+    solid.load = 1.05  # unconstrained, undeformed: stressed, so every cell has energy
+    total = MPI.COMM_WORLD.allreduce(cell_energies(solid).sum())
+    minimiser = EnergyMinimiser(solid.energy, solid.u, [], prefix="plates_map_test_")
+    assert total == pytest.approx(minimiser.assemble_energy(), rel=1e-12)
+    gathered = areal_energy_density(solid)
+    if MPI.COMM_WORLD.rank == 0:
+        shapes, density = gathered
+        area = 0.5 * np.abs(np.sum(shapes[:, :, 0] * np.roll(shapes[:, :, 1], -1, axis=1)
+                                   - np.roll(shapes[:, :, 0], -1, axis=1) * shapes[:, :, 1],
+                                   axis=1))
+        assert area.sum() == pytest.approx(pentagon.geometry.outline.area(), rel=1e-9)
+        assert (density * area).sum() == pytest.approx(total, rel=1e-12)
+    minimiser.destroy()
+
+
+def test_small_mismatch_bends_a_regular_polygon_into_a_sphere(pentagon):
+    """λs = 1.002: a spherical cap (equal principal curvatures) whose curvature is the
+    bilayer's Eq. (10) (for equal ν the biaxial plate has the beam's curvature)."""
+    loading = PlateLoading(stretch_end=1.002, step=0.001, max_step=0.001)
+    result, _ = run_bending(pentagon, loading)
+    final = result.final
+    k1, k2 = final.curvatures
+    assert final.negative_eigenvalues == 0 and not result.critical
+    assert abs(k1 - k2) < 0.02 * abs(k1)
+    expected = final_curvature(0.051, 0.584, TABLE1.E1, TABLE1.E2, 1.002)
+    assert abs(k1) == pytest.approx(expected, rel=0.05)
