@@ -30,7 +30,12 @@ from hydrofold.bilayer.model import TABLE1, BilayerMaterial, swelling_stretch
 from hydrofold.geometry import PlateMesh
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
 from hydrofold.model import SwellingSolid, point_constraints
-from hydrofold.solver.continuation import Continuation, ContinuationSettings, CriticalPoint
+from hydrofold.solver.continuation import (
+    Continuation,
+    ContinuationError,
+    ContinuationSettings,
+    CriticalPoint,
+)
 from hydrofold.solver.snes import EnergyMinimiser
 
 #: Poisson's ratio of both rubbers in the paper's FEM ("to approximate incompressibility").
@@ -76,6 +81,7 @@ class BendingResult:
     states: list[PlateState]
     critical: list[CriticalPoint] = field(default_factory=list)
     constrained_axis_deg: float | None = None
+    failure: str | None = None  # why the path stopped short of the final swelling
 
     @property
     def final(self) -> PlateState:
@@ -94,6 +100,25 @@ def plate_solid(plate: PlateMesh, material: BilayerMaterial = TABLE1,
     return SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
                          {k: parameters[k] for k in plate.materials},
                          degree=plate.geometry.mesh.degree)
+
+
+#: Where bending about an imposed axis is enforced: u_z = 0 at these fractions of the way
+#: from the centre to the outline along the axis, each side.
+HELD_FRACTIONS = (0.3, 0.6, 0.9)
+
+
+def half_chord(polygon: np.ndarray, direction: np.ndarray) -> float:
+    """Distance (mm) from the origin to the outline ``polygon`` (k × 2, around the origin)
+    along the unit ``direction``."""
+    hits = []
+    for a, b in zip(polygon, np.roll(polygon, -1, axis=0)):
+        matrix = np.column_stack([direction, a - b])
+        if abs(np.linalg.det(matrix)) < 1e-14:
+            continue
+        t, s = np.linalg.solve(matrix, a)
+        if t > 0 and -1e-12 <= s <= 1 + 1e-12:
+            hits.append(t)
+    return float(min(hits))
 
 
 def axis_support(V: dolfinx.fem.FunctionSpace, axis_deg: float, arm: float,
@@ -163,14 +188,18 @@ def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
                 constrained_axis_deg: float | None = None, fit_radius: float = 1.5,
                 arm: float = 1.0, progress=None) -> tuple[BendingResult, SwellingSolid]:
     """Swell the plate to ``loading.stretch_end``. Free (stability and branch switching on)
-    or, with ``constrained_axis_deg``, bending imposed about that axis by u_z = 0 at ±0.4
-    and ±0.8 of the plate's inradius along it. Returns the result and the solid in its
-    final state (call ``minimiser``-free; the solver objects are destroyed)."""
+    or, with ``constrained_axis_deg``, bending imposed about that axis by u_z = 0 at the
+    :data:`HELD_FRACTIONS` of the distance from the centre to the outline along it, on both
+    sides. Returns the result and the solid in its final state (or the last converged one,
+    with ``result.failure`` saying why the path stopped)."""
     solid = plate_solid(plate, material, nu)
-    inradius = float(plate.geometry.outline.distance(np.zeros((1, 2)))[0])
     axis = 0.0 if constrained_axis_deg is None else constrained_axis_deg
-    held = () if constrained_axis_deg is None else [s * f * inradius for s in (-1, 1)
-                                                    for f in (0.4, 0.8)]
+    held = []
+    if constrained_axis_deg is not None:
+        a = np.radians(axis)
+        for sign in (-1.0, 1.0):
+            reach = half_chord(outline_polygon(plate), sign * np.array([np.cos(a), np.sin(a)]))
+            held += [sign * f * reach for f in HELD_FRACTIONS]
     bcs = axis_support(solid.V, axis, arm, held)
     minimiser = EnergyMinimiser(solid.energy, solid.u, bcs,
                                 prefix=f"hf_plate_{plate.geometry.name.replace('-', '_')}_")
@@ -178,11 +207,13 @@ def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
     if constrained_axis_deg is not None:  # the imposed shape is followed, not left
         settings = dataclasses.replace(settings, switch_branch=False)
     result = BendingResult([], constrained_axis_deg=constrained_axis_deg)
+    last_u = solid.u.x.array.copy()  # the last converged state
 
     def on_state(record, solid: SwellingSolid) -> None:
         curvatures, axis_deg = principal(curvature_at_centre(solid.u, fit_radius))
         result.states.append(PlateState(record.mu, record.kind, record.negative_eigenvalues,
                                         curvatures, axis_deg, record.energy))
+        last_u[:] = solid.u.x.array
         if progress is not None:
             progress(result.states[-1])
 
@@ -191,6 +222,11 @@ def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
                         on_critical=lambda point, modes: result.critical.append(point))
     try:
         path.run()
+    except ContinuationError as err:  # keep the path so far; the summary says where it stopped
+        result.failure = str(err)
+        if result.states:
+            solid.load = result.final.stretch
+            solid.u.x.array[:] = last_u
     finally:
         path.destroy()
         minimiser.destroy()
@@ -280,13 +316,18 @@ class AxisComparison:
 
     @property
     def preferred_axis(self) -> float:
-        """The candidate axis of lowest imposed energy."""
-        return min(self.imposed, key=lambda a: self.imposed[a].final.energy)
+        """The candidate axis of lowest imposed energy at the final swelling."""
+        finished = [a for a, r in self.imposed.items() if r.failure is None]
+        return min(finished, key=lambda a: self.imposed[a].final.energy, default=float("nan"))
 
     @property
     def energy_saving(self) -> float:
-        """(E_other − E_preferred) / E_other over the two candidates of lowest energy."""
-        energies = sorted(r.final.energy for r in self.imposed.values())
+        """(E_other − E_preferred) / E_other over the two candidates of lowest energy; NaN
+        unless both reached the final swelling."""
+        finished = [r for r in self.imposed.values() if r.failure is None]
+        if len(finished) < 2:
+            return float("nan")
+        energies = sorted(r.final.energy for r in finished)
         return (energies[1] - energies[0]) / energies[1]
 
 
@@ -370,7 +411,7 @@ def _final_summary(result: BendingResult) -> dict:
     return {"stretch": final.stretch, "energy_mJ": final.energy,
             "kappa_per_mm": list(final.curvatures), "axis_deg": final.axis_deg,
             "negative_eigenvalues": final.negative_eigenvalues,
-            "imposed_axis_deg": result.constrained_axis_deg}
+            "imposed_axis_deg": result.constrained_axis_deg, "failure": result.failure}
 
 
 def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray,

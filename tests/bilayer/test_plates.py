@@ -16,6 +16,7 @@ from hydrofold.bilayer.plates import (
     areal_energy_density,
     cell_energies,
     curvature_at_centre,
+    half_chord,
     plate_solid,
     principal,
     run_bending,
@@ -102,3 +103,13 @@ def test_small_mismatch_bends_a_regular_polygon_into_a_sphere(pentagon):
     assert abs(k1 - k2) < 0.02 * abs(k1)
     expected = final_curvature(0.051, 0.584, TABLE1.E1, TABLE1.E2, 1.002)
     assert abs(k1) == pytest.approx(expected, rel=0.05)
+
+
+def test_half_chord_of_a_rectangle_and_a_hexagon():
+    rectangle = np.array([[-8.0, -4.0], [8.0, -4.0], [8.0, 4.0], [-8.0, 4.0]])
+    assert half_chord(rectangle, np.array([1.0, 0.0])) == pytest.approx(8.0)
+    assert half_chord(rectangle, np.array([0.0, -1.0])) == pytest.approx(4.0)
+    a = np.radians(90 + 60 * np.arange(6))
+    hexagon = 6.0 * np.column_stack([np.cos(a), np.sin(a)])
+    assert half_chord(hexagon, np.array([0.0, 1.0])) == pytest.approx(6.0)  # to a vertex
+    assert half_chord(hexagon, np.array([1.0, 0.0])) == pytest.approx(6.0 * np.cos(np.pi / 6))
