@@ -196,7 +196,13 @@ class TangentAnalysis:
                     M.mult(y, my)
                 Kr = np.array([[y.dot(w) for w in Mv] for y in Y])
                 Mr = np.array([[y.dot(my) for my in MY] for y in Y])
-                values, C = scipy.linalg.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+                try:
+                    values, C = scipy.linalg.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+                except np.linalg.LinAlgError:  # the block collapsed: start afresh next time
+                    for v in (*Y, *MY, *block):
+                        v.destroy()
+                    block.clear()
+                    break
                 for v, w, k in zip(block, Mv, range(size)):
                     v.set(0.0)
                     v.maxpy(C[:, k], Y)
