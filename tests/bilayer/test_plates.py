@@ -100,9 +100,9 @@ def test_small_mismatch_bends_a_regular_polygon_into_a_sphere(pentagon):
     final = result.final
     k1, k2 = final.curvatures
     assert final.negative_eigenvalues == 0 and not result.critical
-    assert abs(k1 - k2) < 0.02 * abs(k1)
+    assert abs(k1 - k2) < 1e-3 * abs(k1)  # measured 4e-5
     expected = final_curvature(0.051, 0.584, TABLE1.E1, TABLE1.E2, 1.002)
-    assert abs(k1) == pytest.approx(expected, rel=0.05)
+    assert abs(k1) == pytest.approx(expected, rel=0.01)  # measured 1.0034 x Eq. (10)
 
 
 def test_half_chord_of_a_rectangle_and_a_hexagon():
