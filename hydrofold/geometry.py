@@ -13,7 +13,9 @@ stiff beam of about that width bonded along the free boundary. The mesh is refin
 A region (``[[regions]]``: a shape in the plane and a layer → material map) gives the layers
 of the cells whose centre lies inside it other materials: a different stack there, e.g. gel
 and film swapped along a valley fold. Stacks keep their layer thicknesses, so the mesh stays
-one extrusion; the region's boundary follows the cells (align the mesh with it).
+one extrusion; the region's boundary follows the cells (align the mesh with it, or set
+``mesh.conform_regions``: the 2D mesh then has the regions' boundaries as lines, so oblique
+stripes or curved regions are exact on an unstructured mesh).
 
 Cell tags: layer i (0-based, bottom first) has tag ``i + 1``; in region r, ``REGION_TAG +
 10 r + i``; rim j overrides both with ``RIM_TAG + j``. Facet tags: ``bottom``, ``top``,
@@ -195,10 +197,16 @@ class MeshSize:
     #: Rectangles without holes only: a uniform structured grid of squares of ``size``, which
     #: keeps every symmetry of the plate (so symmetric bifurcations stay exact).
     structured: bool = False
+    #: Unstructured meshes only: the regions' boundaries (inside the outline) become mesh
+    #: lines, so every cell lies on one side of each region boundary.
+    conform_regions: bool = False
 
     def __post_init__(self) -> None:
         if self.rim_size is not None and not self.rim_size > 0:
             raise ValueError(f"rim_size must be > 0, got {self.rim_size}")
+        if self.structured and self.conform_regions:
+            raise ValueError("mesh.conform_regions needs an unstructured mesh "
+                             "(mesh.structured = false)")
 
 
 @dataclass(frozen=True)
@@ -359,6 +367,9 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
         if len(cut) != 1:
             raise ValueError("the holes split the plate into several pieces")
         surface = cut[0][1]
+    surfaces = [(2, surface)]
+    if geometry.mesh.conform_regions and geometry.regions:
+        surfaces = _split_by_regions(geometry, occ, surface)
     occ.synchronize()
 
     size = geometry.mesh.size
@@ -366,7 +377,7 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
         _structured_rectangle(geometry, gmsh, surface)
     # Refinement near rims and holes.
     fine = geometry.mesh.rim_size or size / 2
-    base_curves = [t for _, t in gmsh.model.getBoundary([(2, surface)], oriented=False)]
+    base_curves = [t for _, t in gmsh.model.getBoundary(surfaces, oriented=False)]
     band = max([rim.width for rim in geometry.rims], default=0.0)
     refine_curves = _curves_near(gmsh, base_curves, [c for rim in geometry.rims
                                                      for name in rim.curves
@@ -393,12 +404,12 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
 
     # Extrude layer by layer; each layer is a structured stack of hexahedra.
     volumes = []
-    bottom = [(2, surface)]
+    bottom = surfaces
     top = bottom
     for layer in geometry.layers:
         out = occ.extrude(top, 0, 0, layer.thickness, numElements=[layer.cells], recombine=True)
         volumes.append([t for d, t in out if d == 3])
-        top = [out[0]]
+        top = [out[k - 1] for k, (d, _) in enumerate(out) if d == 3]  # each volume's top
     occ.synchronize()
 
     for i, (layer, vols) in enumerate(zip(geometry.layers, volumes)):
@@ -408,6 +419,17 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
     types, _, _ = gmsh.model.mesh.getElements(3)
     if any(t != 5 for t in types):  # 5: 8-node hexahedron
         raise RuntimeError(f"gmsh produced non-hexahedral 3D elements (types {list(types)})")
+
+
+def _split_by_regions(geometry: PlateGeometry, occ, surface: int) -> list[tuple[int, int]]:
+    """Fragment the plate's surface by the regions' shapes; returns the pieces of the plate
+    (the parts of the shapes outside it are removed)."""
+    tools = [(2, region.shape.add_to_occ(occ)) for region in geometry.regions]
+    _, pieces = occ.fragment([(2, surface)], tools)
+    plate = pieces[0]
+    outside = {dt for piece in pieces[1:] for dt in piece} - set(plate)
+    occ.remove(sorted(outside), recursive=True)
+    return plate
 
 
 def _structured_rectangle(geometry: PlateGeometry, gmsh, surface: int) -> None:

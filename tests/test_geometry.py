@@ -113,3 +113,37 @@ def test_region_naming_a_missing_layer_is_refused():
                       layers=[Layer("gel", "gel", 0.1)], mesh=MeshSize(size=0.5),
                       regions=[Region(name="hinge", shape=Shape(kind="circle", radius=0.2),
                                       materials={"gell": "film"})])
+
+
+def test_conforming_regions_make_an_oblique_stripe_exact():
+    """A 45° PEGDA stripe across a ribbon: with ``conform_regions`` the unstructured mesh
+    follows its edges, so the stripe's volume is exact and the pieces stay one solid."""
+    from hydrofold.geometry import Region
+
+    # Stripe between the lines x − y = −0.5 and x − y = 0.5 (1/√2 mm wide), past the ribbon.
+    stripe = Shape(kind="polygon", points=[(-2.5, -2.0), (-1.5, -2.0), (2.5, 2.0), (1.5, 2.0)])
+    geometry = PlateGeometry(
+        name="stripe",
+        outline=Shape(kind="rectangle", width=6.0, height=2.0),
+        layers=[Layer("support", "film", 0.2, cells=2), Layer("top", "film", 0.05)],
+        regions=[Region(name="stripe", shape=stripe, materials={"top": "gel"})],
+        mesh=MeshSize(size=0.7, conform_regions=True),
+    )
+    plate = mesh_plate(geometry, MPI.COMM_WORLD)
+    mesh = plate.mesh
+    dx = ufl.Measure("dx", domain=mesh, subdomain_data=plate.cell_tags)
+    # Inside the 2 mm wide ribbon the stripe is a parallelogram of base 1 mm and height 2 mm.
+    assert integrate(mesh, dx(tuple(plate.materials["gel"]))) == pytest.approx(2.0 * 0.05,
+                                                                              rel=1e-10)
+    assert integrate(mesh, dx(tuple(plate.materials["film"]))) == pytest.approx(
+        12.0 * 0.25 - 2.0 * 0.05, rel=1e-10)
+    # Exterior area: top, bottom and the four sides only (no duplicated inner faces).
+    assert integrate(mesh, ufl.ds(domain=mesh)) == pytest.approx(2 * 12.0 + 16.0 * 0.25,
+                                                                  rel=1e-10)
+    assert integrate(mesh, ufl.Measure("ds", domain=mesh, subdomain_data=plate.facet_tags)(
+        plate.facet_names["top"])) == pytest.approx(12.0, rel=1e-10)
+
+
+def test_conforming_regions_need_an_unstructured_mesh():
+    with pytest.raises(ValueError, match="conform_regions needs an unstructured mesh"):
+        MeshSize(size=0.5, structured=True, conform_regions=True)

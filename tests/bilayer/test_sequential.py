@@ -2,12 +2,18 @@
 
 import math
 
+import dolfinx
 import numpy as np
 import pytest
 from mpi4py import MPI
 
 from hydrofold.bilayer import curvature
-from hydrofold.bilayer.sequential import Part, SequentialActuation, section_rotation
+from hydrofold.bilayer.sequential import (
+    HelixShape,
+    Part,
+    SequentialActuation,
+    section_rotation,
+)
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
 
 pytestmark = [pytest.mark.dolfinx]
@@ -62,3 +68,51 @@ def test_thin_half_bends_first_and_the_halves_bend_apart():
     for half in ("thin", "thick"):
         assert progress[half] == pytest.approx(model[half], abs=0.06)
     strip.destroy()
+
+
+def _wrap_onto_helix(X: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Positions of reference points X (n, 3) of a strip along x wrapped without strain
+    onto the rod whose frame turns at the constant rate k = (twist, bending, in-plane) per
+    mm in its own axes: x = r(X) + D(X) (0, Y, Z), D(s) = exp(s K), r' = D e_x."""
+    w = np.linalg.norm(k)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    K2 = K @ K
+    s = X[:, 0][:, None, None]
+    D = np.eye(3) + np.sin(w * s) / w * K + (1 - np.cos(w * s)) / w**2 * K2  # Rodrigues
+    integral = s * np.eye(3) + (1 - np.cos(w * s)) / w**2 * K + (s - np.sin(w * s) / w) / w**2 * K2
+    local = np.column_stack([np.zeros(len(X)), X[:, 1], X[:, 2]])
+    return integral[:, :, 0] + np.einsum("nij,nj->ni", D, local)
+
+
+def test_bending_and_twist_of_a_strip_wrapped_onto_a_helix():
+    geometry = PlateGeometry(name="ribbon", outline=Shape(kind="rectangle", width=14.0,
+                                                          height=2.0),
+                             layers=[Layer("a", "ppgdma", 0.2), Layer("b", "ppgdma", 0.1)],
+                             mesh=MeshSize(size=0.5, structured=True))
+    plate = mesh_plate(geometry, MPI.COMM_WORLD)
+    V = dolfinx.fem.functionspace(plate.mesh, ("Lagrange", 2, (3,)))
+    u = dolfinx.fem.Function(V)
+    X = V.tabulate_dof_coordinates()
+    k = np.array([0.3, 0.4, 0.0])  # twist, bending (1/mm): 6 rad over the part
+    u.x.array[:] = (_wrap_onto_helix(X, k) - X).ravel()
+    part = Part((-6.0, 0.0), (6.0, 0.0), half_width=1.0)
+    # The fit's remainder is O((|k| slab)^4): measured 4.0e-6 (2026-12-14).
+    assert part.rates(u) == pytest.approx(k, abs=1e-5)
+    helix = part.helix(u)
+    exact = HelixShape(bending=0.4, twist=0.3)
+    assert helix.stretch == pytest.approx(1.0, abs=1e-5)  # measured 5.2e-6
+    for name in ("radius", "pitch", "angle"):
+        assert getattr(helix, name) == pytest.approx(getattr(exact, name), rel=5e-5)
+    # The formulas, independently: one turn of the centre line (y = 0, z = 0) rises by the
+    # pitch along the Darboux vector and stays at the radius from the helix axis.
+    w = np.linalg.norm(k)
+    s = np.linspace(0.0, 2 * np.pi / w, 401)
+    line = _wrap_onto_helix(np.column_stack([s, 0 * s, 0 * s]), k)
+    axis = k / w  # D(s) k = k: the axis in the frame at s = 0, the identity
+    assert np.dot(line[-1] - line[0], axis) == pytest.approx(exact.pitch, rel=1e-12)
+    across = line[:-1] - np.outer(line[:-1] @ axis, axis)
+    radii = np.linalg.norm(across - across.mean(axis=0), axis=1)
+    assert radii == pytest.approx(exact.radius, rel=1e-9)
+    assert exact.angle == pytest.approx(math.degrees(math.atan2(0.4, 0.3)), rel=1e-12)
+    # The fibre-rotation curvature of a part misses the twist (and is then not the bending).
+    assert abs(part.curvature(u) - k[1]) > 0.05
