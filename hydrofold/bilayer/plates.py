@@ -37,6 +37,7 @@ from hydrofold.solver.continuation import (
     CriticalPoint,
 )
 from hydrofold.solver.snes import EnergyMinimiser
+from hydrofold.solver.stability import TangentAnalysis
 
 #: Poisson's ratio of both rubbers in the paper's FEM ("to approximate incompressibility").
 PAPER_NU = 0.49
@@ -82,6 +83,9 @@ class BendingResult:
     critical: list[CriticalPoint] = field(default_factory=list)
     constrained_axis_deg: float | None = None
     failure: str | None = None  # why the path stopped short of the final swelling
+    #: An imposed run's final state with the extra constraints taken away again (Newton
+    #: from the imposed state): whether that bending is a (meta)stable shape of its own.
+    released: PlateState | None = None
 
     @property
     def final(self) -> PlateState:
@@ -104,7 +108,7 @@ def plate_solid(plate: PlateMesh, material: BilayerMaterial = TABLE1,
 
 #: Where bending about an imposed axis is enforced: u_z = 0 at these fractions of the way
 #: from the centre to the outline along the axis, each side.
-HELD_FRACTIONS = (0.3, 0.6, 0.9)
+HELD_FRACTIONS = (0.3, 0.6)
 
 
 def half_chord(polygon: np.ndarray, direction: np.ndarray) -> float:
@@ -233,6 +237,29 @@ def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
     return result, solid
 
 
+def release(solid: SwellingSolid, axis_deg: float, prefix: str, arm: float = 1.0,
+            fit_radius: float = 1.5) -> PlateState:
+    """Take the extra constraints of an imposed run away (keeping its rigid-motion support)
+    and solve again from its state: kind ``released`` with the new state's inertia, or
+    ``release failed`` (Newton did not converge; the state is then not an equilibrium)."""
+    minimiser = EnergyMinimiser(solid.energy, solid.u, axis_support(solid.V, axis_deg, arm),
+                                prefix=prefix)
+    analysis = TangentAnalysis(minimiser, solid.load_derivative_energy())
+    load = analysis.load_vector()  # converged as the continuation is: see mu_tolerance
+    minimiser.snes.setTolerances(atol=ContinuationSettings.mu_tolerance * load.norm())
+    load.destroy()
+    result = minimiser.solve(max_iterations=30)
+    analysis.update()
+    negative = analysis.inertia().negative
+    curvatures, axis = principal(curvature_at_centre(solid.u, fit_radius))
+    state = PlateState(solid.load, "released" if result.converged else "release failed",
+                       negative, curvatures, axis,
+                       minimiser.assemble_energy() * solid.stress_scale)
+    analysis.destroy()
+    minimiser.destroy()
+    return state
+
+
 def cell_energies(solid: SwellingSolid) -> np.ndarray:
     """Elastic energy (mJ = MPa mm³) of each owned cell: ∫ ψ dX per cell."""
     Q = dolfinx.fem.functionspace(solid.mesh, ("DG", 0))
@@ -321,6 +348,39 @@ class AxisComparison:
         return min(finished, key=lambda a: self.imposed[a].final.energy, default=float("nan"))
 
     @property
+    def alternative_axis(self) -> float:
+        """The candidate axis farther from the free run's axis."""
+        def distance(a: float) -> float:
+            d = abs(a - self.free.final.axis_deg) % 180.0
+            return min(d, 180.0 - d)
+        return max(self.imposed, key=distance)
+
+    def released_saving(self, tolerance_deg: float = 20.0) -> tuple[float, str]:
+        """(E_alt − E_free) / E_alt with E_alt the released alternative, if that stays a
+        stable shape bending within ``tolerance_deg`` of its axis; else NaN and why not."""
+        alt = self.imposed[self.alternative_axis]
+        state = alt.released
+        if state is None or state.kind != "released":
+            return float("nan"), "the release did not converge"
+        d = abs(state.axis_deg - self.alternative_axis) % 180.0
+        if min(d, 180.0 - d) > tolerance_deg:
+            return float("nan"), (f"released, it turned to the axis {state.axis_deg:.0f}°: "
+                                  "not a metastable shape")
+        if state.negative_eigenvalues:
+            return float("nan"), (f"released, {state.negative_eigenvalues} negative "
+                                  "eigenvalue(s): unstable")
+        e_free = self.free.final.energy
+        return (state.energy - e_free) / state.energy, "metastable when released"
+
+    @property
+    def constraint_cost(self) -> float:
+        """(E_imposed − E_free) / E_free for the candidate axis nearest the free run's: what
+        the extra constraints cost where they impose the shape the plate takes anyway."""
+        nearest = next(a for a in self.imposed if a != self.alternative_axis)
+        e_free = self.free.final.energy
+        return (self.imposed[nearest].final.energy - e_free) / e_free
+
+    @property
     def energy_saving(self) -> float:
         """(E_other − E_preferred) / E_other over the two candidates of lowest energy; NaN
         unless both reached the final swelling."""
@@ -362,6 +422,10 @@ def compare_axes(plate: PlateMesh, axes: Sequence[float] = (90.0, 0.0),
             maps[label] = gathered
             ratios[label] = edge_energy_ratios(polygon, *gathered, band)
         ratios[label] = plate.mesh.comm.bcast(ratios.get(label), root=0)
+        if axis is not None and result.failure is None:
+            result.released = release(solid, axis, f"hf_plate_released_{len(results)}_")
+            if progress is not None:
+                progress(f"{label} released", result.released)
     free = results.pop(None)
     return AxisComparison(plate.geometry.name, free, results, ratios), maps
 
@@ -386,6 +450,10 @@ def write_comparison(out, comparison: AxisComparison, maps: dict,
         "runs": {label: _final_summary(r) for label, r in runs.items()},
         "preferred_axis_deg": comparison.preferred_axis,
         "energy_saving": comparison.energy_saving,
+        "alternative_axis_deg": comparison.alternative_axis,
+        "constraint_cost": comparison.constraint_cost,
+        "released_saving": comparison.released_saving()[0],
+        "released_note": comparison.released_saving()[1],
         "edge_ratios": comparison.edge_ratios,
         "edge_threshold": threshold,
         "edges_with_edge_effect": {k: int(sum(r < threshold for r in v))
@@ -411,7 +479,9 @@ def _final_summary(result: BendingResult) -> dict:
     return {"stretch": final.stretch, "energy_mJ": final.energy,
             "kappa_per_mm": list(final.curvatures), "axis_deg": final.axis_deg,
             "negative_eigenvalues": final.negative_eigenvalues,
-            "imposed_axis_deg": result.constrained_axis_deg, "failure": result.failure}
+            "imposed_axis_deg": result.constrained_axis_deg, "failure": result.failure,
+            "released": None if result.released is None
+            else dataclasses.asdict(result.released)}
 
 
 def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray,
