@@ -89,8 +89,10 @@ for s in summaries:
                          for c in s["critical_points"]) or "none"
     runs, edges = s["runs"], s["edges_with_edge_effect"]
     k1, k2 = runs["free"]["kappa_per_mm"]
-    energy = {label: f"{r['energy_mJ']:.4f}" if r["failure"] is None
-              else f"stopped at λs = {r['stretch']:.4f}" for label, r in runs.items()}
+    energy = {label: (f"{r['energy_mJ']:.4f}" if r["failure"] is None
+                      else f"stopped at λs = {r['stretch']:.4f}")
+              + (f" ({r['negative_eigenvalues']} negative)" if r["negative_eigenvalues"] else "")
+              for label, r in runs.items()}
     rows.append(f"| {s['name']} | {critical} | {runs['free']['axis_deg']:.1f} | {k1:+.3f}, "
                 f"{k2:+.3f} | {energy['free']} | {energy['axis 90°']} | {energy['axis 0°']} | "
                 f"{100 * s['energy_saving']:.2f} % for {s['preferred_axis_deg']:g}° | "

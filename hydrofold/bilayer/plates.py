@@ -349,11 +349,8 @@ class AxisComparison:
 
     @property
     def alternative_axis(self) -> float:
-        """The candidate axis farther from the free run's axis."""
-        def distance(a: float) -> float:
-            d = abs(a - self.free.final.axis_deg) % 180.0
-            return min(d, 180.0 - d)
-        return max(self.imposed, key=distance)
+        """The candidate axis of higher imposed energy (the paper's comparison group)."""
+        return max(self.imposed, key=lambda a: self.imposed[a].final.energy)
 
     def released_saving(self, tolerance_deg: float = 20.0) -> tuple[float, str]:
         """(E_alt − E_free) / E_alt with E_alt the released alternative, if that stays a
@@ -374,11 +371,11 @@ class AxisComparison:
 
     @property
     def constraint_cost(self) -> float:
-        """(E_imposed − E_free) / E_free for the candidate axis nearest the free run's: what
-        the extra constraints cost where they impose the shape the plate takes anyway."""
-        nearest = next(a for a in self.imposed if a != self.alternative_axis)
+        """(E_imposed − E_free) / E_free for the preferred candidate: what the extra
+        constraints cost where they impose (nearly) the shape the plate takes anyway; a
+        saving smaller than this is not resolved by the imposed runs."""
         e_free = self.free.final.energy
-        return (self.imposed[nearest].final.energy - e_free) / e_free
+        return (self.imposed[self.preferred_axis].final.energy - e_free) / e_free
 
     @property
     def energy_saving(self) -> float:
