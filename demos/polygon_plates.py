@@ -67,22 +67,10 @@ for shape in args.shapes:
 # the energies with bending imposed about y and about x, the saving of the cheaper one, and
 # how many edges relax (edge effect) in each run.
 
-def released(s: dict) -> str:
-    """The alternative axis released: where it went, its energy and the free run's saving."""
-    state = s["runs"][f"axis {s['alternative_axis_deg']:g}°"]["released"]
-    if state is None:
-        return "not run"
-    saving = s["released_saving"]
-    text = f"{state['axis_deg']:.0f}°, {state['energy']:.4f}"
-    return text + (f", {100 * saving:.2f} %" if saving == saving else f" ({s['released_note']})")
-
-
 rows = ["| plate | critical points of the free run (λs) | free axis (°) | κ1, κ2 free (1/mm) | "
         "E free (mJ) | E imposed about y (mJ) | E imposed about x (mJ) | imposed: saving | "
-        "cost of the constraint | "
-        "alternative released: axis, E (mJ), saving over free | relaxing edges: "
-        "free / y / x |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        "cost of the constraint | relaxing edges: free / y / x |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 for s in summaries:
     critical = ", ".join(f"{c['mu_c']:.4f} ({c['kind']}, ×{c['multiplicity']}"
                          f"{', switched' if c['switched'] else ''})"
@@ -97,7 +85,6 @@ for s in summaries:
                 f"{k2:+.3f} | {energy['free']} | {energy['axis 90°']} | {energy['axis 0°']} | "
                 f"{100 * s['energy_saving']:.2f} % for {s['preferred_axis_deg']:g}° | "
                 f"{100 * s['constraint_cost']:.2f} % | "
-                f"{released(s)} | "
                 f"{edges['free']} / {edges['axis 90°']} / {edges['axis 0°']} |")
 if rank0:
     atomic.write_text(out / "table.md", "\n".join(rows) + "\n")

@@ -37,7 +37,6 @@ from hydrofold.solver.continuation import (
     CriticalPoint,
 )
 from hydrofold.solver.snes import EnergyMinimiser
-from hydrofold.solver.stability import TangentAnalysis
 
 #: Poisson's ratio of both rubbers in the paper's FEM ("to approximate incompressibility").
 PAPER_NU = 0.49
@@ -83,9 +82,6 @@ class BendingResult:
     critical: list[CriticalPoint] = field(default_factory=list)
     constrained_axis_deg: float | None = None
     failure: str | None = None  # why the path stopped short of the final swelling
-    #: An imposed run's final state with the extra constraints taken away again (Newton
-    #: from the imposed state): whether that bending is a (meta)stable shape of its own.
-    released: PlateState | None = None
 
     @property
     def final(self) -> PlateState:
@@ -237,29 +233,6 @@ def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
     return result, solid
 
 
-def release(solid: SwellingSolid, axis_deg: float, prefix: str, arm: float = 1.0,
-            fit_radius: float = 1.5) -> PlateState:
-    """Take the extra constraints of an imposed run away (keeping its rigid-motion support)
-    and solve again from its state: kind ``released`` with the new state's inertia, or
-    ``release failed`` (Newton did not converge; the state is then not an equilibrium)."""
-    minimiser = EnergyMinimiser(solid.energy, solid.u, axis_support(solid.V, axis_deg, arm),
-                                prefix=prefix)
-    analysis = TangentAnalysis(minimiser, solid.load_derivative_energy())
-    load = analysis.load_vector()  # converged as the continuation is: see mu_tolerance
-    minimiser.snes.setTolerances(atol=ContinuationSettings.mu_tolerance * load.norm())
-    load.destroy()
-    result = minimiser.solve(max_iterations=30)
-    analysis.update()
-    negative = analysis.inertia().negative
-    curvatures, axis = principal(curvature_at_centre(solid.u, fit_radius))
-    state = PlateState(solid.load, "released" if result.converged else "release failed",
-                       negative, curvatures, axis,
-                       minimiser.assemble_energy() * solid.stress_scale)
-    analysis.destroy()
-    minimiser.destroy()
-    return state
-
-
 def cell_energies(solid: SwellingSolid) -> np.ndarray:
     """Elastic energy (mJ = MPa mm³) of each owned cell: ∫ ψ dX per cell."""
     Q = dolfinx.fem.functionspace(solid.mesh, ("DG", 0))
@@ -352,23 +325,6 @@ class AxisComparison:
         """The candidate axis of higher imposed energy (the paper's comparison group)."""
         return max(self.imposed, key=lambda a: self.imposed[a].final.energy)
 
-    def released_saving(self, tolerance_deg: float = 20.0) -> tuple[float, str]:
-        """(E_alt − E_free) / E_alt with E_alt the released alternative, if that stays a
-        stable shape bending within ``tolerance_deg`` of its axis; else NaN and why not."""
-        alt = self.imposed[self.alternative_axis]
-        state = alt.released
-        if state is None or state.kind != "released":
-            return float("nan"), "the release did not converge"
-        d = abs(state.axis_deg - self.alternative_axis) % 180.0
-        if min(d, 180.0 - d) > tolerance_deg:
-            return float("nan"), (f"released, it turned to the axis {state.axis_deg:.0f}°: "
-                                  "not a metastable shape")
-        if state.negative_eigenvalues:
-            return float("nan"), (f"released, {state.negative_eigenvalues} negative "
-                                  "eigenvalue(s): unstable")
-        e_free = self.free.final.energy
-        return (state.energy - e_free) / state.energy, "metastable when released"
-
     @property
     def constraint_cost(self) -> float:
         """(E_imposed − E_free) / E_free for the preferred candidate: what the extra
@@ -419,10 +375,6 @@ def compare_axes(plate: PlateMesh, axes: Sequence[float] = (90.0, 0.0),
             maps[label] = gathered
             ratios[label] = edge_energy_ratios(polygon, *gathered, band)
         ratios[label] = plate.mesh.comm.bcast(ratios.get(label), root=0)
-        if axis is not None and result.failure is None:
-            result.released = release(solid, axis, f"hf_plate_released_{len(results)}_")
-            if progress is not None:
-                progress(f"{label} released", result.released)
     free = results.pop(None)
     return AxisComparison(plate.geometry.name, free, results, ratios), maps
 
@@ -449,8 +401,6 @@ def write_comparison(out, comparison: AxisComparison, maps: dict,
         "energy_saving": comparison.energy_saving,
         "alternative_axis_deg": comparison.alternative_axis,
         "constraint_cost": comparison.constraint_cost,
-        "released_saving": comparison.released_saving()[0],
-        "released_note": comparison.released_saving()[1],
         "edge_ratios": comparison.edge_ratios,
         "edge_threshold": threshold,
         "edges_with_edge_effect": {k: int(sum(r < threshold for r in v))
@@ -476,9 +426,7 @@ def _final_summary(result: BendingResult) -> dict:
     return {"stretch": final.stretch, "energy_mJ": final.energy,
             "kappa_per_mm": list(final.curvatures), "axis_deg": final.axis_deg,
             "negative_eigenvalues": final.negative_eigenvalues,
-            "imposed_axis_deg": result.constrained_axis_deg, "failure": result.failure,
-            "released": None if result.released is None
-            else dataclasses.asdict(result.released)}
+            "imposed_axis_deg": result.constrained_axis_deg, "failure": result.failure}
 
 
 def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray,
