@@ -70,7 +70,7 @@ class Shape:
         if self.kind == "polygon":
             if len(self.points) < 3:
                 raise ValueError(f"{label}: needs at least 3 points, got {len(self.points)}")
-            if abs(_signed_area(np.asarray(self.points))) <= 0:
+            if abs(signed_area(np.asarray(self.points))) <= 0:
                 raise ValueError(f"{label}: points enclose no area")
 
     def polyline(self, segments: int = 256) -> np.ndarray:
@@ -101,7 +101,7 @@ class Shape:
             return math.pi * self.radius**2
         if self.kind == "ellipse":
             return math.pi * self.width * self.height / 4
-        return abs(_signed_area(self.polyline()))
+        return abs(signed_area(self.polyline()))
 
     def add_to_occ(self, occ) -> int:
         """Add the filled shape as an OCC surface; returns its tag."""
@@ -123,7 +123,8 @@ class Shape:
         return occ.addPlaneSurface([occ.addCurveLoop(lines)])
 
 
-def _signed_area(p: np.ndarray) -> float:
+def signed_area(p: np.ndarray) -> float:
+    """Signed area (mm²) of the polygon with corners ``p`` (k × 2), positive counter-clockwise."""
     x, y = p[:, 0], p[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 

@@ -27,7 +27,7 @@ import ufl
 from mpi4py import MPI
 
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial, swelling_stretch
-from hydrofold.geometry import PlateMesh
+from hydrofold.geometry import PlateMesh, signed_area
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
 from hydrofold.model import SwellingSolid, point_constraints
 from hydrofold.solver.continuation import (
@@ -266,9 +266,7 @@ def areal_energy_density(solid: SwellingSolid) -> tuple[np.ndarray, np.ndarray] 
     first = np.zeros(len(unique), dtype=int)
     first[index[::-1]] = np.arange(len(index))[::-1]
     shapes = footprints[first]
-    p = shapes
-    area = 0.5 * np.abs(np.sum(p[:, :, 0] * np.roll(p[:, :, 1], -1, axis=1)
-                               - np.roll(p[:, :, 0], -1, axis=1) * p[:, :, 1], axis=1))
+    area = np.abs([signed_area(q) for q in shapes])
     return shapes, total / area
 
 

@@ -21,7 +21,7 @@ from hydrofold.bilayer.plates import (
     principal,
     run_bending,
 )
-from hydrofold.geometry import load_geometry, mesh_plate
+from hydrofold.geometry import load_geometry, mesh_plate, signed_area
 from hydrofold.solver.snes import EnergyMinimiser
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
@@ -84,9 +84,7 @@ def test_energy_map_adds_up_to_the_total(pentagon):
     gathered = areal_energy_density(solid)
     if MPI.COMM_WORLD.rank == 0:
         shapes, density = gathered
-        area = 0.5 * np.abs(np.sum(shapes[:, :, 0] * np.roll(shapes[:, :, 1], -1, axis=1)
-                                   - np.roll(shapes[:, :, 0], -1, axis=1) * shapes[:, :, 1],
-                                   axis=1))
+        area = np.abs([signed_area(q) for q in shapes])
         assert area.sum() == pytest.approx(pentagon.geometry.outline.area(), rel=1e-9)
         assert (density * area).sum() == pytest.approx(total, rel=1e-12)
     minimiser.destroy()
