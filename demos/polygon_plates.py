@@ -64,27 +64,38 @@ for shape in args.shapes:
     summaries.append(summary)
 
 # One table: the critical points of the free run, the axis it ends bending about (from +x),
-# the energies with bending imposed about y and about x, the saving of the cheaper one, and
-# how many edges relax (edge effect) in each run.
+# the energies with bending imposed about y and about x, the saving of the cheaper one, the
+# same two cylinders released (held points let go: free equilibria, with their negative
+# eigenvalues) and how many edges relax (edge effect) in each run.
+
+
+def energy_cell(state: dict | None, failure: str | None = None) -> str:
+    if state is None:
+        return "not converged"
+    if failure is not None:
+        return f"stopped at λs = {state['stretch']:.4f}"
+    return f"{state['energy_mJ']:.6f} ({state['negative_eigenvalues']} neg.)"
+
 
 rows = ["| plate | critical points of the free run (λs) | free axis (°) | κ1, κ2 free (1/mm) | "
-        "E free (mJ) | E imposed about y (mJ) | E imposed about x (mJ) | imposed: saving | "
-        "cost of the constraint | relaxing edges: free / y / x |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        "E free (mJ) | E imposed about y | E imposed about x | imposed: saving | "
+        "cost of the constraint | released about y | released about x | released: saving | "
+        "relaxing edges: free / y / x |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 for s in summaries:
     critical = ", ".join(f"{c['mu_c']:.4f} ({c['kind']}, ×{c['multiplicity']}"
                          f"{', switched' if c['switched'] else ''})"
                          for c in s["critical_points"]) or "none"
     runs, edges = s["runs"], s["edges_with_edge_effect"]
     k1, k2 = runs["free"]["kappa_per_mm"]
-    energy = {label: (f"{r['energy_mJ']:.4f}" if r["failure"] is None
-                      else f"stopped at λs = {r['stretch']:.4f}")
-              + (f" ({r['negative_eigenvalues']} negative)" if r["negative_eigenvalues"] else "")
-              for label, r in runs.items()}
-    rows.append(f"| {s['name']} | {critical} | {runs['free']['axis_deg']:.1f} | {k1:+.3f}, "
+    energy = {label: energy_cell(r, r["failure"]) for label, r in runs.items()}
+    released = {label: energy_cell(r["released"]) for label, r in runs.items()
+                if label != "free"}
+    rows.append(f"| {s['name']} | {critical} | {runs['free']['axis_deg']:.2f} | {k1:+.3f}, "
                 f"{k2:+.3f} | {energy['free']} | {energy['axis 90°']} | {energy['axis 0°']} | "
-                f"{100 * s['energy_saving']:.2f} % for {s['preferred_axis_deg']:g}° | "
-                f"{100 * s['constraint_cost']:.2f} % | "
+                f"{100 * s['energy_saving']:.4f} % for {s['preferred_axis_deg']:g}° | "
+                f"{100 * s['constraint_cost']:.4f} % | {released['axis 90°']} | "
+                f"{released['axis 0°']} | {100 * s['released_saving']:.5f} % | "
                 f"{edges['free']} / {edges['axis 90°']} / {edges['axis 0°']} |")
 if rank0:
     atomic.write_text(out / "table.md", "\n".join(rows) + "\n")

@@ -195,8 +195,10 @@ class MeshSize:
     size: float = positive()
     rim_size: float | None = None  # inside rim bands and near holes; default size / 2
     degree: int = positive(2)  # Lagrange degree of the displacement
-    #: Rectangles without holes only: a uniform structured grid of squares of ``size``, which
-    #: keeps every symmetry of the plate (so symmetric bifurcations stay exact).
+    #: Outlines without holes only, and a rectangle or a convex polygon: a structured mesh
+    #: that keeps every symmetry of the plate (so symmetric bifurcations stay exact): for a
+    #: rectangle a uniform grid of squares of ``size``, for a polygon the sector mesh of
+    #: :func:`_sector_surfaces`.
     structured: bool = False
     #: Unstructured meshes only: the regions' boundaries (inside the outline) become mesh
     #: lines, so every cell lies on one side of each region boundary.
@@ -229,8 +231,13 @@ class PlateGeometry:
     def __post_init__(self) -> None:
         if not self.layers:
             raise ValueError("layers: at least one layer is needed")
-        if self.mesh.structured and (self.outline.kind != "rectangle" or self.all_holes()):
-            raise ValueError("mesh.structured needs a rectangle outline without holes")
+        if self.mesh.structured and (self.outline.kind not in ("rectangle", "polygon")
+                                     or self.all_holes()):
+            raise ValueError("mesh.structured needs a rectangle or polygon outline without "
+                             f"holes, got a {self.outline.kind} outline with "
+                             f"{len(self.all_holes())} holes")
+        if self.mesh.structured and self.outline.kind == "polygon":
+            _check_convex(self.outline.polyline())
         names = [h.name for h in self.all_holes()]
         if any(not n for n in names):
             raise ValueError("holes: every hole needs a name (used for rims and faces)")
@@ -374,7 +381,10 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
     occ.synchronize()
 
     size = geometry.mesh.size
-    if geometry.mesh.structured:
+    if geometry.mesh.structured and geometry.outline.kind == "polygon":
+        occ.remove([(2, surface)], recursive=True)
+        surfaces = _sector_surfaces(geometry.outline.polyline(), size, occ, gmsh)
+    elif geometry.mesh.structured:
         _structured_rectangle(geometry, gmsh, surface)
     # Refinement near rims and holes.
     fine = geometry.mesh.rim_size or size / 2
@@ -444,6 +454,57 @@ def _structured_rectangle(geometry: PlateGeometry, gmsh, surface: int) -> None:
         gmsh.model.mesh.setTransfiniteCurve(curve, cells + 1)
     gmsh.model.mesh.setTransfiniteSurface(surface)
     gmsh.model.mesh.setRecombine(2, surface)
+
+
+def _check_convex(corners: np.ndarray) -> None:
+    """A structured polygon mesh needs a convex polygon (every turn the same way)."""
+    edges = np.roll(corners, -1, axis=0) - corners
+    turns = edges[:, 0] * np.roll(edges[:, 1], -1) - edges[:, 1] * np.roll(edges[:, 0], -1)
+    if not (np.all(turns > 0) or np.all(turns < 0)):
+        raise ValueError("mesh.structured needs a convex polygon outline (its sectors around "
+                         "the centroid of its corners are meshed)")
+
+
+def _sector_surfaces(corners: np.ndarray, size: float, occ, gmsh) -> list[tuple[int, int]]:
+    """Quadrilateral surfaces of a convex polygon, meshed transfinite: the triangle from the
+    centroid c of the corners to each side is split at its centroid into three quadrilaterals
+    (one at c, one at each corner), every curve with the same number of cells (the longest
+    over ``size``). Each sector is mirror symmetric about its bisector, so a regular polygon's
+    mesh has every symmetry of the polygon. Returns the surfaces, synchronised."""
+    if signed_area(corners) < 0:
+        corners = corners[::-1]
+    k = len(corners)
+    c = corners.mean(axis=0)
+    xy: dict[str, np.ndarray] = {"c": c}
+    for i in range(k):
+        a, b = corners[i], corners[(i + 1) % k]
+        xy[f"P{i}"], xy[f"M{i}"], xy[f"E{i}"] = a, 0.5 * (c + a), 0.5 * (a + b)
+        xy[f"G{i}"] = (c + a + b) / 3
+    points = {name: occ.addPoint(x, y, 0.0) for name, (x, y) in xy.items()}
+    lines: dict[frozenset, int] = {}
+
+    def line(p: str, q: str) -> int:
+        key = frozenset((p, q))
+        if key not in lines:
+            lines[key] = occ.addLine(points[p], points[q])
+        return lines[key]  # OCC orients a curve loop itself
+
+    quads = []
+    for i in range(k):
+        j = (i + 1) % k
+        for loop in (("c", f"M{i}", f"G{i}", f"M{j}"), (f"P{i}", f"E{i}", f"G{i}", f"M{i}"),
+                     (f"P{j}", f"M{j}", f"G{i}", f"E{i}")):
+            curves = [line(loop[m], loop[(m + 1) % 4]) for m in range(4)]
+            quads.append((occ.addPlaneSurface([occ.addCurveLoop(curves)]), loop))
+    occ.synchronize()
+    longest = max(float(np.linalg.norm(xy[p] - xy[q])) for p, q in map(tuple, lines))
+    nodes = max(1, math.ceil(longest / size - 1e-9)) + 1
+    for tag in lines.values():
+        gmsh.model.mesh.setTransfiniteCurve(tag, nodes)
+    for surface, loop in quads:
+        gmsh.model.mesh.setTransfiniteSurface(surface, cornerTags=[points[p] for p in loop])
+        gmsh.model.mesh.setRecombine(2, surface)
+    return [(2, surface) for surface, _ in quads]
 
 
 def _curves_near(gmsh, curve_tags: list[int], shapes: list[Shape]) -> list[int]:

@@ -147,3 +147,39 @@ def test_conforming_regions_make_an_oblique_stripe_exact():
 def test_conforming_regions_need_an_unstructured_mesh():
     with pytest.raises(ValueError, match="conform_regions needs an unstructured mesh"):
         MeshSize(size=0.5, structured=True, conform_regions=True)
+
+
+def regular_polygon(corners: int, radius: float = 3.0) -> Shape:
+    a = np.pi / 2 + 2 * np.pi * np.arange(corners) / corners
+    return Shape(kind="polygon", points=[(radius * np.cos(t), radius * np.sin(t)) for t in a])
+
+
+@pytest.mark.parametrize("corners", [5, 8])
+def test_structured_polygon_mesh_keeps_the_polygons_symmetries(corners):
+    """The sector mesh maps onto itself under the rotation by 2π/n and the mirror x → −x,
+    and fills the polygon exactly."""
+    from scipy.spatial import cKDTree
+
+    outline = regular_polygon(corners)
+    plate = mesh_plate(PlateGeometry(name="sectors", outline=outline,
+                                     layers=[Layer("a", "film", 0.2)],
+                                     mesh=MeshSize(size=0.7, structured=True)))
+    mesh = plate.mesh
+    assert integrate(mesh, ufl.dx(domain=mesh)) == pytest.approx(0.2 * outline.area(),
+                                                                 rel=1e-12)
+    nodes = np.concatenate(mesh.comm.allgather(
+        mesh.geometry.x[:mesh.geometry.index_map().size_local]))
+    a = 2 * np.pi / corners
+    rotation = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    tree = cKDTree(nodes)
+    assert tree.query(nodes @ rotation.T)[0].max() < 1e-9
+    assert tree.query(nodes * [-1.0, 1.0, 1.0])[0].max() < 1e-9
+    cells = mesh.comm.allreduce(mesh.topology.index_map(3).size_local)
+    assert cells % (3 * corners) == 0  # three transfinite quadrilaterals per sector
+
+
+def test_structured_mesh_refuses_a_non_convex_polygon():
+    arrow = Shape(kind="polygon", points=[(0, 0), (4, 2), (0, 4), (1, 2)])
+    with pytest.raises(ValueError, match="mesh.structured needs a convex polygon"):
+        PlateGeometry(name="arrow", outline=arrow, layers=[Layer("a", "film", 0.2)],
+                      mesh=MeshSize(size=0.5, structured=True))

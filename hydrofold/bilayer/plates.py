@@ -9,9 +9,14 @@ That axis is read off the curvature tensor at the centre. The alternative axis (
 one turned by 90°) is imposed by holding points of that line at z = 0, as the paper
 "imposes extra constraints", and the two total elastic energies are compared.
 
-Support (free swelling): the centre node is fixed, u_y = 0 at (arm, 0) stops in-plane
-rotation, u_z = 0 at centre + arm·e and centre + arm·n (e the axis direction, n ⟂ e) stops
-the two tilts: a rigid-motion support, no reactions. Units: mm, MPa, mJ.
+Support (free swelling), chosen to respect the mirror x → −x that every plate here has
+(y is a symmetry axis): the bottom centre node is fixed, u_x = 0 at the top centre node
+(stops the tilt about y) and u_x = u_z = 0 at (0, arm) on the bottom (stop the rotation
+about z and the tilt about x). These remove the six rigid motions and nothing else, and a
+mirror-symmetric field satisfies the first two by itself, so states symmetric about y stay
+exactly symmetric: on the symmetric meshes of the geometry module a cylinder about y or x
+is then an exact equilibrium, which Newton can converge to although the cylinder's
+orientation is an almost neutral mode of a nearly round plate. Units: mm, MPa, mJ.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import dolfinx.fem.petsc
 import numpy as np
 import ufl
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial, swelling_stretch
 from hydrofold.geometry import PlateMesh, signed_area
@@ -37,6 +43,7 @@ from hydrofold.solver.continuation import (
     CriticalPoint,
 )
 from hydrofold.solver.snes import EnergyMinimiser
+from hydrofold.solver.stability import TangentAnalysis
 
 #: Poisson's ratio of both rubbers in the paper's FEM ("to approximate incompressibility").
 PAPER_NU = 0.49
@@ -82,6 +89,9 @@ class BendingResult:
     critical: list[CriticalPoint] = field(default_factory=list)
     constrained_axis_deg: float | None = None
     failure: str | None = None  # why the path stopped short of the final swelling
+    #: An imposed run's final state with the held points let go (see :func:`release`);
+    #: None if that did not converge or the run is free.
+    released: PlateState | None = None
 
     @property
     def final(self) -> PlateState:
@@ -121,20 +131,34 @@ def half_chord(polygon: np.ndarray, direction: np.ndarray) -> float:
     return float(min(hits))
 
 
-def axis_support(V: dolfinx.fem.FunctionSpace, axis_deg: float, arm: float,
-                 held: Sequence[float] = ()) -> list[dolfinx.fem.DirichletBC]:
-    """The rigid-motion support of the module docstring in the frame of the axis at
-    ``axis_deg``, plus u_z = 0 at the points at the signed distances ``held`` (mm) from the
-    centre along the axis (the constraint that imposes bending about it). Bottom face."""
-    a = np.radians(axis_deg)
-    e, n = np.array([np.cos(a), np.sin(a), 0.0]), np.array([-np.sin(a), np.cos(a), 0.0])
+def plate_support(V: dolfinx.fem.FunctionSpace, thickness: float, arm: float,
+                  held: Sequence[tuple[float, float]] = ()) -> list[dolfinx.fem.DirichletBC]:
+    """The mirror-compatible rigid-motion support of the module docstring (``thickness``:
+    the plate's, mm), plus u_z = 0 at the bottom points ``held`` (mm), the constraint that
+    imposes bending about an axis."""
     bcs = (point_constraints(V, (0.0, 0.0, 0.0), (0, 1, 2))
-           + point_constraints(V, (arm, 0.0, 0.0), (1,))
-           + point_constraints(V, arm * e, (2,))
-           + point_constraints(V, arm * n, (2,)))
-    for d in held:
-        bcs += point_constraints(V, d * e, (2,))
+           + point_constraints(V, (0.0, 0.0, thickness), (0,))
+           + point_constraints(V, (0.0, arm, 0.0), (0, 2)))
+    for x, y in held:
+        bcs += point_constraints(V, (x, y, 0.0), (2,))
     return bcs
+
+
+def cylinder_pushes(solid: SwellingSolid, radius: float, fit_radius: float
+                    ) -> list[PETSc.Vec]:
+    """Branch-switching pushes for the cap → cylinder bifurcation: u_z fields that bend the
+    current state's cap more across y than along it (a cylinder about y) and the reverse
+    (about x), scaled to 1 at ``radius``. Both are symmetric about y, so with
+    :func:`plate_support` on a symmetric mesh the descent keeps that symmetry exactly."""
+    kappa = curvature_at_centre(solid.u, fit_radius)
+    sign = 1.0 if np.trace(kappa) >= 0 else -1.0
+    pushes = []
+    for about_y in (1.0, -1.0):
+        field_ = dolfinx.fem.Function(solid.V)
+        field_.interpolate(lambda x, s=sign * about_y: np.vstack(
+            [np.zeros_like(x[0]), np.zeros_like(x[0]), s * (x[0]**2 - x[1]**2) / radius**2]))
+        pushes.append(field_.x.petsc_vec.copy())
+    return pushes
 
 
 def curvature_at_centre(u: dolfinx.fem.Function, radius: float) -> np.ndarray:
@@ -187,39 +211,47 @@ def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
                 material: BilayerMaterial = TABLE1, nu: float = PAPER_NU,
                 constrained_axis_deg: float | None = None, fit_radius: float = 1.5,
                 arm: float = 1.0, progress=None) -> tuple[BendingResult, SwellingSolid]:
-    """Swell the plate to ``loading.stretch_end``. Free (stability and branch switching on)
-    or, with ``constrained_axis_deg``, bending imposed about that axis by u_z = 0 at the
-    :data:`HELD_FRACTIONS` of the distance from the centre to the outline along it, on both
-    sides. Returns the result and the solid in its final state (or the last converged one,
-    with ``result.failure`` saying why the path stopped)."""
+    """Swell the plate to ``loading.stretch_end``. Free (stability and branch switching on,
+    pushes from :func:`cylinder_pushes`) or, with ``constrained_axis_deg`` (0 or 90: x or y),
+    bending imposed about that axis by u_z = 0 at the :data:`HELD_FRACTIONS` of the distance
+    from the centre to the outline along it, on both sides; such a run is then released
+    (:func:`release`). Returns the result and the solid in its final state (or the last
+    converged one, with ``result.failure`` saying why the path stopped)."""
     solid = plate_solid(plate, material, nu)
-    axis = 0.0 if constrained_axis_deg is None else constrained_axis_deg
+    thickness = plate.geometry.thickness
     held = []
     if constrained_axis_deg is not None:
-        a = np.radians(axis)
+        if constrained_axis_deg not in (0.0, 90.0):
+            raise ValueError(f"constrained_axis_deg must be 0 or 90 (x or y, the axes the "
+                             f"support keeps symmetric), got {constrained_axis_deg}")
+        a = np.radians(constrained_axis_deg)
+        e = np.array([np.cos(a), np.sin(a)])
         for sign in (-1.0, 1.0):
-            reach = half_chord(outline_polygon(plate), sign * np.array([np.cos(a), np.sin(a)]))
-            held += [sign * f * reach for f in HELD_FRACTIONS]
-    bcs = axis_support(solid.V, axis, arm, held)
-    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs,
-                                prefix=f"hf_plate_{plate.geometry.name.replace('-', '_')}_")
+            reach = half_chord(outline_polygon(plate), sign * e)
+            held += [tuple(sign * f * reach * e) for f in HELD_FRACTIONS]
+    bcs = plate_support(solid.V, thickness, arm, held)
+    prefix = f"hf_plate_{plate.geometry.name.replace('-', '_')}_"
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix)
     settings = loading.settings()
     if constrained_axis_deg is not None:  # the imposed shape is followed, not left
         settings = dataclasses.replace(settings, switch_branch=False)
     result = BendingResult([], constrained_axis_deg=constrained_axis_deg)
     last_u = solid.u.x.array.copy()  # the last converged state
+    radius = float(np.max(np.linalg.norm(outline_polygon(plate), axis=1)))
 
     def on_state(record, solid: SwellingSolid) -> None:
-        curvatures, axis_deg = principal(curvature_at_centre(solid.u, fit_radius))
-        result.states.append(PlateState(record.mu, record.kind, record.negative_eigenvalues,
-                                        curvatures, axis_deg, record.energy))
+        result.states.append(plate_state(solid, record.mu, record.kind,
+                                         record.negative_eigenvalues, record.energy,
+                                         fit_radius))
         last_u[:] = solid.u.x.array
         if progress is not None:
             progress(result.states[-1])
 
-    path = Continuation(solid, minimiser, settings, length_scale=plate.geometry.thickness,
+    path = Continuation(solid, minimiser, settings, length_scale=thickness,
                         on_state=on_state,
-                        on_critical=lambda point, modes: result.critical.append(point))
+                        on_critical=lambda point, modes: result.critical.append(point),
+                        switch_directions=lambda modes: cylinder_pushes(solid, radius,
+                                                                        fit_radius))
     try:
         path.run()
     except ContinuationError as err:  # keep the path so far; the summary says where it stopped
@@ -230,7 +262,39 @@ def run_bending(plate: PlateMesh, loading: PlateLoading = PlateLoading(),
     finally:
         path.destroy()
         minimiser.destroy()
+    if constrained_axis_deg is not None and result.failure is None:
+        result.released = release(solid, plate_support(solid.V, thickness, arm),
+                                  prefix + "release_", fit_radius)
+        solid.u.x.array[:] = last_u
     return result, solid
+
+
+def plate_state(solid: SwellingSolid, stretch: float, kind: str, negative: int,
+                energy: float, fit_radius: float) -> PlateState:
+    """The plate's current state as a :class:`PlateState` (curvatures at the centre)."""
+    curvatures, axis_deg = principal(curvature_at_centre(solid.u, fit_radius))
+    return PlateState(stretch, kind, negative, curvatures, axis_deg, energy)
+
+
+def release(solid: SwellingSolid, bcs: list[dolfinx.fem.DirichletBC], prefix: str,
+            fit_radius: float, max_iterations: int = 25) -> PlateState | None:
+    """Newton from the solid's state with the support ``bcs`` only (the held points of an
+    imposed run let go): the free equilibrium of that shape if it converges (kind
+    ``released``, with its inertia: 0 negative eigenvalues = the free plate can stay bent
+    about that axis), None if not. Leaves the solid at Newton's last iterate."""
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix)
+    analysis = TangentAnalysis(minimiser, solid.load_derivative_energy())
+    try:
+        outcome = minimiser.solve(max_iterations=max_iterations)
+        if not outcome.converged:
+            return None
+        analysis.update()
+        negative = analysis.inertia().negative
+        energy = minimiser.assemble_energy() * solid.stress_scale
+        return plate_state(solid, float(solid.load), "released", negative, energy, fit_radius)
+    finally:
+        analysis.destroy()
+        minimiser.destroy()
 
 
 def cell_energies(solid: SwellingSolid) -> np.ndarray:
@@ -332,6 +396,16 @@ class AxisComparison:
         return (self.imposed[self.preferred_axis].final.energy - e_free) / e_free
 
     @property
+    def released_saving(self) -> float:
+        """(E_other − E_lower) / E_other over the released (free) cylinders of the two
+        candidates; NaN unless both releases converged."""
+        released = [r.released for r in self.imposed.values() if r.released is not None]
+        if len(released) < 2:
+            return float("nan")
+        energies = sorted(state.energy for state in released)
+        return (energies[1] - energies[0]) / energies[1]
+
+    @property
     def energy_saving(self) -> float:
         """(E_other − E_preferred) / E_other over the two candidates of lowest energy; NaN
         unless both reached the final swelling."""
@@ -399,6 +473,7 @@ def write_comparison(out, comparison: AxisComparison, maps: dict,
         "energy_saving": comparison.energy_saving,
         "alternative_axis_deg": comparison.alternative_axis,
         "constraint_cost": comparison.constraint_cost,
+        "released_saving": comparison.released_saving,
         "edge_ratios": comparison.edge_ratios,
         "edge_threshold": threshold,
         "edges_with_edge_effect": {k: int(sum(r < threshold for r in v))
@@ -420,11 +495,18 @@ def write_comparison(out, comparison: AxisComparison, maps: dict,
 
 
 def _final_summary(result: BendingResult) -> dict:
-    final = result.final
-    return {"stretch": final.stretch, "energy_mJ": final.energy,
-            "kappa_per_mm": list(final.curvatures), "axis_deg": final.axis_deg,
-            "negative_eigenvalues": final.negative_eigenvalues,
-            "imposed_axis_deg": result.constrained_axis_deg, "failure": result.failure}
+    summary = _state_summary(result.final)
+    summary.update(imposed_axis_deg=result.constrained_axis_deg, failure=result.failure)
+    if result.constrained_axis_deg is not None:
+        summary["released"] = None if result.released is None else \
+            _state_summary(result.released)
+    return summary
+
+
+def _state_summary(state: PlateState) -> dict:
+    return {"stretch": state.stretch, "energy_mJ": state.energy,
+            "kappa_per_mm": list(state.curvatures), "axis_deg": state.axis_deg,
+            "negative_eigenvalues": state.negative_eigenvalues}
 
 
 def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray,

@@ -22,6 +22,7 @@ import numpy as np
 from petsc4py import PETSc
 
 from hydrofold.model import SwellingSolid
+from hydrofold.solver.descent import DescentSettings, descend
 from hydrofold.solver.snes import EnergyMinimiser, SolveResult
 from hydrofold.solver.stability import Inertia, TangentAnalysis, nearest_of_sign
 
@@ -42,8 +43,7 @@ class ContinuationSettings:
     switch_branch: bool = True
     perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
     max_switch_attempts: int = 4
-    switch_iterations: int = 15  # Newton iterations allowed per switching attempt
-    descent_iterations: int = 15  # shifted-tangent iterations before them (linear rate)
+    switch_iterations: int = 80  # descent iterations allowed per switching start
     #: Switch at mu_c + switch_offset·(mu_c − mu_start): far enough past the critical point
     #: for the new branch to be distinct, close enough for the mode to point along it.
     switch_offset: float = 0.1
@@ -118,6 +118,7 @@ class Continuation:
         on_state: Callable[[StepRecord, SwellingSolid], None] | None = None,
         on_critical: Callable[[CriticalPoint, list[PETSc.Vec]], None] | None = None,
         eigenvalue_count: int = 2,
+        switch_directions: Callable[[list[PETSc.Vec]], list[PETSc.Vec]] | None = None,
     ) -> None:
         self.solid = solid
         self.minimiser = minimiser
@@ -127,6 +128,7 @@ class Continuation:
         self.on_state = on_state or (lambda record, solid: None)
         self.on_critical = on_critical or (lambda point, modes: None)
         self.eigenvalue_count = eigenvalue_count
+        self.switch_directions = switch_directions or _mode_sum_both_signs
         self.records: list[StepRecord] = []
         self.critical_points: list[CriticalPoint] = []
         self.total_iterations = 0
@@ -372,59 +374,61 @@ class Continuation:
 
     def _switch_branch(self, mu: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
                        target: Inertia) -> tuple[bool, str, Inertia]:
-        """Push the unstable state along the critical mode φ (for a multiple mode, the sum of
-        the computed ones) and descend to the stable branch.
+        """Push the unstable state off the branch and descend to a stable one.
 
-        Starts u + a φ/|φ|∞ with a = ±perturbation·length_scale·2^k, k = 0, 1, ... are tried
-        in that order (skipping those where the energy is not finite, e.g. J ≤ 1 in the gel).
-        From each, a descent phase runs Newton on the shifted tangent K + σM with
-        σ = 2|λ_min| (M the mass matrix, λ_min the most negative eigenvalue at the unstable
-        state): K + σM is positive definite, every step lowers Π, and the component along φ
-        doubles per step instead of Newton being pulled back to the saddle. Plain Newton then
-        converges quadratically; the first start that ends with the stable side's inertia
-        wins. (Plain Newton from the pushed state mostly returns to the saddle or stalls.)"""
+        The pushes are ``switch_directions(modes)``, called with the unstable state set
+        (default: the sum of the critical modes, then its negative), each scaled to max |δu| = perturbation·length_scale·2^k,
+        k = 0, 1, ... in that order (skipping those where the energy is not finite, e.g.
+        J ≤ 1 in the gel). From each start :func:`~hydrofold.solver.descent.descend`
+        minimises Π (Newton on K + σM with σ raised until positive definite and a line
+        search on Π, so it cannot return to the saddle the way plain Newton mostly does);
+        the first start that ends converged with the stable side's inertia wins."""
         s = self.settings
-        combined = modes[0].copy()
-        for v in modes[1:]:
-            combined.axpy(1.0, v)
-        peak = combined.norm(PETSc.NormType.INFINITY)
-        base = s.perturbation * self.length_scale
-        amplitudes = [sign * base * 2.0**k for k in range(s.max_switch_attempts)
-                      for sign in (1.0, -1.0)]
         self._set_state(mu, x_unstable)
+        directions = self.switch_directions(modes)
+        peaks = [d.norm(PETSc.NormType.INFINITY) for d in directions]
+        base = s.perturbation * self.length_scale
+        starts = [(i, base * 2.0**k) for k in range(s.max_switch_attempts)
+                  for i in range(len(directions))]
         self.analysis.update()
         lowest = self._eigenvalues_nearest_zero(target.negative + 1)
         sigma = 2.0 * abs(min(float(lowest.min()), 0.0))
-        self.minimiser.shift_matrix = self.analysis.mass_matrix()
         attempts = []
         self._last_switch_its = 0
-        for a in amplitudes:
+        switched, inertia = False, target
+        for i, amplitude in starts:
             self._set_state(mu, x_unstable)
-            self.u.axpy(a / peak, combined)
+            self.u.axpy(amplitude / peaks[i], directions[i])
             self.solid.u.x.scatter_forward()
+            label = f"push {i + 1} × {amplitude:.3g} mm"
             if not np.isfinite(self.minimiser.assemble_energy()):
-                attempts.append(f"{a:+.3g} mm: energy not finite")
+                attempts.append(f"{label}: energy not finite")
                 continue
-            self.minimiser.shift = sigma
-            descent = self.minimiser.solve(max_iterations=s.descent_iterations, rtol=1e-4)
-            self.minimiser.shift = 0.0
-            self.total_iterations += descent.iterations
-            if not np.isfinite(self.minimiser.assemble_energy()):
-                attempts.append(f"{a:+.3g} mm: descent left the domain ({descent.reason})")
-                continue
-            result = self.minimiser.solve(max_iterations=s.switch_iterations)
+            result = descend(self.minimiser, self.analysis, sigma,
+                             DescentSettings(max_iterations=s.switch_iterations))
             self.total_iterations += result.iterations
             if not result.converged:
-                attempts.append(f"{a:+.3g} mm: {result.reason}")
+                attempts.append(f"{label}: {result.reason} after {result.iterations}")
                 continue
             inertia = self._inertia()
-            attempts.append(f"{a:+.3g} mm: {inertia.negative} negative")
+            attempts.append(f"{label}: {inertia.negative} negative after {result.iterations}")
             if inertia.negative == target.negative:
                 self._last_switch_its = result.iterations
-                combined.destroy()
-                return True, "; ".join(attempts), inertia
-        combined.destroy()
-        return False, "; ".join(attempts), target
+                switched = True
+                break
+        for d in directions:
+            d.destroy()
+        return switched, "; ".join(attempts), inertia if switched else target
 
     def destroy(self) -> None:
         self.analysis.destroy()
+
+
+def _mode_sum_both_signs(modes: list[PETSc.Vec]) -> list[PETSc.Vec]:
+    """The default switching pushes: the sum of the critical modes and its negative."""
+    combined = modes[0].copy()
+    for v in modes[1:]:
+        combined.axpy(1.0, v)
+    negative = combined.copy()
+    negative.scale(-1.0)
+    return [combined, negative]

@@ -103,6 +103,22 @@ def test_small_mismatch_bends_a_regular_polygon_into_a_sphere(pentagon):
     assert abs(k1) == pytest.approx(expected, rel=0.01)  # measured 1.0034 x Eq. (10)
 
 
+def test_regular_polygon_switches_from_the_cap_onto_a_cylinder_about_a_symmetry_axis(
+        pentagon):
+    """On the symmetric sector mesh the cap → cylinder bifurcation of a regular polygon is
+    double (the cos 2θ / sin 2θ pair); the switch pushes along cylinders about y and x and
+    the descent lands on a stable cylinder exactly about one of these symmetry axes."""
+    result, _ = run_bending(pentagon, PlateLoading(stretch_end=1.1))
+    assert result.failure is None
+    point = result.critical[0]
+    assert point.kind == "bifurcation" and point.multiplicity == 2 and point.switched
+    final = result.final
+    assert final.negative_eigenvalues == 0
+    k1, k2 = final.curvatures
+    assert abs(k2) < 0.2 * abs(k1)  # cylindrical
+    assert min(abs(final.axis_deg - 90.0), final.axis_deg, 180.0 - final.axis_deg) < 1e-3
+
+
 def test_half_chord_of_a_rectangle_and_a_hexagon():
     rectangle = np.array([[-8.0, -4.0], [8.0, -4.0], [8.0, 4.0], [-8.0, 4.0]])
     assert half_chord(rectangle, np.array([1.0, 0.0])) == pytest.approx(8.0)
