@@ -172,12 +172,18 @@ class Continuation:
         return values
 
     def _lowest_eigenvalue(self, negative: int) -> float:
-        """Lowest of the eigenvalues nearest zero (asks for all negative ones and the
-        smallest positive one, which a critical point's bracket needs)."""
-        values = self._eigenvalues_nearest_zero(negative + 1)
-        if not len(values):
-            return float("nan")
+        """Lowest of the eigenvalues nearest zero: asks for all ``negative`` ones (the
+        inertia's count) and the smallest positive one, which a critical point's bracket
+        needs, and for more while positive ones nearer zero hide negative ones (up to
+        ``negative`` + 7); NaN if the negative ones are still not all found."""
+        count = negative + 1
+        values = self._eigenvalues_nearest_zero(count)
+        while np.count_nonzero(values < 0) < negative and count < negative + 7:
+            count += 2
+            values = self._eigenvalues_nearest_zero(count)
         self._last_eigenvalues = values
+        if not len(values) or np.count_nonzero(values < 0) < negative:
+            return float("nan")
         return float(values.min()) * self.solid.stress_scale
 
     def _record(self, step: int, mu: float, dmu: float, result: SolveResult,

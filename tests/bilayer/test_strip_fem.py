@@ -33,7 +33,7 @@ pytestmark = [pytest.mark.dolfinx]
 H1, H2 = 0.051, 0.584  # mm: the paper's 51 µm PEGDA on 0.635 mm in total
 #: Table 1 with Ω/400: λs − 1 = 6.3e-4 at equilibrium, the small-strain regime of Eqs. 9–10.
 SMALL = TABLE1.replace(Omega=TABLE1.Omega / 400)
-TIMES = (5.0, 20.0)  # s: κ(t)/κ(∞) = 0.30 and 0.58
+TIMES = (5.0, 20.0, 60.0)  # s: κ(t)/κ(∞) = 0.27, 0.53 and 0.83
 #: CI meshes. At the paper's swelling the interior curvature of size 0.25 with 2 / 4 cells
 #: through the layers is within 0.3 % of size 0.125 (+0.12 %) and 4 / 8 cells (−0.22 %).
 NARROW = StripGeometry(length=10.0, size=0.25)
@@ -125,7 +125,8 @@ def test_small_swelling_equilibrium_matches_eq10(small_swelling):
 def test_small_swelling_transient_matches_eq9(small_swelling, t):
     _, history = small_swelling
     expected = curvature(t, H1, H2, SMALL)
-    # Measured: end +1.5 % / +1.1 %, interior +0.10 % / +0.07 % at 5 s / 20 s.
+    # Measured at 5 / 20 / 60 s: end +1.5 % / +1.1 % / +1.0 %, interior +0.10 % / +0.07 %
+    # / +0.08 %.
     for key in ("end", "interior"):
         assert _rel(history[t][key], expected) < 0.03, (key, history[t][key] / expected)
 
