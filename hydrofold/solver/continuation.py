@@ -385,8 +385,8 @@ class Continuation:
         The pushes are ``switch_directions(modes)``, called with the unstable state set
         (default: the sum of the critical modes, then its negative), each scaled to
         max |δu| = perturbation·length_scale·2^k, k = 0, 1, ... in that order (skipping
-        those where the energy is not finite, e.g. J ≤ 1 in the gel). From each start :func:`~hydrofold.solver.descent.descend`
-        minimises Π (Newton on K + σM with σ raised until positive definite and a line
+        those where the energy is not finite, e.g. J ≤ 1 in the gel). From each start
+        :func:`~hydrofold.solver.descent.descend` minimises Π (Newton on K + σM with σ raised until positive definite and a line
         search on Π, so it cannot return to the saddle the way plain Newton mostly does);
         the first start that ends converged with the stable side's inertia wins."""
         s = self.settings
