@@ -386,9 +386,10 @@ class Continuation:
         (default: the sum of the critical modes, then its negative), each scaled to
         max |δu| = perturbation·length_scale·2^k, k = 0, 1, ... in that order (skipping
         those where the energy is not finite, e.g. J ≤ 1 in the gel). From each start
-        :func:`~hydrofold.solver.descent.descend` minimises Π (Newton on K + σM with σ raised until positive definite and a line
-        search on Π, so it cannot return to the saddle the way plain Newton mostly does);
-        the first start that ends converged with the stable side's inertia wins."""
+        :func:`~hydrofold.solver.descent.descend` minimises Π (Newton on K + σM, σ raised
+        until positive definite, with a line search on Π: it cannot return to the saddle
+        the way plain Newton mostly does); the first start that ends converged with the
+        stable side's inertia wins."""
         s = self.settings
         self._set_state(mu, x_unstable)
         directions = self.switch_directions(modes)
