@@ -377,43 +377,52 @@ class AxisComparison:
         return {"free": self.free, **{f"axis {a:g}°": r for a, r in self.imposed.items()}}
 
     @property
-    def preferred_axis(self) -> float:
-        """The candidate axis of lowest imposed energy at the final swelling."""
+    def imposed_axis(self) -> float:
+        """The candidate axis of lowest imposed energy at the final swelling (the paper's
+        comparison); NaN if no imposed run finished."""
         finished = [a for a, r in self.imposed.items() if r.failure is None]
         return min(finished, key=lambda a: self.imposed[a].final.energy, default=float("nan"))
 
     @property
-    def alternative_axis(self) -> float:
-        """The candidate axis of higher imposed energy (the paper's comparison group)."""
-        return max(self.imposed, key=lambda a: self.imposed[a].final.energy)
+    def imposed_saving(self) -> float:
+        """(E_other − E_lower) / E_other over the imposed runs of the two candidates; NaN
+        unless both reached the final swelling."""
+        return _saving([r.final.energy for r in self.imposed.values() if r.failure is None])
 
     @property
     def constraint_cost(self) -> float:
-        """(E_imposed − E_free) / E_free for the preferred candidate: what the extra
+        """(E_imposed − E_free) / E_free for :attr:`imposed_axis`: what the extra
         constraints cost where they impose (nearly) the shape the plate takes anyway; a
         saving smaller than this is not resolved by the imposed runs."""
         e_free = self.free.final.energy
-        return (self.imposed[self.preferred_axis].final.energy - e_free) / e_free
+        if not np.isfinite(self.imposed_axis):
+            return float("nan")
+        return (self.imposed[self.imposed_axis].final.energy - e_free) / e_free
+
+    @property
+    def released_axis(self) -> float:
+        """The candidate whose released cylinder (a free equilibrium) has the lower energy;
+        NaN unless every release converged."""
+        if any(r.released is None for r in self.imposed.values()):
+            return float("nan")
+        return min(self.imposed, key=lambda a: self.imposed[a].released.energy)
 
     @property
     def released_saving(self) -> float:
-        """(E_other − E_lower) / E_other over the released (free) cylinders of the two
+        """(E_other − E_lower) / E_other over the released cylinders of the two
         candidates; NaN unless both releases converged."""
-        released = [r.released for r in self.imposed.values() if r.released is not None]
-        if len(released) < 2:
+        released = [r.released for r in self.imposed.values()]
+        if any(state is None for state in released):
             return float("nan")
-        energies = sorted(state.energy for state in released)
-        return (energies[1] - energies[0]) / energies[1]
+        return _saving([state.energy for state in released])
 
-    @property
-    def energy_saving(self) -> float:
-        """(E_other − E_preferred) / E_other over the two candidates of lowest energy; NaN
-        unless both reached the final swelling."""
-        finished = [r for r in self.imposed.values() if r.failure is None]
-        if len(finished) < 2:
-            return float("nan")
-        energies = sorted(r.final.energy for r in finished)
-        return (energies[1] - energies[0]) / energies[1]
+
+def _saving(energies: list[float]) -> float:
+    """(E_second − E_lowest) / E_second; NaN for fewer than two energies."""
+    if len(energies) < 2:
+        return float("nan")
+    lowest, second = sorted(energies)[:2]
+    return (second - lowest) / second
 
 
 def outline_polygon(plate: PlateMesh) -> np.ndarray:
@@ -469,10 +478,10 @@ def write_comparison(out, comparison: AxisComparison, maps: dict,
         "name": comparison.name,
         "critical_points": [dataclasses.asdict(c) for c in comparison.free.critical],
         "runs": {label: _final_summary(r) for label, r in runs.items()},
-        "preferred_axis_deg": comparison.preferred_axis,
-        "energy_saving": comparison.energy_saving,
-        "alternative_axis_deg": comparison.alternative_axis,
+        "imposed_axis_deg": comparison.imposed_axis,
+        "imposed_saving": comparison.imposed_saving,
         "constraint_cost": comparison.constraint_cost,
+        "released_axis_deg": comparison.released_axis,
         "released_saving": comparison.released_saving,
         "edge_ratios": comparison.edge_ratios,
         "edge_threshold": threshold,
@@ -492,6 +501,54 @@ def write_comparison(out, comparison: AxisComparison, maps: dict,
     _plot_curvatures(out / "curvatures.png", comparison)
     atomic.write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def comparison_table(summaries: Sequence[dict]) -> str:
+    """Markdown table of :func:`write_comparison` summaries (runs about y = 90° and x = 0°),
+    computed from their runs' energies: the free run's critical points and final state, the
+    imposed runs (the paper's comparison: lower one, saving, the constraint's own cost), the
+    released cylinders (free equilibria: energy, negative eigenvalues, lower one, saving) and
+    the relaxing-edge counts (free / y / x)."""
+    def energy(state: dict | None, failure: str | None = None) -> str:
+        if state is None:
+            return "not converged"
+        if failure is not None:
+            return f"stopped at λs = {state['stretch']:.4f}"
+        return f"{state['energy_mJ']:.6f} ({state['negative_eigenvalues']})"
+
+    def lower(energies: dict[str, float | None]) -> str:
+        if any(e is None for e in energies.values()):
+            return "—"
+        (a, ea), (b, eb) = sorted(energies.items(), key=lambda item: item[1])
+        if eb - ea <= 1e-12 * eb:  # round-off: equivalent axes
+            return f"equal ({(eb - ea) / eb:.0e})"
+        return f"{a}, {100 * (eb - ea) / eb:.4f} %"
+
+    rows = ["| plate | critical points of the free run (λs) | free: axis (°), negative | "
+            "κ1, κ2 free (1/mm) | E free (mJ) | imposed about y / x: E (mJ, negative) | "
+            "imposed: lower, saving | constraint cost | released about y / x: E (mJ, "
+            "negative) | released: lower, saving | relaxing edges free / y / x |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for s in summaries:
+        runs, edges = s["runs"], s["edges_with_edge_effect"]
+        free, y, x = runs["free"], runs["axis 90°"], runs["axis 0°"]
+        critical = ", ".join(f"{c['mu_c']:.4f} ({c['kind']} ×{c['multiplicity']}"
+                             f"{', switched' if c['switched'] else ''})"
+                             for c in s["critical_points"]) or "none"
+        imposed = {a: (r["energy_mJ"] if r["failure"] is None else None)
+                   for a, r in (("y", y), ("x", x))}
+        released = {a: (r["released"] or {}).get("energy_mJ") for a, r in (("y", y), ("x", x))}
+        cost = "—" if imposed["y"] is None or imposed["x"] is None else \
+            f"{100 * (min(imposed.values()) - free['energy_mJ']) / free['energy_mJ']:.4f} %"
+        k1, k2 = free["kappa_per_mm"]
+        rows.append(
+            f"| {s['name']} | {critical} | {free['axis_deg']:.2f}, "
+            f"{free['negative_eigenvalues']} | {k1:+.3f}, {k2:+.3f} | "
+            f"{energy(free, free['failure'])} | {energy(y, y['failure'])} / "
+            f"{energy(x, x['failure'])} | {lower(imposed)} | {cost} | "
+            f"{energy(y['released'])} / {energy(x['released'])} | {lower(released)} | "
+            f"{edges['free']} / {edges['axis 90°']} / {edges['axis 0°']} |")
+    return "\n".join(rows) + "\n"
 
 
 def _final_summary(result: BendingResult) -> dict:
@@ -541,8 +598,10 @@ def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray
         ax.set_title(f"{label}: E = {result.final.energy:.4f} mJ", fontsize=9)
         ax.set_xlabel("x (mm)")
     fig.colorbar(collection, ax=axes, label="elastic energy per area (mJ/mm²)")
-    fig.suptitle(f"{comparison.name}: axis {comparison.preferred_axis:g}° saves "
-                 f"{100 * comparison.energy_saving:.2f} % (x: edge effect)")
+    fig.suptitle(f"{comparison.name}: imposed about {comparison.imposed_axis:g}° saves "
+                 f"{100 * comparison.imposed_saving:.3f} %, released cylinders: "
+                 f"{comparison.released_axis:g}° lower by {100 * comparison.released_saving:.4f} %"
+                 " (x: edge effect)")
     atomic.write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
     plt.close(fig)
 
