@@ -1,4 +1,4 @@
-"""Newton descent to a stable minimum: the tangent shifted by the inertia, a line search on Π.
+"""Newton descent on Π: the tangent shifted until positive definite, a line search on Π.
 
 Plain Newton finds stationary points of Π, saddles included: pushed off an unstable branch it
 mostly returns to it. :func:`descend` keeps every step a descent direction instead. Each

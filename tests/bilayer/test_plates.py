@@ -119,6 +119,11 @@ def test_regular_polygon_switches_from_the_cap_onto_a_cylinder_about_a_symmetry_
     assert min(abs(final.axis_deg - 90.0), final.axis_deg, 180.0 - final.axis_deg) < 1e-3
 
 
+def test_an_imposed_axis_other_than_x_or_y_is_refused(pentagon):
+    with pytest.raises(ValueError, match="constrained_axis_deg must be 0 or 90"):
+        run_bending(pentagon, constrained_axis_deg=45.0)
+
+
 def test_half_chord_of_a_rectangle_and_a_hexagon():
     rectangle = np.array([[-8.0, -4.0], [8.0, -4.0], [8.0, 4.0], [-8.0, 4.0]])
     assert half_chord(rectangle, np.array([1.0, 0.0])) == pytest.approx(8.0)
