@@ -1,8 +1,8 @@
 # # Directional bending of free-swelling polygon plates (second paper, Figs. 8-9)
 #
-# Rectangle, regular pentagon, hexagon, heptagon and octagon PEGDA/PPGDMA plates, and the
-# octagon turned by 22.5° (its side-to-side axes on y and x instead of its vertex-to-vertex
-# ones) (`geometries/plate-*.toml`, which document the sizes, the stack and the meshes)
+# Rectangle, regular pentagon, hexagon, heptagon and octagon PEGDA/PPGDMA plates, and on
+# request (`--shapes octagon-turned`) the octagon turned by 22.5°, its side-to-side axes on
+# y and x (`geometries/plate-*.toml`, which document the sizes, the stack and the meshes)
 # swell by a uniform PEGDA eigenstretch raised from 1 to the paper's 1.206 (Table 1, Eq. 5).
 # The continuation watches the tangent's inertia: the nearly spherical cap of a regular
 # polygon turns cylindrical at a double bifurcation, where the switch pushes the plate
@@ -39,10 +39,12 @@ from hydrofold.io import atomic
 
 # -
 
-SHAPES = ["rectangle", "pentagon", "hexagon", "heptagon", "octagon", "octagon-turned"]
+SHAPES = ["rectangle", "pentagon", "hexagon", "heptagon", "octagon"]
+#: Also available: the octagon turned by 22.5° (its edge-edge axes on y and x).
+EXTRA_SHAPES = ["octagon-turned"]
 parser = argparse.ArgumentParser(description=__doc__)
 parser.add_argument("--size", type=float, default=0.6, help="in-plane element size, mm")
-parser.add_argument("--shapes", nargs="+", default=SHAPES, choices=SHAPES)
+parser.add_argument("--shapes", nargs="+", default=SHAPES, choices=SHAPES + EXTRA_SHAPES)
 parser.add_argument("--out", default="results/polygon-plates")
 parser.add_argument("--table-only", action="store_true",
                     help="only rebuild table.md from the summary.json of an earlier run in --out")
