@@ -119,6 +119,20 @@ def test_regular_polygon_switches_from_the_cap_onto_a_cylinder_about_a_symmetry_
     assert min(abs(final.axis_deg - 90.0), final.axis_deg, 180.0 - final.axis_deg) < 1e-3
 
 
+def test_releasing_an_imposed_cap_returns_to_the_free_cap(pentagon):
+    """At small mismatch the plate is a cap: holding points of the y axis at z = 0 costs
+    energy, and letting them go (release) finds the free cap again, stable."""
+    loading = PlateLoading(stretch_end=1.01, step=0.005, max_step=0.005)
+    free, _ = run_bending(pentagon, loading)
+    imposed, _ = run_bending(pentagon, loading, constrained_axis_deg=90.0)
+    released = imposed.released
+    assert released is not None and released.negative_eigenvalues == 0
+    assert released.energy < imposed.final.energy
+    assert released.energy == pytest.approx(free.final.energy, rel=1e-8)
+    k1, k2 = released.curvatures
+    assert abs(k1 - k2) < 1e-3 * abs(k1)
+
+
 def test_an_imposed_axis_other_than_x_or_y_is_refused(pentagon):
     with pytest.raises(ValueError, match="constrained_axis_deg must be 0 or 90"):
         run_bending(pentagon, constrained_axis_deg=45.0)
