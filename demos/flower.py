@@ -13,7 +13,6 @@
 import argparse
 import dataclasses
 import math
-import time
 from pathlib import Path
 
 from mpi4py import MPI
@@ -21,7 +20,6 @@ from mpi4py import MPI
 from hydrofold.bilayer import curvature
 from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry, mesh_plate
-from hydrofold.io.render import gather_deformed_grid, render_snapshot
 
 # -
 
@@ -55,17 +53,7 @@ flower = SequentialActuation(plate, parts)
 times = [5.0, 15.0, 30.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0, 600.0]
 snapshot_times = {30.0, 90.0, 600.0}
 
-for t in times:
-    start = time.perf_counter()
-    record = flower.advance_to(t)
-    if rank0:
-        values = ", ".join(f"{k} {v:+.4f}/mm" for k, v in record.curvatures.items())
-        print(f"t = {t:6.1f} s: {values} ({record.newton_iterations} Newton its, "
-              f"{time.perf_counter() - start:.1f} s)", flush=True)
-    if t in snapshot_times:
-        grid = gather_deformed_grid(flower.solid.u)
-        if rank0:
-            render_snapshot(out / f"snapshot_t{t:05.0f}s.png", grid, f"flower, t = {t:g} s")
+flower.run_with_snapshots(times, out, "flower", snapshot_times)
 
 models = {name: (lambda t, h=h: curvature(t, *h)) for name, h in stacks.items()}
 write_actuation(out, flower.records, models, "Flower: thin petals first, thick ones further")

@@ -15,7 +15,6 @@
 # +
 import argparse
 import dataclasses
-import time
 from pathlib import Path
 
 from mpi4py import MPI
@@ -23,7 +22,6 @@ from mpi4py import MPI
 from hydrofold.bilayer import curvature
 from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry, mesh_plate
-from hydrofold.io.render import gather_deformed_grid, render_snapshot
 
 # -
 
@@ -52,18 +50,7 @@ leaf = SequentialActuation(plate, parts)
 times = [2.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0, 600.0]
 snapshot_times = {10.0, 60.0, 240.0, 600.0}
 
-for t in times:
-    start = time.perf_counter()
-    record = leaf.advance_to(t)
-    if rank0:
-        values = ", ".join(f"{k} {v:+.4f}/mm" for k, v in record.curvatures.items())
-        print(f"t = {t:6.1f} s: {values}, mean C {record.mean_concentration:.3f} mol/L "
-              f"({record.newton_iterations} Newton its, {time.perf_counter() - start:.1f} s)",
-              flush=True)
-    if t in snapshot_times:
-        grid = gather_deformed_grid(leaf.solid.u)
-        if rank0:
-            render_snapshot(out / f"snapshot_t{t:05.0f}s.png", grid, f"leaf, t = {t:g} s")
+leaf.run_with_snapshots(times, out, "leaf", snapshot_times)
 
 # Results: a CSV and the curvature of each step against time next to the 1D model (Eq. 9)
 # of a strip with that step's stack (PEGDA h1 on PPGDMA TOTAL − h1).

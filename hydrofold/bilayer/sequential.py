@@ -11,6 +11,7 @@ Units: mm, MPa, s.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -260,6 +261,30 @@ class SequentialActuation:
             if on_record is not None:
                 on_record(record)
         return self.records
+
+    def run_with_snapshots(self, times, out: Path, label: str, snapshot_times=()
+                           ) -> list[ActuationRecord]:
+        """:meth:`run` through ``times`` (s), printing each record (rank 0) and writing
+        ``out/snapshot_t<time>s.png`` of the deformed plate at the ``snapshot_times``."""
+        from hydrofold.io.render import gather_deformed_grid, render_snapshot
+
+        rank0 = self.plate.mesh.comm.rank == 0
+        clock = [time.perf_counter()]
+
+        def report(record: ActuationRecord) -> None:
+            if rank0:
+                values = ", ".join(f"{k} {v:+.4f}/mm" for k, v in record.curvatures.items())
+                print(f"t = {record.time:6.1f} s: {values}, mean C "
+                      f"{record.mean_concentration:.3f} mol/L ({record.newton_iterations} "
+                      f"Newton its, {time.perf_counter() - clock[0]:.1f} s)", flush=True)
+            if record.time in snapshot_times:
+                grid = gather_deformed_grid(self.solid.u)
+                if rank0:
+                    render_snapshot(out / f"snapshot_t{record.time:05.0f}s.png", grid,
+                                    f"{label}, t = {record.time:g} s")
+            clock[0] = time.perf_counter()
+
+        return self.run(times, report)
 
     def destroy(self) -> None:
         self.newton.destroy()

@@ -58,7 +58,7 @@ def descend(minimiser: EnergyMinimiser, analysis: TangentAnalysis, shift: float 
     try:
         with TIMINGS.measure("descent"):
             for iteration in range(settings.max_iterations + 1):
-                minimiser._residual(x, residual)
+                minimiser.residual(x, residual)
                 norms.append(residual.norm())
                 if norms[-1] <= max(atol, rtol * norms[0]):
                     reason = ("CONVERGED_FNORM_ABS" if norms[-1] <= atol
@@ -74,7 +74,7 @@ def descend(minimiser: EnergyMinimiser, analysis: TangentAnalysis, shift: float 
                 for _ in range(settings.backtracks):
                     x.copy(trial)
                     trial.axpy(t, step)
-                    minimiser._copy_into_u(trial)
+                    minimiser.set_u(trial)
                     new = minimiser.assemble_energy()
                     # round-off slack: next to the minimum the decrease is below ε·|Π|
                     if np.isfinite(new) and new - energy <= (settings.armijo * t * slope
@@ -93,7 +93,7 @@ def descend(minimiser: EnergyMinimiser, analysis: TangentAnalysis, shift: float 
                         sigma = 0.0
     finally:
         minimiser.shift = 0.0
-        minimiser._copy_into_u(x)
+        minimiser.set_u(x)
         for v in (x, residual, step, trial):
             v.destroy()
     return SolveResult(reason.startswith("CONVERGED"), reason, iteration, norms)

@@ -115,17 +115,19 @@ class EnergyMinimiser:
         self.snes.getKSP().setFromOptions()
 
     # -- callbacks -------------------------------------------------------------------------
-    def _copy_into_u(self, x: PETSc.Vec) -> None:
+    def set_u(self, x: PETSc.Vec) -> None:
+        """Copy the solver vector ``x`` into ``u`` (ghosts updated)."""
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
         x.copy(self.u.x.petsc_vec)
         self.u.x.scatter_forward()
 
     def _assemble_residual(self, snes: PETSc.SNES, x: PETSc.Vec, b: PETSc.Vec) -> None:
         with TIMINGS.measure("newton_assembly"):
-            self._residual(x, b)
+            self.residual(x, b)
 
-    def _residual(self, x: PETSc.Vec, b: PETSc.Vec) -> None:
-        self._copy_into_u(x)
+    def residual(self, x: PETSc.Vec, b: PETSc.Vec) -> None:
+        """R = dΠ/du at ``x`` into ``b`` (sets ``u`` to ``x``); Dirichlet rows hold x − g."""
+        self.set_u(x)
         with b.localForm() as b_local:
             b_local.set(0.0)
         dolfinx.fem.petsc.assemble_vector(b, self.residual_form)
@@ -160,7 +162,7 @@ class EnergyMinimiser:
         with TIMINGS.measure("newton"):
             self.snes.solve(None, self.x)
         self.snes.setTolerances(rtol=defaults[0], max_it=defaults[3])
-        self._copy_into_u(self.x)
+        self.set_u(self.x)
         reason = self.snes.getConvergedReason()
         norms, _ = self.snes.getConvergenceHistory()
         return SolveResult(
