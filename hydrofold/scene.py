@@ -16,7 +16,7 @@ from pathlib import Path
 from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
 from hydrofold.geometry import PlateGeometry, check_holes, load_geometry
 from hydrofold.materials import DEFAULT_MATERIALS, ElasticParameters, GelParameters
-from hydrofold.solver.continuation import ContinuationSettings
+from hydrofold.solver.settings import ContinuationSettings
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 

@@ -12,7 +12,8 @@ from mpi4py import MPI
 
 from hydrofold.materials import GelParameters
 from hydrofold.model import SwellingSolid, clamp
-from hydrofold.solver.continuation import Continuation, ContinuationSettings
+from hydrofold.solver.continuation import Continuation
+from hydrofold.solver.settings import ContinuationSettings
 from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.swelling import clamped_strip_buckling_mu, free_swelling_stretch
 
