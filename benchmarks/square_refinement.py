@@ -44,8 +44,8 @@ def threshold(size: float, cells: int, mu_end: float) -> dict:
                           {k: scene.materials[k] for k in plate.materials})
     bcs = rigid_support(solid.V, (0.0, 0.0, geometry.interfaces()[1]), 1.0)
     minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=f"ref{size}x{cells}_")
-    settings = dataclasses.replace(scene.settings.loading, mu_end=mu_end, switch_branch=False,
-                                   bisection_tol=1e-7)
+    settings = dataclasses.replace(scene.settings.loading.continuation(), load_end=mu_end,
+                                   switch_branch=False, bisection_tol=1e-7)
     path = Continuation(solid, minimiser, settings, length_scale=geometry.thickness)
     first = {}
 
@@ -61,7 +61,7 @@ def threshold(size: float, cells: int, mu_end: float) -> dict:
     return {
         "size_mm": size, "cells_per_layer": cells,
         "dofs": solid.V.dofmap.index_map.size_global * 3,
-        "mu_c": first.get("mu_c"), "bracket": first.get("bracket"),
+        "mu_c": first.get("load_c"), "bracket": first.get("bracket"),
         "kind": first.get("kind"), "multiplicity": first.get("multiplicity"),
         "newton_iterations": path.total_iterations,
         "wall_seconds": round(time.perf_counter() - start, 1),

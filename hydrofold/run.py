@@ -38,12 +38,8 @@ from hydrofold.io.render import gather_deformed_grid, plot_tracked, render_snaps
 from hydrofold.materials import GelParameters
 from hydrofold.model import SwellingSolid, clamp, nearest_node, rigid_support
 from hydrofold.scene import Scene
-from hydrofold.solver.continuation import (
-    Continuation,
-    ContinuationError,
-    CriticalPoint,
-    StepRecord,
-)
+from hydrofold.solver.continuation import Continuation
+from hydrofold.solver.settings import CriticalPoint, StepRecord
 from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.timing import TIMINGS
 
@@ -139,8 +135,8 @@ class _Progress:
     def update(self, r: StepRecord) -> None:
         if self.enabled:
             state = "stable" if r.negative_eigenvalues == 0 else f"{r.negative_eigenvalues} neg"
-            self.bar.update(self.task, completed=abs(r.mu - self.mu_start),
-                            description=f"mu {r.mu:+.6f} step {r.step:3d} {r.kind:9s} "
+            self.bar.update(self.task, completed=abs(r.load - self.mu_start),
+                            description=f"mu {r.load:+.6f} step {r.step:3d} {r.kind:9s} "
                                         f"newton {r.iterations:2d} {state}")
 
     def stop(self) -> None:
@@ -204,13 +200,13 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                 tracked[name].append(t.displacement())
             with TIMINGS.measure("output"):
                 if fields is not None and (len(records) - 1) % settings.output.fields_every == 0:
-                    fields.write(record.mu)
-                for m in [m for m in snapshots if direction * (record.mu - m) >= 0]:
+                    fields.write(record.load)
+                for m in [m for m in snapshots if direction * (record.load - m) >= 0]:
                     snapshots.remove(m)
                     grid = gather_deformed_grid(solid.u)
                     if comm.rank == 0:
-                        render_snapshot(partial / f"snapshot_mu{record.mu:+.5f}.png", grid,
-                                        f"{scene.name}: mu = {record.mu:.5f}")
+                        render_snapshot(partial / f"snapshot_mu{record.load:+.5f}.png", grid,
+                                        f"{scene.name}: mu = {record.load:.5f}")
                 _write_path(partial / "path.csv", records, tracked, comm)
             bar.update(record)
 
@@ -218,17 +214,18 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             critical.append(point)
             with TIMINGS.measure("output"):
                 point.mode_files = _write_modes(solid, modes, partial, len(critical))
-            _write_json(partial / "critical.json", [dataclasses.asdict(p) for p in critical], comm)
+            _write_json(partial / "critical.json", _critical_rows(critical), comm)
 
-        path = Continuation(solid, minimiser, settings.loading,
+        path = Continuation(solid, minimiser, settings.loading.continuation(),
                             length_scale=scene.geometry.thickness, on_state=on_state,
                             on_critical=on_critical, eigenvalue_count=settings.solver.eigenvalues)
         try:
-            path.run()
-            status.update(state="complete")
-        except ContinuationError as err:
-            status.update(state="failed", reason=str(err),
-                          last_converged_mu=err.record.mu if err.record else None)
+            failure = path.run().failure
+            if failure is None:
+                status.update(state="complete")
+            else:
+                status.update(state="failed", reason=failure.reason,
+                              last_converged_mu=failure.last_load)
         finally:
             bar.stop()
             info["newton_iterations"] = path.total_iterations
@@ -273,10 +270,19 @@ def _write_path(path: Path, records, tracked, comm) -> None:
                     + ["negative_eigenvalues", "lowest_eigenvalue_MPa_per_mm2"])
     for i, r in enumerate(records):
         values = [f"{v:.9g}" for n in names for v in tracked[n][i]]
-        writer.writerow([r.step, r.kind, f"{r.mu:.10g}", f"{r.dmu:.6g}", r.iterations,
+        writer.writerow([r.step, r.kind, f"{r.load:.10g}", f"{r.dload:.6g}", r.iterations,
                          f"{r.energy:.12g}", *values, r.negative_eigenvalues,
                          f"{r.lowest_eigenvalue:.6g}"])
     atomic.write_text(path, buffer.getvalue())
+
+
+def _critical_rows(critical: list[CriticalPoint]) -> list[dict]:
+    """critical.json's rows: the critical points, the load named ``mu`` (gel scenes)."""
+    rows = []
+    for point in critical:
+        row = dataclasses.asdict(point)
+        rows.append({"mu_c" if key == "load_c" else key: value for key, value in row.items()})
+    return rows
 
 
 def _write_json(path: Path, data, comm) -> None:
@@ -287,12 +293,12 @@ def _write_json(path: Path, data, comm) -> None:
 def _finish(scene: Scene, partial: Path, out: Path, records, tracked, critical, status, info,
             comm) -> None:
     _write_path(partial / "path.csv", records, tracked, comm)
-    _write_json(partial / "critical.json", [dataclasses.asdict(p) for p in critical], comm)
+    _write_json(partial / "critical.json", _critical_rows(critical), comm)
     if comm.rank == 0 and records and tracked:
-        mu = np.array([r.mu for r in records])
+        mu = np.array([r.load for r in records])
         plot_tracked(partial / "tracked.png", mu,
                      {n: np.array(v)[:, 2] for n, v in tracked.items()},
-                     [p.mu_c for p in critical], f"{scene.name}: tracked points")
+                     [p.load_c for p in critical], f"{scene.name}: tracked points")
     run = {
         "scene": str(scene.path),
         "scene_sha256": scene.sha256,

@@ -16,9 +16,35 @@ from pathlib import Path
 from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
 from hydrofold.geometry import PlateGeometry, check_holes, load_geometry
 from hydrofold.materials import DEFAULT_MATERIALS, ElasticParameters, GelParameters
-from hydrofold.solver.settings import ContinuationSettings
+from hydrofold.solver.settings import ContinuationSettings, StepControl
 
 REPOSITORY = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True, kw_only=True)
+class _MuPath:
+    """The ends of a gel scene's path in mu (by kT); a base of :class:`GelLoading` so that
+    these keys come first in its messages."""
+
+    mu_start: float
+    mu_end: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class GelLoading(StepControl, _MuPath):
+    """[loading] of a gel scene: the path in the solvent's chemical potential mu (by kT) from
+    ``mu_start`` to ``mu_end`` and its step control (:class:`~hydrofold.solver.settings.
+    StepControl`, steps in mu)."""
+
+    def __post_init__(self) -> None:
+        if self.mu_start == self.mu_end:
+            raise ValueError(f"the mu path does not move: mu_start = mu_end = {self.mu_start}")
+        super().__post_init__()
+
+    def continuation(self) -> ContinuationSettings:
+        """The path as continuation settings (load = mu)."""
+        return ContinuationSettings(load_start=self.mu_start, load_end=self.mu_end,
+                                    load_name="mu", **self.control())
 
 
 @dataclass(frozen=True)
@@ -82,7 +108,7 @@ class SceneFile:
 
     name: str
     geometry: str
-    loading: ContinuationSettings
+    loading: GelLoading
     description: str = ""
     materials: dict[str, dict] = field(default_factory=dict)
     support: Support = field(default_factory=Support)

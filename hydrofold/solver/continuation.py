@@ -1,46 +1,78 @@
-"""Continuation in the load parameter with stability detection and branch switching.
+"""Continuation in a load parameter with stability detection and branch switching.
 
-The parameter is the solid's :attr:`~hydrofold.model.SwellingSolid.load`: the chemical
-potential mu of the gels (called mu below), or the eigenstretch λs of a gel-free swelling
-solid (the PEGDA/PPGDMA plates of :mod:`hydrofold.bilayer.plates`).
+The one stepping loop of hydrofold: every load path (a gel scene in mu, a PEGDA plate in its
+eigenstretch, a strip or a water-driven plate blended between two eigenstretch fields) is
+followed by :class:`Continuation`. The load is any object with a ``load`` attribute (get/set,
+a float) and ``load_derivative_energy()`` (the UFL form of ∂(Π/S)/∂load): a
+:class:`~hydrofold.model.SwellingSolid` itself (mu of its gels, or its uniform λs) or a
+:class:`~hydrofold.loads.StretchBlend`.
 
-Each step: tangent predictor du/dmu = −K⁻¹ ∂R/∂mu (K factorised at the last converged state),
-SNES corrector, then the inertia of the new tangent. The step grows when Newton is fast and
-halves when it fails; below ``min_step`` the run stops with :class:`ContinuationError` and the
-last converged state kept. When the number of negative eigenvalues changes between two
-states, the critical chemical potential is bracketed on the inertia (trial points by regula
-falsi on the crossing eigenvalue, see ``_trial_point``), its modes are computed and
-classified, and (optionally) the solution is pushed off the unstable branch along the modes.
+Each step: a predictor (the tangent du/dload = −K⁻¹ ∂R/∂load with K factorised at the last
+converged state, or the secant through the last two states), the SNES corrector, then
+(optionally) the inertia of the new tangent. The step grows when Newton is fast and halves
+when it fails; below ``min_step`` the path stops, the last converged state kept and the
+reason in :attr:`PathResult.failure`. When the number of negative eigenvalues changes between
+two states, the critical load is bracketed on the inertia (trial points by regula falsi on
+the crossing eigenvalue, see ``_trial_point``), its modes are computed and classified, and
+(optionally) the solution is switched onto a stable branch (:mod:`hydrofold.solver.switching`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
+import ufl
 from petsc4py import PETSc
 
 from hydrofold.model import SwellingSolid
-from hydrofold.solver.descent import DescentSettings, descend
-from hydrofold.solver.settings import ContinuationSettings, CriticalPoint, StepRecord
+from hydrofold.solver.settings import (
+    ContinuationSettings,
+    CriticalPoint,
+    PathFailure,
+    PathResult,
+    StepRecord,
+)
 from hydrofold.solver.snes import EnergyMinimiser, SolveResult
 from hydrofold.solver.stability import Inertia, TangentAnalysis, nearest_of_sign
+from hydrofold.solver.switching import mode_sum_both_signs, switch_branch
+
+
+class LoadParameter(Protocol):
+    """What the path steps: a scalar ``load`` and the form of ∂(Π/S)/∂load."""
+
+    load: float
+
+    def load_derivative_energy(self) -> ufl.Form: ...
 
 
 class ContinuationError(RuntimeError):
-    """The path could not be continued; ``record`` is the last converged state."""
+    """A path that stopped short, raised by callers that cannot go on without its end;
+    ``failure`` says why and where."""
 
-    def __init__(self, message: str, record: StepRecord | None) -> None:
-        super().__init__(message)
-        self.record = record
+    def __init__(self, failure: PathFailure) -> None:
+        super().__init__(failure.reason)
+        self.failure = failure
+
+
+class _StepFailed(Exception):
+    """Internal: the path cannot go on (becomes :attr:`PathResult.failure`)."""
+
+    def __init__(self, reason: str, step: int) -> None:
+        super().__init__(reason)
+        self.step = step
 
 
 class Continuation:
-    """Follow equilibria of ``solid`` from ``settings.mu_start`` to ``settings.mu_end``.
+    """Follow equilibria of ``solid`` from ``settings.load_start`` to ``settings.load_end``.
 
+    ``load``: what is stepped (default: the solid's own ``load``, see the module docstring).
     ``on_state(record, solid)`` is called after every converged state that lies on the path
     (also after a branch switch), ``on_critical(point, modes)`` for every critical point.
-    ``length_scale`` (mm) sets the size of the branch-switching perturbation.
+    ``length_scale`` (mm) sets the size of the branch-switching perturbation;
+    ``switch_directions(modes)`` gives the pushes (default: the sum of the modes, ± it).
+    :meth:`run` may be called again (e.g. after the load's target moved).
     """
 
     def __init__(
@@ -53,45 +85,71 @@ class Continuation:
         on_critical: Callable[[CriticalPoint, list[PETSc.Vec]], None] | None = None,
         eigenvalue_count: int = 2,
         switch_directions: Callable[[list[PETSc.Vec]], list[PETSc.Vec]] | None = None,
+        load: LoadParameter | None = None,
     ) -> None:
         self.solid = solid
         self.minimiser = minimiser
         self.settings = settings
         self.length_scale = length_scale
-        self.analysis = TangentAnalysis(minimiser, solid.load_derivative_energy())
+        self.parameter: LoadParameter = load if load is not None else solid
+        self.analysis = TangentAnalysis(minimiser, self.parameter.load_derivative_energy())
         self.on_state = on_state or (lambda record, solid: None)
         self.on_critical = on_critical or (lambda point, modes: None)
         self.eigenvalue_count = eigenvalue_count
-        self.switch_directions = switch_directions or _mode_sum_both_signs
-        self.records: list[StepRecord] = []
-        self.critical_points: list[CriticalPoint] = []
-        self.total_iterations = 0
+        self.switch_directions = switch_directions or mode_sum_both_signs
+        self.result = PathResult()
         self._last_eigenvalues = np.array([])  # solver units, set by _lowest_eigenvalue
+        self._previous: tuple[float, PETSc.Vec] | None = None  # the secant's earlier state
 
     # -- helpers ---------------------------------------------------------------------------
     @property
     def u(self) -> PETSc.Vec:
         return self.solid.u.x.petsc_vec
 
-    def _set_state(self, mu: float, x: PETSc.Vec) -> None:
-        self.solid.load = mu
+    @property
+    def records(self) -> list[StepRecord]:
+        return self.result.records
+
+    @property
+    def critical_points(self) -> list[CriticalPoint]:
+        return self.result.critical_points
+
+    @property
+    def total_iterations(self) -> int:
+        return self.result.iterations
+
+    def _set_state(self, load: float, x: PETSc.Vec) -> None:
+        self.parameter.load = load
         x.copy(self.u)
         self.solid.u.x.scatter_forward()
 
-    def _predict(self, mu: float, start: PETSc.Vec, direction: PETSc.Vec | None,
-                 mu_from: float) -> None:
-        self._set_state(mu, start)
+    def _predict(self, load: float, start: PETSc.Vec, direction: PETSc.Vec | None,
+                 load_from: float) -> None:
+        self._set_state(load, start)
         if direction is not None:
-            self.u.axpy(mu - mu_from, direction)
+            self.u.axpy(load - load_from, direction)
             self.solid.u.x.scatter_forward()
 
-    def _solve_at(self, mu: float, start: PETSc.Vec, direction: PETSc.Vec | None,
-                  mu_from: float) -> SolveResult:
-        """Predict from (mu_from, start) along ``direction`` and correct at ``mu``."""
-        self._predict(mu, start, direction, mu_from)
+    def _solve_at(self, load: float, start: PETSc.Vec, direction: PETSc.Vec | None,
+                  load_from: float) -> SolveResult:
+        """Predict from (load_from, start) along ``direction`` and correct at ``load``."""
+        self._predict(load, start, direction, load_from)
         result = self.minimiser.solve()
-        self.total_iterations += result.iterations
+        self.result.iterations += result.iterations
         return result
+
+    def _direction(self, load: float) -> PETSc.Vec | None:
+        """The predictor's du/dload at the current state (at ``load``): the tangent from the
+        last factorisation, or the secant from the previous state (None for the first)."""
+        if self.settings.predictor == "tangent":
+            return self.analysis.tangent_direction()
+        if self._previous is None:
+            return None
+        load_prev, x_prev = self._previous
+        secant = self.u.copy()
+        secant.axpy(-1.0, x_prev)
+        secant.scale(1.0 / (load - load_prev))
+        return secant
 
     def _eigenvalues_nearest_zero(self, count: int) -> np.ndarray:
         """The ``count`` eigenvalues nearest zero (solver units, ascending) of the tangent as
@@ -120,92 +178,127 @@ class Continuation:
             return float("nan")
         return float(values.min()) * self.solid.stress_scale
 
-    def _record(self, step: int, mu: float, dmu: float, result: SolveResult,
+    def _record(self, step: int, load: float, dload: float, result: SolveResult,
                 inertia: Inertia, kind: str) -> StepRecord:
         lowest = (self._lowest_eigenvalue(inertia.negative) if self.settings.check_stability
                   else float("nan"))
         return StepRecord(
-            step=step, mu=mu, dmu=dmu, iterations=result.iterations,
+            step=step, load=load, dload=dload, iterations=result.iterations,
             energy=self.minimiser.assemble_energy() * self.solid.stress_scale,
             negative_eigenvalues=inertia.negative, lowest_eigenvalue=lowest, kind=kind,
         )
 
     def _inertia(self) -> Inertia:
-        """Factorise the tangent at the current state (the predictor needs it) and count."""
-        self.analysis.update()
-        return self.analysis.inertia() if self.settings.check_stability else Inertia(0, 0, 0)
+        """Factorise the tangent at the current state when the tangent predictor or the
+        stability check needs it, and count its negative eigenvalues (0 unchecked)."""
+        s = self.settings
+        if s.check_stability or s.predictor == "tangent":
+            self.analysis.update()
+        return self.analysis.inertia() if s.check_stability else Inertia(0, 0, 0)
 
     # -- the path --------------------------------------------------------------------------
-    def run(self) -> list[StepRecord]:
+    def run(self, start_converged: bool = False) -> PathResult:
+        """Follow the path from the current state; the solid ends at the last converged
+        state (the path's end, or where it stopped: see ``failure``). ``start_converged``:
+        the current state already is the equilibrium at ``load_start`` (the previous run's
+        end, after a :meth:`~hydrofold.loads.StretchBlend.retarget`), so it is not solved
+        again (Newton from a converged state sits at the round-off floor of its residual,
+        where a relative tolerance cannot be met)."""
+        self.result = PathResult()
+        if self._previous is not None:
+            self._previous[1].destroy()
+            self._previous = None
+        try:
+            self._follow(start_converged)
+        except _StepFailed as failed:
+            last = self.records[-1].load if self.records else None
+            self.result.failure = PathFailure(str(failed), last, failed.step)
+        return self.result
+
+    def _follow(self, start_converged: bool) -> None:
         s = self.settings
-        sign = 1.0 if s.mu_end > s.mu_start else -1.0
-        mu = s.mu_start
-        self.solid.load = mu
-        load = self.analysis.load_vector()
-        self.minimiser.snes.setTolerances(atol=s.mu_tolerance * load.norm())
-        load.destroy()
-        result = self._solve_at(mu, self.u.copy(), None, mu)
+        sign = 1.0 if s.load_end > s.load_start else -1.0
+        load = s.load_start
+        self.parameter.load = load
+        if s.load_tolerance is not None:
+            reference = self.analysis.load_vector()
+            self.minimiser.snes.setTolerances(atol=s.load_tolerance * reference.norm())
+            reference.destroy()
+        if start_converged:
+            result = SolveResult(True, "start converged", 0)
+        else:
+            result = self._solve_at(load, self.u.copy(), None, load)
         if not result.converged:
-            raise ContinuationError(
-                f"step 0: no equilibrium at mu = {mu:.6g} ({result.reason} after "
-                f"{result.iterations} Newton iterations)", None)
+            raise _StepFailed(f"step 0: no equilibrium at {s.load_name} = {load:.6g} "
+                              f"({result.reason} after {result.iterations} Newton "
+                              "iterations)", 0)
         inertia = self._inertia()
-        record = self._record(0, mu, 0.0, result, inertia, "step")
-        self._accept(record)
+        self._accept(self._record(0, load, 0.0, result, inertia, "step"))
         h = s.step
         step = 0
-        while sign * (s.mu_end - mu) > 1e-14 * max(1.0, abs(mu)):
+        while sign * (s.load_end - load) > 1e-14 * max(1.0, abs(load)):
             step += 1
             x_old = self.u.copy()
-            direction = self.analysis.tangent_direction()
-            mu_try = mu + sign * min(h, abs(s.mu_end - mu))
-            result = self._solve_at(mu_try, x_old, direction, mu)
+            direction = self._direction(load)
+            load_try = load + sign * min(h, abs(s.load_end - load))
+            result = self._solve_at(load_try, x_old, direction, load)
             if not result.converged:
                 h *= 0.5
-                self._set_state(mu, x_old)
+                self._set_state(load, x_old)
                 self._inertia()
                 x_old.destroy()
-                direction.destroy()
+                if direction is not None:
+                    direction.destroy()
                 if h < s.min_step:
-                    raise ContinuationError(
-                        f"step {step}: Newton failed at mu = {mu_try:.8g} ({result.reason}, "
-                        f"{result.iterations} iterations) and the step fell below min_step = "
-                        f"{s.min_step:g}; last converged state at mu = {mu:.8g}",
-                        self.records[-1])
+                    raise _StepFailed(
+                        f"step {step}: Newton failed at {s.load_name} = {load_try:.8g} "
+                        f"({result.reason}, {result.iterations} iterations) and the step fell "
+                        f"below min_step = "
+                        f"{s.min_step:g}; last converged state at {s.load_name} = {load:.8g}", step)
                 step -= 1
                 continue
             new_inertia = self._inertia()
             if s.check_stability and new_inertia.negative != inertia.negative:
-                mu, inertia = self._critical_point(step, mu, x_old, direction, mu_try,
-                                                   inertia, new_inertia)
+                load, inertia = self._critical_point(step, load, x_old, direction, load_try,
+                                                     inertia, new_inertia)
+                self._previous = None  # no secant across a critical point
             else:
-                record = self._record(step, mu_try, mu_try - mu, result, new_inertia, "step")
-                self._accept(record)
-                mu, inertia = mu_try, new_inertia
+                self._remember_from(load, x_old)
+                self._accept(self._record(step, load_try, load_try - load, result,
+                                          new_inertia, "step"))
+                load, inertia = load_try, new_inertia
             if result.iterations <= s.easy_iterations:
                 h = min(h * s.grow, s.max_step)
             x_old.destroy()
-            direction.destroy()
-        return self.records
+            if direction is not None:
+                direction.destroy()
+
+    def _remember_from(self, load: float, x: PETSc.Vec) -> None:
+        """The secant's earlier state becomes (load, x), the state a step started from."""
+        if self.settings.predictor != "secant":
+            return
+        if self._previous is not None:
+            self._previous[1].destroy()
+        self._previous = (load, x.copy())
 
     def _accept(self, record: StepRecord) -> None:
         self.records.append(record)
         self.on_state(record, self.solid)
 
-    def _critical_point(self, step: int, mu_lo: float, x_lo: PETSc.Vec,
-                        direction: PETSc.Vec, mu_hi: float, inertia_lo: Inertia,
+    def _critical_point(self, step: int, load_lo: float, x_lo: PETSc.Vec,
+                        direction: PETSc.Vec, load_hi: float, inertia_lo: Inertia,
                         inertia_hi: Inertia) -> tuple[float, Inertia]:
-        """Shrink [mu_lo, mu_hi] on the inertia to ``bisection_tol`` (trial points from the
-        eigenvalue nearest zero, see :meth:`_trial_point`) and classify the critical point;
-        then switch branch a little past it (see ``switch_offset``), where the branches have
-        separated but not by much. Returns the state the path continues from."""
+        """Shrink [load_lo, load_hi] on the inertia to ``bisection_tol`` (trial points from
+        the eigenvalue nearest zero, see :meth:`_trial_point`) and classify the critical
+        point; then switch branch a little past it (see ``switch_offset``), where the branches
+        have separated but not by much. Returns the state the path continues from."""
         s = self.settings
         # The step's start and its tangent stay for predicting the switching state: near
-        # mu_c the tangent is ill-conditioned (K is nearly singular along the mode).
-        mu_start, x_start, direction_start = mu_lo, x_lo, direction
+        # load_c the tangent is ill-conditioned (K is nearly singular along the mode).
+        load_start, x_start, direction_start = load_lo, x_lo, direction
         x_lo = x_lo.copy()
         x_hi = self.u.copy()
-        mu_end, x_end, inertia_end = mu_hi, self.u.copy(), inertia_hi
+        load_end, x_end, inertia_end = load_hi, self.u.copy(), inertia_hi
         direction = direction.copy()
         # The crossing eigenvalue: the one nearest zero, positive on the side with fewer
         # negative eigenvalues, negative on the other.
@@ -213,16 +306,16 @@ class Continuation:
         f_lo = nearest_of_sign(self._last_eigenvalues, sign_lo)
         f_hi = self._nearest_eigenvalue(-sign_lo)
         kept = 0  # +1/−1: how often in a row the lo/hi end was kept (Illinois rule)
-        while abs(mu_hi - mu_lo) > s.bisection_tol:
-            mu_mid = self._trial_point(mu_lo, f_lo, mu_hi, f_hi)
-            result = self._solve_at(mu_mid, x_lo, direction, mu_lo)
+        while abs(load_hi - load_lo) > s.bisection_tol:
+            load_mid = self._trial_point(load_lo, f_lo, load_hi, f_hi)
+            result = self._solve_at(load_mid, x_lo, direction, load_lo)
             if not result.converged:
-                break  # keep the bracket we have; say so in the record
+                break  # keep the bracket we have
             mid = self._inertia()
             on_lo_side = mid.negative == inertia_lo.negative
             f_mid = self._nearest_eigenvalue(sign_lo if on_lo_side else -sign_lo)
             if on_lo_side:
-                mu_lo, f_lo = mu_mid, f_mid
+                load_lo, f_lo = load_mid, f_mid
                 self.u.copy(x_lo)
                 direction.destroy()
                 direction = self.analysis.tangent_direction()
@@ -230,13 +323,13 @@ class Continuation:
                 if kept <= -2:
                     f_hi *= 0.5
             else:
-                mu_hi, inertia_hi, f_hi = mu_mid, mid, f_mid
+                load_hi, inertia_hi, f_hi = load_mid, mid, f_mid
                 self.u.copy(x_hi)
                 kept = max(kept, 0) + 1
                 if kept >= 2:
                     f_lo *= 0.5
         # Modes at the unstable end of the bracket.
-        self._set_state(mu_hi, x_hi)
+        self._set_state(load_hi, x_hi)
         self.analysis.update()
         change = abs(inertia_hi.negative - inertia_lo.negative)
         modes = self.analysis.modes_nearest_zero(max(change, self.eigenvalue_count))
@@ -244,50 +337,51 @@ class Continuation:
         alignment = [self.analysis.load_alignment(v) for v in critical]
         kind = "bifurcation" if max(alignment, default=1.0) < 1e-3 else "limit point"
         point = CriticalPoint(
-            mu_c=0.5 * (mu_lo + mu_hi), bracket=(mu_lo, mu_hi), found_by="inertia change",
-            kind=kind, multiplicity=change,
+            load_c=0.5 * (load_lo + load_hi), bracket=(load_lo, load_hi),
+            found_by="inertia change", kind=kind, multiplicity=change,
             eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues[:change]],
             load_alignment=alignment,
         )
         bracket_end = SolveResult(True, "bisection", 0)
         self.critical_points.append(point)
         self.on_critical(point, critical)
-        self._accept(self._record(step, mu_hi, mu_hi - mu_lo, bracket_end, inertia_hi,
+        self._accept(self._record(step, load_hi, load_hi - load_lo, bracket_end, inertia_hi,
                                   "bisection"))
-        inertia, mu_next = inertia_end, mu_end
+        inertia, load_next = inertia_end, load_end
         kind, iterations = "step", 0
         if s.switch_branch and inertia_end.negative > inertia_lo.negative:
-            mu_s, x_s, inertia_s = self._switching_state(point.mu_c, mu_start, x_start,
-                                                         direction_start, mu_end, x_end,
-                                                         inertia_end)
-            switched, note, inertia_new = self._switch_branch(mu_s, x_s, critical, inertia_lo)
-            point.switched, point.switch_note = switched, f"at mu = {mu_s:.8g}: {note}"
-            if switched:
-                inertia, kind, iterations = inertia_new, "switch", self._last_switch_its
-                mu_next = mu_s
+            load_s, x_s, _ = self._switching_state(point.load_c, load_start, x_start,
+                                                   direction_start, load_end, x_end,
+                                                   inertia_end)
+            outcome = self._switch(load_s, x_s, critical, inertia_lo)
+            point.switched = outcome.switched
+            point.switch_note = f"at {s.load_name} = {load_s:.8g}: {outcome.note}"
+            if outcome.switched:
+                inertia, kind, iterations = outcome.inertia, "switch", outcome.iterations
+                load_next = load_s
             if x_s is not x_end:
                 x_s.destroy()
         if kind == "step":  # stay on the path through the critical point
-            self._set_state(mu_end, x_end)
+            self._set_state(load_end, x_end)
             self.analysis.update()
-        self._accept(self._record(step, mu_next, mu_next - mu_hi,
+        self._accept(self._record(step, load_next, load_next - load_hi,
                                   SolveResult(True, kind, iterations), inertia, kind))
         for v in modes.vectors:
             v.destroy()
         for v in (x_lo, x_hi, x_end, direction):
             v.destroy()
-        return mu_next, inertia
+        return load_next, inertia
 
-    def _trial_point(self, mu_lo: float, f_lo: float, mu_hi: float, f_hi: float) -> float:
-        """Next trial mu inside the bracket: where the eigenvalue nearest zero, linear between
-        the ends (values f_lo, f_hi), changes sign, kept ``bisection_tol``/2 inside the
-        bracket so that a good guess closes it at the next trial; the midpoint when the end
-        values do not change sign. The inertia at the trial, not this guess, decides which
+    def _trial_point(self, load_lo: float, f_lo: float, load_hi: float, f_hi: float) -> float:
+        """Next trial load inside the bracket: where the eigenvalue nearest zero, linear
+        between the ends (values f_lo, f_hi), changes sign, kept ``bisection_tol``/2 inside
+        the bracket so that a good guess closes it at the next trial; the midpoint when the
+        end values do not change sign. The inertia at the trial, not this guess, decides which
         end moves, so a poor guess costs a trial and never the bracket."""
         if not (np.isfinite(f_lo) and np.isfinite(f_hi)) or f_lo * f_hi >= 0:
-            return 0.5 * (mu_lo + mu_hi)
-        guess = mu_lo + f_lo / (f_lo - f_hi) * (mu_hi - mu_lo)
-        lo, hi = sorted((mu_lo, mu_hi))
+            return 0.5 * (load_lo + load_hi)
+        guess = load_lo + f_lo / (f_lo - f_hi) * (load_hi - load_lo)
+        lo, hi = sorted((load_lo, load_hi))
         margin = 0.5 * self.settings.bisection_tol
         return min(max(guess, lo + margin), hi - margin)
 
@@ -297,79 +391,43 @@ class Continuation:
             return float("nan")
         return self.analysis.nearest_zero_estimate(sign)
 
-    def _switching_state(self, mu_c: float, mu_from: float, x_from: PETSc.Vec,
-                         direction: PETSc.Vec, mu_end: float, x_end: PETSc.Vec,
+    def _switching_state(self, load_c: float, load_from: float, x_from: PETSc.Vec,
+                         direction: PETSc.Vec, load_end: float, x_end: PETSc.Vec,
                          inertia_end: Inertia) -> tuple[float, PETSc.Vec, Inertia]:
-        """The state on the unstable path at mu_c + switch_offset·(mu_c − mu_start), predicted
-        from (mu_from, x_from) along ``direction``; the step's end if that comes first or the
-        solve fails."""
+        """The state on the unstable path at load_c + switch_offset·(load_c − load_start),
+        predicted from (load_from, x_from) along ``direction``; the step's end if that comes
+        first or the solve fails."""
         s = self.settings
-        mu_s = mu_c + s.switch_offset * (mu_c - s.mu_start)
-        if (mu_s - mu_end) * (mu_end - mu_c) >= 0:  # mu_s at or beyond the step's end
-            return mu_end, x_end, inertia_end
-        result = self._solve_at(mu_s, x_from, direction, mu_from)
+        load_s = load_c + s.switch_offset * (load_c - s.load_start)
+        if (load_s - load_end) * (load_end - load_c) >= 0:  # at or beyond the step's end
+            return load_end, x_end, inertia_end
+        result = self._solve_at(load_s, x_from, direction, load_from)
         if not result.converged:
-            return mu_end, x_end, inertia_end
-        return mu_s, self.u.copy(), self._inertia()
+            return load_end, x_end, inertia_end
+        return load_s, self.u.copy(), self._inertia()
 
-    def _switch_branch(self, mu: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
-                       target: Inertia) -> tuple[bool, str, Inertia]:
-        """Push the unstable state off the branch and descend to a stable one.
-
-        The pushes are ``switch_directions(modes)``, called with the unstable state set
-        (default: the sum of the critical modes, then its negative), each scaled to
-        max |δu| = perturbation·length_scale·2^k, k = 0, 1, ... in that order (skipping
-        those where the energy is not finite, e.g. J ≤ 1 in the gel). From each start
-        :func:`~hydrofold.solver.descent.descend` minimises Π (Newton on K + σM, σ raised
-        until positive definite, with a line search on Π: it cannot return to the saddle
-        the way plain Newton mostly does); the first start that ends converged with the
-        stable side's inertia wins."""
+    def _switch(self, load: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
+                target: Inertia):
+        """Switch from the unstable state at ``load`` onto a branch with ``target``'s
+        inertia (:func:`~hydrofold.solver.switching.switch_branch`): pushes from
+        ``switch_directions`` (called with the unstable state set), the descent's first
+        shift twice the most negative eigenvalue there."""
         s = self.settings
-        self._set_state(mu, x_unstable)
+        self._set_state(load, x_unstable)
         directions = self.switch_directions(modes)
-        peaks = [d.norm(PETSc.NormType.INFINITY) for d in directions]
-        base = s.perturbation * self.length_scale
-        starts = [(i, base * 2.0**k) for k in range(s.max_switch_attempts)
-                  for i in range(len(directions))]
         self.analysis.update()
         lowest = self._eigenvalues_nearest_zero(target.negative + 1)
-        sigma = 2.0 * abs(min(float(lowest.min()), 0.0))
-        attempts = []
-        self._last_switch_its = 0
-        switched, inertia = False, target
-        for i, amplitude in starts:
-            self._set_state(mu, x_unstable)
-            self.u.axpy(amplitude / peaks[i], directions[i])
-            self.solid.u.x.scatter_forward()
-            label = f"push {i + 1} × {amplitude:.3g} mm"
-            if not np.isfinite(self.minimiser.assemble_energy()):
-                attempts.append(f"{label}: energy not finite")
-                continue
-            result = descend(self.minimiser, self.analysis, sigma,
-                             DescentSettings(max_iterations=s.switch_iterations))
-            self.total_iterations += result.iterations
-            if not result.converged:
-                attempts.append(f"{label}: {result.reason} after {result.iterations}")
-                continue
-            inertia = self._inertia()
-            attempts.append(f"{label}: {inertia.negative} negative after {result.iterations}")
-            if inertia.negative == target.negative:
-                self._last_switch_its = result.iterations
-                switched = True
-                break
+        shift = 2.0 * abs(min(float(lowest.min()), 0.0))
+        outcome = switch_branch(self.minimiser, self.analysis, x_unstable, directions,
+                                s.perturbation * self.length_scale, s.max_switch_attempts,
+                                target, shift, s.switch_iterations)
+        self.result.iterations += outcome.total_iterations
         for d in directions:
             d.destroy()
-        return switched, "; ".join(attempts), inertia if switched else target
+        return outcome
 
     def destroy(self) -> None:
+        if self._previous is not None:
+            self._previous[1].destroy()
+            self._previous = None
         self.analysis.destroy()
-
-
-def _mode_sum_both_signs(modes: list[PETSc.Vec]) -> list[PETSc.Vec]:
-    """The default switching pushes: the sum of the critical modes and its negative."""
-    combined = modes[0].copy()
-    for v in modes[1:]:
-        combined.axpy(1.0, v)
-    negative = combined.copy()
-    negative.scale(-1.0)
-    return [combined, negative]

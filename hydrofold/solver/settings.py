@@ -1,50 +1,81 @@
 """Settings and records of a load path (no FEniCSx imports: scene files are checked with these).
 
-The load is the solid's continuation parameter: the gels' chemical potential mu (by kT), or a
-swelling eigenstretch λs, or a blend s ∈ [0, 1] between two eigenstretch fields.
+The load is a solid's continuation parameter (see :mod:`hydrofold.loads`): the gels' chemical
+potential mu (by kT), a uniform swelling eigenstretch λs, or a blend s ∈ [0, 1] from one
+eigenstretch field to another (water uptake between two times, a strip swelling from dry).
+Every path, whatever its load, is stepped by :class:`~hydrofold.solver.continuation.
+Continuation` with these settings and ends with a :class:`PathResult`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+PREDICTORS = ("tangent", "secant")
 
-@dataclass(frozen=True)
-class ContinuationSettings:
-    """Path in mu (by kT) and step control. Either direction works."""
 
-    mu_start: float
-    mu_end: float
-    step: float = 1e-4  # first |Δmu|
-    min_step: float = 1e-7
+@dataclass(frozen=True, kw_only=True)
+class StepControl:
+    """Step control of a load path, in units of the load. Either direction works."""
+
+    step: float = 1e-4  # first |Δload|
+    min_step: float = 1e-7  # a failed step halves |Δload|; below this the path stops
     max_step: float = 1e-3
     grow: float = 1.5  # step factor after an easy step
     easy_iterations: int = 4  # Newton iterations counted as easy
+    #: ``tangent``: du/dload = −K⁻¹ ∂R/∂load at the last state (K is factorised there anyway
+    #: when the inertia is checked); ``secant``: the last two states' difference, no
+    #: factorisation (paths without stability checks, e.g. the water-driven plates).
+    predictor: str = "tangent"
     check_stability: bool = True
-    bisection_tol: float = 1e-6  # width of the final mu bracket of a critical point
+    bisection_tol: float = 1e-6  # width of the final load bracket of a critical point
     switch_branch: bool = True
     perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
     max_switch_attempts: int = 4
     switch_iterations: int = 80  # descent iterations allowed per switching start
-    #: Switch at mu_c + switch_offset·(mu_c − mu_start): far enough past the critical point
-    #: for the new branch to be distinct, close enough for the mode to point along it.
+    #: Switch at load_c + switch_offset·(load_c − load_start): far enough past the critical
+    #: point for the new branch to be distinct, close enough for the mode to point along it.
     switch_offset: float = 0.1
-    #: Newton's absolute tolerance, as a change of mu: converged when |R| is below the
-    #: residual a mu change of this size causes (|∂R/∂mu| · mu_tolerance), or on rtol. An
-    #: absolute number would sit below the round-off floor of the gel's large, cancelling
-    #: mixing and network stresses.
-    mu_tolerance: float = 1e-12
+    #: Newton's absolute tolerance, as a change of the load: converged when |R| is below the
+    #: residual a load change of this size causes (|∂R/∂load| · load_tolerance), or on rtol.
+    #: An absolute number would sit below the round-off floor of the gel's large, cancelling
+    #: mixing and network stresses. None: keep the minimiser's own snes_atol.
+    load_tolerance: float | None = 1e-12
 
     def __post_init__(self) -> None:
-        if self.mu_start == self.mu_end:
-            raise ValueError(f"the mu path does not move: mu_start = mu_end = {self.mu_start}")
-        for name in ("step", "min_step", "max_step", "bisection_tol", "grow", "perturbation",
-                     "mu_tolerance"):
+        for name in ("step", "min_step", "max_step", "bisection_tol", "grow", "perturbation"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if self.load_tolerance is not None and not self.load_tolerance > 0:
+            raise ValueError(f"load_tolerance must be > 0, got {self.load_tolerance}")
         if self.min_step > self.step or self.step > self.max_step:
             raise ValueError(f"need min_step <= step <= max_step, got {self.min_step}, "
                              f"{self.step}, {self.max_step}")
+        if self.predictor not in PREDICTORS:
+            raise ValueError(f"predictor must be one of {', '.join(PREDICTORS)}, got "
+                             f"{self.predictor!r}")
+        if self.predictor == "secant" and self.check_stability:
+            raise ValueError("predictor = 'secant' needs check_stability = false (critical "
+                             "points are bracketed along the tangent)")
+
+    def control(self) -> dict:
+        """The step-control fields and their values (to build settings of another kind)."""
+        return {name: getattr(self, name) for name in StepControl.__dataclass_fields__}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContinuationSettings(StepControl):
+    """A path from ``load_start`` to ``load_end`` with its step control."""
+
+    load_start: float
+    load_end: float
+    load_name: str = "load"  # what the load is, in messages (mu, stretch, blend)
+
+    def __post_init__(self) -> None:
+        if self.load_start == self.load_end:
+            raise ValueError(f"the {self.load_name} path does not move: start = end = "
+                             f"{self.load_start}")
+        super().__post_init__()
 
 
 @dataclass
@@ -52,8 +83,8 @@ class StepRecord:
     """One converged state on the path (a row of path.csv)."""
 
     step: int
-    mu: float
-    dmu: float
+    load: float
+    dload: float
     iterations: int
     energy: float  # MPa·mm³
     negative_eigenvalues: int
@@ -63,7 +94,7 @@ class StepRecord:
 
 @dataclass
 class CriticalPoint:
-    mu_c: float
+    load_c: float
     bracket: tuple[float, float]
     found_by: str
     kind: str  # "bifurcation" or "limit point"
@@ -73,3 +104,28 @@ class CriticalPoint:
     switched: bool = False
     switch_note: str = ""
     mode_files: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class PathFailure:
+    """Why a path stopped short of its end; the solid holds the last converged state."""
+
+    reason: str
+    last_load: float | None  # load of the last converged state (None: not even the first)
+    step: int  # the step that failed
+
+
+@dataclass
+class PathResult:
+    """What one path did: its accepted states, critical points and, if it stopped short,
+    why. ``iterations`` counts every Newton/descent iteration, failed attempts included."""
+
+    records: list[StepRecord] = field(default_factory=list)
+    critical_points: list[CriticalPoint] = field(default_factory=list)
+    failure: PathFailure | None = None
+    iterations: int = 0
+
+    @property
+    def converged(self) -> bool:
+        """True when the path reached its end."""
+        return self.failure is None

@@ -37,11 +37,11 @@ def buckled_strip():
     mu_c = clamped_strip_buckling_mu(LENGTH, THICKNESS, gel.mu0, gel.Nv, gel.chi)
     dmu = mu_c - gel.mu0
     settings = ContinuationSettings(
-        mu_start=gel.mu0, mu_end=gel.mu0 + 1.5 * dmu, step=dmu / 8, max_step=dmu / 4,
+        load_start=gel.mu0, load_end=gel.mu0 + 1.5 * dmu, step=dmu / 8, max_step=dmu / 4,
         bisection_tol=1e-4 * dmu,
     )
     path = Continuation(solid, minimiser, settings, length_scale=THICKNESS)
-    path.run()
+    assert path.run().converged
     yield gel, solid, path, mu_c
     path.destroy()
     minimiser.destroy()
@@ -52,19 +52,19 @@ def test_critical_mu_matches_euler(buckled_strip):
     assert len(path.critical_points) == 1
     point = path.critical_points[0]
     assert point.kind == "bifurcation" and point.multiplicity == 1
-    assert (point.mu_c - gel.mu0) / (mu_c - gel.mu0) == pytest.approx(1.0, abs=0.05)
+    assert (point.load_c - gel.mu0) / (mu_c - gel.mu0) == pytest.approx(1.0, abs=0.05)
 
 
 def test_branch_switch_lands_on_stable_buckled_state(buckled_strip):
     gel, solid, path, mu_c = buckled_strip
     assert path.critical_points[0].switched
-    mu_c_found = path.critical_points[0].mu_c
-    after = [r for r in path.records if r.mu > mu_c_found and r.kind != "bisection"]
+    mu_c_found = path.critical_points[0].load_c
+    after = [r for r in path.records if r.load > mu_c_found and r.kind != "bisection"]
     assert after and all(r.negative_eigenvalues == 0 for r in after)
     # Post-buckling of an inextensible clamped column, w = A/2 (1 − cos 2πx/L): the swelling
     # beyond ε_c is taken up by the arc length, (1/L)∫½w'² dx = (πA/2L)² = ε_s − ε_c.
     lam0 = gel.reference_stretch
-    eps_s = free_swelling_stretch(path.records[-1].mu, gel.Nv, gel.chi) / lam0 - 1.0
+    eps_s = free_swelling_stretch(path.records[-1].load, gel.Nv, gel.chi) / lam0 - 1.0
     eps_c = free_swelling_stretch(mu_c, gel.Nv, gel.chi) / lam0 - 1.0
     expected = 2 * LENGTH / np.pi * np.sqrt(eps_s - eps_c)
     uz = solid.u.x.array[2::3]
@@ -86,4 +86,4 @@ def test_the_same_check_as_a_scene_file(buckled_strip, shared_tmp):
     assert point["kind"] == "bifurcation" and point["switched"]
     assert (point["mu_c"] - gel.mu0) / (mu_c - gel.mu0) == pytest.approx(1.0, abs=0.05)
     # Same mesh as the box of the fixture: the same threshold to the bisection tolerance.
-    assert point["mu_c"] == pytest.approx(path.critical_points[0].mu_c, abs=2e-8)
+    assert point["mu_c"] == pytest.approx(path.critical_points[0].load_c, abs=2e-8)

@@ -1,0 +1,82 @@
+"""Branch switching at a bifurcation: push the unstable state off its branch, then descend.
+
+Plain Newton from a pushed state mostly returns to the saddle it started next to; the
+inertia-controlled descent of :mod:`hydrofold.solver.descent` lowers Π at every step instead,
+so it ends at a minimum unless the push left the unstable direction exactly unexcited. The
+pushes are directions in u (by default the sum of the critical modes and its negative),
+tried at growing amplitudes; the first start that ends converged with the inertia of the
+stable side wins.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from petsc4py import PETSc
+
+from hydrofold.solver.descent import DescentSettings, descend
+from hydrofold.solver.snes import EnergyMinimiser
+from hydrofold.solver.stability import Inertia, TangentAnalysis
+
+
+@dataclass
+class SwitchOutcome:
+    """What :func:`switch_branch` did: the first start that reached ``target``'s inertia
+    (``switched``), every attempt in words (``note``), the inertia it ended with and the
+    descent iterations of the successful start (all starts' in ``total_iterations``)."""
+
+    switched: bool
+    note: str
+    inertia: Inertia
+    iterations: int
+    total_iterations: int
+
+
+def mode_sum_both_signs(modes: Sequence[PETSc.Vec]) -> list[PETSc.Vec]:
+    """The default switching pushes: the sum of the critical modes and its negative."""
+    combined = modes[0].copy()
+    for v in modes[1:]:
+        combined.axpy(1.0, v)
+    negative = combined.copy()
+    negative.scale(-1.0)
+    return [combined, negative]
+
+
+def switch_branch(minimiser: EnergyMinimiser, analysis: TangentAnalysis,
+                  unstable: PETSc.Vec, directions: Sequence[PETSc.Vec], base_amplitude: float,
+                  attempts: int, target: Inertia, shift: float,
+                  descent_iterations: int) -> SwitchOutcome:
+    """Descend from ``unstable`` + a·d/max|d| for every push d of ``directions`` and the
+    amplitudes a = ``base_amplitude``·2^k (mm), k < ``attempts``, in that order (skipping
+    starts where Π is not finite, e.g. J ≤ 1 in a gel), with the load held where it is.
+    ``shift``: the descent's first σ (e.g. twice the most negative eigenvalue). Leaves ``u``
+    at the winning state, or at the last start's end if none reached ``target``."""
+    peaks = [d.norm(PETSc.NormType.INFINITY) for d in directions]
+    starts = [(i, base_amplitude * 2.0**k) for k in range(attempts)
+              for i in range(len(directions))]
+    u = minimiser.u
+    notes: list[str] = []
+    total = 0
+    inertia = target
+    for i, amplitude in starts:
+        minimiser.set_u(unstable)
+        u.x.petsc_vec.axpy(amplitude / peaks[i], directions[i])
+        u.x.scatter_forward()
+        label = f"push {i + 1} × {amplitude:.3g} mm"
+        if not np.isfinite(minimiser.assemble_energy()):
+            notes.append(f"{label}: energy not finite")
+            continue
+        result = descend(minimiser, analysis, shift,
+                         DescentSettings(max_iterations=descent_iterations))
+        total += result.iterations
+        if not result.converged:
+            notes.append(f"{label}: {result.reason} after {result.iterations}")
+            continue
+        analysis.update()
+        inertia = analysis.inertia()
+        notes.append(f"{label}: {inertia.negative} negative after {result.iterations}")
+        if inertia.negative == target.negative:
+            return SwitchOutcome(True, "; ".join(notes), inertia, result.iterations, total)
+    return SwitchOutcome(False, "; ".join(notes), inertia, 0, total)
