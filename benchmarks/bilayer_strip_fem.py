@@ -82,7 +82,7 @@ def solve_equilibrium(strip: StripGeometry, material: BilayerMaterial, prefix: s
     model = BilayerStripFEM(strip, StripMaterials.of(material), prefix=prefix)
     ramp = model.solve_to(material.equilibrium_stretch, steps=4)
     result = {"measures": model.measure(), "converged": ramp.converged,
-              "load_steps": len(ramp.fractions), "newton_iterations": ramp.iterations,
+              "load_steps": len(ramp.records) - 1, "newton_iterations": ramp.iterations,
               "dofs": model.V.dofmap.index_map.size_global * 3,
               "wall_seconds": round(time.perf_counter() - start, 1)}
     model.destroy()

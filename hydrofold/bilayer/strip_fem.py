@@ -53,22 +53,16 @@ from dataclasses import dataclass
 import basix.ufl
 import dolfinx
 import numpy as np
-import ufl
 from mpi4py import MPI
 
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape, mesh_plate
-from hydrofold.materials import (
-    EigenstrainConstants,
-    EigenstrainParameters,
-    ElasticConstants,
-    ElasticParameters,
-    eigenstrain_energy_density,
-    neo_hookean_energy_density,
-)
-from hydrofold.model import point_constraints
-from hydrofold.solver.snes import EnergyMinimiser, SolveResult
-from hydrofold.solver.stability import TangentAnalysis
+from hydrofold.loads import StretchBlend
+from hydrofold.materials import EigenstrainParameters, ElasticParameters
+from hydrofold.model import SwellingSolid, point_constraints
+from hydrofold.solver.continuation import Continuation
+from hydrofold.solver.settings import ContinuationSettings, PathResult
+from hydrofold.solver.snes import EnergyMinimiser
 
 ACTIVE, PASSIVE = "pegda", "ppgdma"  # material names, as in hydrofold.bilayer.diffusion
 #: Poisson's ratio of both rubbers in the paper's ABAQUS model ("to approximate the
@@ -134,16 +128,6 @@ class StripMaterials:
         return cls(ElasticParameters(material.E1, nu), ElasticParameters(material.E2, nu))
 
 
-@dataclass
-class RampResult:
-    """Load steps of one :meth:`BilayerStripFEM.solve_to` call."""
-
-    converged: bool
-    fractions: list[float]  # accepted load fractions s, 0 < s ≤ 1
-    iterations: int  # Newton iterations, failed attempts included
-    failures: int  # rejected (halved) steps
-
-
 class BilayerStripFEM:
     """Displacement, energy, eigenstretch, solver and curvature of a swelling bilayer strip.
 
@@ -166,53 +150,34 @@ class BilayerStripFEM:
         materials = materials or StripMaterials.of()
         self.plate = plate = mesh_plate(strip.plate(), comm)
         self.mesh = mesh = plate.mesh
-        self.V = dolfinx.fem.functionspace(mesh, ("Lagrange", strip.degree, (3,)))
-        self.u = dolfinx.fem.Function(self.V, name="displacement")
-        dx = ufl.Measure("dx", domain=mesh, subdomain_data=plate.cell_tags,
-                         metadata={"quadrature_degree": quadrature_degree})
         self.Q = None
+        fields = None
         if field:
             element = basix.ufl.quadrature_element(mesh.basix_cell(), value_shape=(),
                                                    scheme="default", degree=quadrature_degree)
             self.Q = dolfinx.fem.functionspace(mesh, element)
             stretch = dolfinx.fem.Function(self.Q, name="swelling_stretch")
             stretch.x.array[:] = 1.0
-        else:
-            stretch = dolfinx.fem.Constant(mesh, 1.0)
-        self.stretch = stretch
-
-        F = ufl.Identity(3) + ufl.grad(self.u)
-        active = EigenstrainConstants(
-            mesh, EigenstrainParameters(materials.active.E, materials.active.nu), stretch)
-        passive = ElasticConstants(mesh, materials.passive)
-        dx_active, dx_passive = (dx(tuple(plate.materials[name])) for name in (ACTIVE, PASSIVE))
-        density = eigenstrain_energy_density(F, active)
-        #: Total energy Π (MPa·mm³ = mJ).
-        self.energy = density * dx_active + neo_hookean_energy_density(F, passive) * dx_passive
+            fields = {ACTIVE: stretch}
+        parameters = {ACTIVE: EigenstrainParameters(materials.active.E, materials.active.nu),
+                      PASSIVE: materials.passive}
+        self.solid = SwellingSolid(mesh, plate.cell_tags, plate.materials,
+                                   {name: parameters[name] for name in plate.materials},
+                                   degree=strip.degree, quadrature_degree=quadrature_degree,
+                                   stretch_fields=fields)
+        self.V, self.u = self.solid.V, self.solid.u
+        self.stretch = self.solid.eigenstrain_constants[ACTIVE].stretch
+        #: Total energy Π (MPa·mm³ = mJ; the solid's stress scale is 1 MPa without a gel).
+        self.energy = self.solid.energy
         self.bcs = strip_support(self.V, plate, strip)
         self.minimiser = EnergyMinimiser(self.energy, self.u, self.bcs, prefix=prefix,
                                          options={**SOLVER_OPTIONS, **(options or {})})
-        # dΠ/ds on the load path λs = start + s (target − start): ∂Π/∂λs · (target − start).
-        self._increment = (dolfinx.fem.Function(self.Q) if field
-                           else dolfinx.fem.Constant(mesh, 0.0))
-        lam = ufl.variable(stretch)
-        load = ufl.diff(ufl.replace(density, {stretch: lam}), lam) * self._increment
-        self.analysis = TangentAnalysis(self.minimiser, load * dx_active,
-                                        prefix=prefix + "tangent_")
+        #: The load of :meth:`solve_to`: λs = start + s (target − start), s ∈ [0, 1].
+        self.blend = StretchBlend(self.solid, [ACTIVE])
+        self.path = Continuation(self.solid, self.minimiser, _ramp(4, 6, 5),
+                                 length_scale=strip.thickness, load=self.blend)
 
     # -- the eigenstretch ------------------------------------------------------------------
-    def stretch_values(self) -> np.ndarray:
-        """Current λs: a 0-d array (Constant) or the local values at the quadrature points."""
-        if self.Q is None:
-            return np.array(float(self.stretch.value))
-        return self.stretch.x.array.copy()
-
-    def set_stretch(self, values: float | np.ndarray) -> None:
-        if self.Q is None:
-            self.stretch.value = float(values)
-        else:
-            self.stretch.x.array[:] = values
-
     def profile_values(self, profile: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
         """λs at the quadrature points (local array, ghosts included) from ``profile(x)``,
         x = z − h2 ∈ (0, h1) the height above the PEGDA/PPGDMA interface in mm (the
@@ -235,66 +200,20 @@ class BilayerStripFEM:
 
     # -- solving ---------------------------------------------------------------------------
     def solve_to(self, target: float | np.ndarray, steps: int = 4, max_halvings: int = 6,
-                 easy_iterations: int = 5) -> RampResult:
+                 easy_iterations: int = 5) -> PathResult:
         """Take λs linearly from its current value to ``target`` (a number, or the values at
         the quadrature points) and find the equilibrium there.
 
-        Load steps in s ∈ (0, 1]: the first 1/``steps``; each predicted along the tangent
-        du/ds = −K⁻¹ ∂R/∂s of the last equilibrium and corrected by Newton (SNES). A step
-        that fails is halved (at most ``max_halvings`` times in a row); one that converges
-        within ``easy_iterations`` lets the next grow by 1.5. On failure the last
-        equilibrium is kept, with its λs.
+        The path in the blend s ∈ (0, 1] (:class:`~hydrofold.loads.StretchBlend`) by
+        :class:`~hydrofold.solver.continuation.Continuation` without stability checks:
+        the first step 1/``steps``, each predicted along the tangent du/ds and corrected by
+        Newton; a step that fails is halved (the path stops below 1/``steps`` halved
+        ``max_halvings`` times); one that converges within ``easy_iterations`` lets the next
+        grow by 1.5. On failure the last equilibrium is kept, with its λs.
         """
-        start = self.stretch_values()
-        change = np.asarray(target, dtype=float) - start
-        self._set_increment(change)
-        u = self.u.x.petsc_vec
-        u_done = u.copy()
-        done, ds, halvings = 0.0, 1.0 / steps, 0
-        fractions: list[float] = []
-        iterations = failures = 0
-        direction = self._tangent()
-        try:
-            while done < 1.0 - 1e-12 and halvings <= max_halvings:
-                s = min(1.0, done + ds)
-                self.set_stretch(start + s * change)
-                u_done.copy(u)
-                u.axpy(s - done, direction)
-                self.u.x.scatter_forward()
-                result: SolveResult = self.minimiser.solve()
-                iterations += result.iterations
-                if not result.converged:
-                    failures += 1
-                    halvings += 1
-                    ds /= 2
-                    continue
-                done, halvings = s, 0
-                fractions.append(s)
-                u.copy(u_done)
-                if result.iterations <= easy_iterations:
-                    ds *= 1.5
-                if done < 1.0 - 1e-12:
-                    direction.destroy()
-                    direction = self._tangent()
-        finally:
-            if done < 1.0 - 1e-12:  # back to the last equilibrium
-                self.set_stretch(start + done * change)
-                u_done.copy(u)
-                self.u.x.scatter_forward()
-            direction.destroy()
-            u_done.destroy()
-        return RampResult(done >= 1.0 - 1e-12, fractions, iterations, failures)
-
-    def _set_increment(self, values: float | np.ndarray) -> None:
-        if self.Q is None:
-            self._increment.value = float(values)
-        else:
-            self._increment.x.array[:] = values
-
-    def _tangent(self):
-        """du/ds at the current state (PETSc Vec), for the increment last set."""
-        self.analysis.update()
-        return self.analysis.tangent_direction()
+        self.blend.retarget({ACTIVE: target})
+        self.path.settings = _ramp(steps, max_halvings, easy_iterations)
+        return self.path.run(start_converged=True)
 
     # -- measuring -------------------------------------------------------------------------
     def _nodes(self) -> tuple[np.ndarray, np.ndarray]:
@@ -389,8 +308,17 @@ class BilayerStripFEM:
                 "transverse": self.transverse_curvature()}
 
     def destroy(self) -> None:
-        self.analysis.destroy()
+        self.path.destroy()
         self.minimiser.destroy()
+
+
+def _ramp(steps: int, max_halvings: int, easy_iterations: int) -> ContinuationSettings:
+    """The blend's path 0 → 1 for :meth:`BilayerStripFEM.solve_to`."""
+    first = 1.0 / steps
+    return ContinuationSettings(
+        load_start=0.0, load_end=1.0, load_name="blend", step=first, max_step=1.0,
+        min_step=first * 0.5**max_halvings, easy_iterations=easy_iterations,
+        check_stability=False, switch_branch=False, load_tolerance=None)
 
 
 def strip_support(V: dolfinx.fem.FunctionSpace, plate, strip: StripGeometry
