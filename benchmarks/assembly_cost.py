@@ -13,7 +13,7 @@ import time
 
 import dolfinx.fem.petsc
 
-from hydrofold.geometry import mesh_plate
+from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid
 from hydrofold.scene import load_scene
 from hydrofold.solver.snes import EnergyMinimiser

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import time
 
-from hydrofold.geometry import mesh_plate
+from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid
 from hydrofold.run import _support
 from hydrofold.scene import load_scene

@@ -20,8 +20,8 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from hydrofold.geometry import mesh_plate
 from hydrofold.io import atomic
+from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, rigid_support
 from hydrofold.scene import load_scene
 from hydrofold.solver.continuation import Continuation

@@ -19,7 +19,8 @@ from mpi4py import MPI
 
 from hydrofold.bilayer import curvature
 from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
-from hydrofold.geometry import load_geometry, mesh_plate
+from hydrofold.geometry import load_geometry
+from hydrofold.mesh import mesh_plate
 
 # -
 

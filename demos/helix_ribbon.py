@@ -28,9 +28,10 @@ from pathlib import Path
 from mpi4py import MPI
 
 from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
-from hydrofold.geometry import load_geometry, mesh_plate
+from hydrofold.geometry import load_geometry
 from hydrofold.io import atomic
 from hydrofold.io.render import gather_deformed_grid, render_snapshot
+from hydrofold.mesh import mesh_plate
 
 # -
 

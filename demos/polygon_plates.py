@@ -34,8 +34,9 @@ from hydrofold.bilayer.plates import (
     outline_polygon,
     write_comparison,
 )
-from hydrofold.geometry import load_geometry, mesh_plate
+from hydrofold.geometry import load_geometry
 from hydrofold.io import atomic
+from hydrofold.mesh import mesh_plate
 
 # -
 

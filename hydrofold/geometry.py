@@ -1,8 +1,9 @@
-"""Layered plates with programmed holes and rims, meshed by gmsh (OCC), read into dolfinx.
+"""Layered plates as data: shapes in the plane, holes, rims, regions, layers, mesh sizes.
 
-A plate is a 2D outline with holes, extruded into a stack of layers (bottom first). The 2D
-mesh is all-quadrilateral, so every layer is a structured stack of hexahedra (``cells``
-through its thickness); hexahedral Q2 elements bend without locking in thin layers.
+Pure NumPy (no gmsh, no dolfinx), so scene and geometry files are checked on any Python;
+:mod:`hydrofold.mesh` turns a :class:`PlateGeometry` into a dolfinx mesh. Lengths in mm.
+
+A plate is a 2D outline with holes, extruded into a stack of layers (bottom first).
 
 Named curves: ``outline``, every hole by its name, and ``holes`` (all holes). A rim along a
 named curve is the band of cells whose centre lies within ``width`` (in the plane) of that
@@ -19,20 +20,19 @@ stripes or curved regions are exact on an unstructured mesh).
 
 Cell tags: layer i (0-based, bottom first) has tag ``i + 1``; in region r, ``REGION_TAG +
 10 r + i``; rim j overrides both with ``RIM_TAG + j``. Facet tags: ``bottom``, ``top``,
-and the side faces of each named curve.
+and the side faces of each named curve (:meth:`PlateGeometry.facet_tags`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
-import dolfinx
 import numpy as np
-from mpi4py import MPI
 
-from hydrofold import compat
-from hydrofold.config import choice, positive
+from hydrofold.config import choice, from_table, load_toml, positive
 
 RIM_TAG = 100
 REGION_TAG = 1000
@@ -102,25 +102,6 @@ class Shape:
         if self.kind == "ellipse":
             return math.pi * self.width * self.height / 4
         return abs(signed_area(self.polyline()))
-
-    def add_to_occ(self, occ) -> int:
-        """Add the filled shape as an OCC surface; returns its tag."""
-        cx, cy = self.center
-        if self.kind == "circle":
-            return occ.addDisk(cx, cy, 0.0, self.radius, self.radius)
-        if self.kind == "ellipse":
-            rx, ry = self.width / 2, self.height / 2
-            if rx >= ry:
-                return occ.addDisk(cx, cy, 0.0, rx, ry)
-            disk = occ.addDisk(cx, cy, 0.0, ry, rx)  # OCC wants the major axis along x
-            occ.rotate([(2, disk)], cx, cy, 0.0, 0, 0, 1, math.pi / 2)
-            return disk
-        if self.kind == "rectangle":
-            return occ.addRectangle(cx - self.width / 2, cy - self.height / 2, 0.0,
-                                    self.width, self.height)
-        pts = [occ.addPoint(x, y, 0.0) for x, y in self.points]
-        lines = [occ.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
-        return occ.addPlaneSurface([occ.addCurveLoop(lines)])
 
 
 def signed_area(p: np.ndarray) -> float:
@@ -198,7 +179,7 @@ class MeshSize:
     #: Outlines without holes only, and a rectangle or a convex polygon: a structured mesh
     #: that keeps every symmetry of the plate (so symmetric bifurcations stay exact): for a
     #: rectangle a uniform grid of squares of ``size``, for a polygon the sector mesh of
-    #: :func:`_sector_surfaces`.
+    #: :func:`hydrofold.mesh._sector_surfaces`.
     structured: bool = False
     #: Unstructured meshes only: the regions' boundaries (inside the outline) become mesh
     #: lines, so every cell lies on one side of each region boundary.
@@ -309,32 +290,9 @@ class PlateGeometry:
         return [*self.facet_tags(), *(["outline"] if self.outline_edges() else []), "holes"]
 
 
-@dataclass
-class PlateMesh:
-    """A meshed plate: dolfinx mesh, tags and what the tag values mean."""
-
-    geometry: PlateGeometry
-    mesh: dolfinx.mesh.Mesh
-    cell_tags: dolfinx.mesh.MeshTags
-    facet_tags: dolfinx.mesh.MeshTags
-    #: material name → cell tag values (layers, regions' layers, rims)
-    materials: dict[str, list[int]]
-    facet_names: dict[str, int]
-
-    def facets(self, name: str) -> np.ndarray:
-        """Local boundary facets of a named face (``holes`` = all hole sides, ``outline`` =
-        all sides of the outline)."""
-        if name == "holes":
-            values = [self.facet_names[h.name] for h in self.geometry.all_holes()]
-        elif name == "outline" and self.geometry.outline_edges():
-            values = [self.facet_names[e] for e in self.geometry.outline_edges()]
-        else:
-            values = [self.facet_names[name]]
-        return self.facet_tags.indices[np.isin(self.facet_tags.values, values)]
-
-
-def _inside(poly: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Even-odd point-in-polygon test of points (n, 2) against a closed polyline."""
+def points_inside(poly: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Even-odd point-in-polygon test of points (n, 2) against a closed polyline (k, 2), mm;
+    a boolean per point."""
     x, y = xy[:, 0][:, None], xy[:, 1][:, None]
     x0, y0 = poly[:, 0][None], poly[:, 1][None]
     x1, y1 = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
@@ -351,109 +309,17 @@ def check_holes(geometry: PlateGeometry) -> None:
     tol = 1e-6 * np.sqrt(geometry.outline.area())
     for hole in holes:
         ring = hole.polyline()
-        if not np.all(_inside(outline, ring)) or np.min(geometry.outline.distance(ring)) < tol:
+        if (not np.all(points_inside(outline, ring))
+                or np.min(geometry.outline.distance(ring)) < tol):
             raise ValueError(f"hole {hole.name!r} is not inside the outline (it cuts or "
                              "touches it)")
     for i, a in enumerate(holes):
         ring_a = a.polyline()
         for b in holes[i + 1:]:
             ring_b = b.polyline()
-            if (np.any(_inside(ring_a, ring_b)) or np.any(_inside(ring_b, ring_a))
+            if (np.any(points_inside(ring_a, ring_b)) or np.any(points_inside(ring_b, ring_a))
                     or np.min(b.distance(ring_a)) < tol):
                 raise ValueError(f"holes {a.name!r} and {b.name!r} overlap or touch")
-
-
-def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
-    """Create the plate in the current gmsh model and mesh it (call on one rank)."""
-    occ = gmsh.model.occ
-    check_holes(geometry)
-    surface = geometry.outline.add_to_occ(occ)
-    holes = geometry.all_holes()
-    if holes:
-        tools = [(2, h.add_to_occ(occ)) for h in holes]
-        cut, _ = occ.cut([(2, surface)], tools)
-        if len(cut) != 1:
-            raise ValueError("the holes split the plate into several pieces")
-        surface = cut[0][1]
-    surfaces = [(2, surface)]
-    if geometry.mesh.conform_regions and geometry.regions:
-        surfaces = _split_by_regions(geometry, occ, surface)
-    occ.synchronize()
-
-    size = geometry.mesh.size
-    if geometry.mesh.structured and geometry.outline.kind == "polygon":
-        occ.remove([(2, surface)], recursive=True)
-        surfaces = _sector_surfaces(geometry.outline.polyline(), size, occ, gmsh)
-    elif geometry.mesh.structured:
-        _structured_rectangle(geometry, gmsh, surface)
-    # Refinement near rims and holes.
-    fine = geometry.mesh.rim_size or size / 2
-    base_curves = [t for _, t in gmsh.model.getBoundary(surfaces, oriented=False)]
-    band = max([rim.width for rim in geometry.rims], default=0.0)
-    refine_curves = _curves_near(gmsh, base_curves, [c for rim in geometry.rims
-                                                     for name in rim.curves
-                                                     for c in geometry.curves(name)] + holes)
-    if refine_curves and fine < size and not geometry.mesh.structured:
-        dist = gmsh.model.mesh.field.add("Distance")
-        gmsh.model.mesh.field.setNumbers(dist, "CurvesList", refine_curves)
-        gmsh.model.mesh.field.setNumber(dist, "Sampling", 200)
-        thr = gmsh.model.mesh.field.add("Threshold")
-        gmsh.model.mesh.field.setNumber(thr, "InField", dist)
-        gmsh.model.mesh.field.setNumber(thr, "SizeMin", fine)
-        gmsh.model.mesh.field.setNumber(thr, "SizeMax", size)
-        gmsh.model.mesh.field.setNumber(thr, "DistMin", band)
-        gmsh.model.mesh.field.setNumber(thr, "DistMax", band + 2 * size)
-        gmsh.model.mesh.field.setAsBackgroundMesh(thr)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-    gmsh.option.setNumber("Mesh.MeshSizeMax", size)
-    gmsh.option.setNumber("Mesh.MeshSizeMin", min(fine, size))
-    gmsh.option.setNumber("Mesh.Algorithm", 8)  # frontal-Delaunay for quads
-    gmsh.option.setNumber("Mesh.RecombineAll", 1)
-    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 3)  # blossom, full-quad
-
-    # Extrude layer by layer; each layer is a structured stack of hexahedra.
-    volumes = []
-    bottom = surfaces
-    top = bottom
-    for layer in geometry.layers:
-        out = occ.extrude(top, 0, 0, layer.thickness, numElements=[layer.cells], recombine=True)
-        volumes.append([t for d, t in out if d == 3])
-        top = [out[k - 1] for k, (d, _) in enumerate(out) if d == 3]  # each volume's top
-    occ.synchronize()
-
-    for i, (layer, vols) in enumerate(zip(geometry.layers, volumes)):
-        gmsh.model.addPhysicalGroup(3, vols, tag=i + 1, name=layer.name)
-    _tag_faces(geometry, gmsh, bottom, top)
-    gmsh.model.mesh.generate(3)
-    types, _, _ = gmsh.model.mesh.getElements(3)
-    if any(t != 5 for t in types):  # 5: 8-node hexahedron
-        raise RuntimeError(f"gmsh produced non-hexahedral 3D elements (types {list(types)})")
-
-
-def _split_by_regions(geometry: PlateGeometry, occ, surface: int) -> list[tuple[int, int]]:
-    """Fragment the plate's surface by the regions' shapes; returns the pieces of the plate
-    (the parts of the shapes outside it are removed)."""
-    tools = [(2, region.shape.add_to_occ(occ)) for region in geometry.regions]
-    _, pieces = occ.fragment([(2, surface)], tools)
-    plate = pieces[0]
-    outside = {dt for piece in pieces[1:] for dt in piece} - set(plate)
-    occ.remove(sorted(outside), recursive=True)
-    return plate
-
-
-def _structured_rectangle(geometry: PlateGeometry, gmsh, surface: int) -> None:
-    """Transfinite grid of (about) ``size`` squares on a rectangle surface."""
-    size = geometry.mesh.size
-    for _, curve in gmsh.model.getBoundary([(2, surface)], oriented=False):
-        lo, hi = gmsh.model.getParametrizationBounds(1, curve)
-        a = np.array(gmsh.model.getValue(1, curve, [lo[0]]))
-        b = np.array(gmsh.model.getValue(1, curve, [hi[0]]))
-        cells = max(1, round(float(np.linalg.norm(b - a)) / size))
-        gmsh.model.mesh.setTransfiniteCurve(curve, cells + 1)
-    gmsh.model.mesh.setTransfiniteSurface(surface)
-    gmsh.model.mesh.setRecombine(2, surface)
 
 
 def _check_convex(corners: np.ndarray) -> None:
@@ -465,81 +331,9 @@ def _check_convex(corners: np.ndarray) -> None:
                          "the centroid of its corners are meshed)")
 
 
-def _sector_surfaces(corners: np.ndarray, size: float, occ, gmsh) -> list[tuple[int, int]]:
-    """Quadrilateral surfaces of a convex polygon, meshed transfinite: the triangle from the
-    centroid c of the corners to each side is split at its centroid into three quadrilaterals
-    (one at c, one at each corner), every curve with the same number of cells (the longest
-    over ``size``). Each sector is mirror symmetric about its bisector, so a regular polygon's
-    mesh has every symmetry of the polygon. Returns the surfaces, synchronised."""
-    if signed_area(corners) < 0:
-        corners = corners[::-1]
-    k = len(corners)
-    c = corners.mean(axis=0)
-    xy: dict[str, np.ndarray] = {"c": c}
-    for i in range(k):
-        a, b = corners[i], corners[(i + 1) % k]
-        xy[f"P{i}"], xy[f"M{i}"], xy[f"E{i}"] = a, 0.5 * (c + a), 0.5 * (a + b)
-        xy[f"G{i}"] = (c + a + b) / 3
-    points = {name: occ.addPoint(x, y, 0.0) for name, (x, y) in xy.items()}
-    lines: dict[frozenset, int] = {}
-
-    def line(p: str, q: str) -> int:
-        key = frozenset((p, q))
-        if key not in lines:
-            lines[key] = occ.addLine(points[p], points[q])
-        return lines[key]  # OCC orients a curve loop itself
-
-    quads = []
-    for i in range(k):
-        j = (i + 1) % k
-        for loop in (("c", f"M{i}", f"G{i}", f"M{j}"), (f"P{i}", f"E{i}", f"G{i}", f"M{i}"),
-                     (f"P{j}", f"M{j}", f"G{i}", f"E{i}")):
-            curves = [line(loop[m], loop[(m + 1) % 4]) for m in range(4)]
-            quads.append((occ.addPlaneSurface([occ.addCurveLoop(curves)]), loop))
-    occ.synchronize()
-    longest = max(float(np.linalg.norm(xy[p] - xy[q])) for p, q in map(tuple, lines))
-    nodes = max(1, math.ceil(longest / size - 1e-9)) + 1
-    for tag in lines.values():
-        gmsh.model.mesh.setTransfiniteCurve(tag, nodes)
-    for surface, loop in quads:
-        gmsh.model.mesh.setTransfiniteSurface(surface, cornerTags=[points[p] for p in loop])
-        gmsh.model.mesh.setRecombine(2, surface)
-    return [(2, surface) for surface, _ in quads]
-
-
-def _curves_near(gmsh, curve_tags: list[int], shapes: list[Shape]) -> list[int]:
-    """The gmsh curves (of ``curve_tags``) whose midpoint lies on one of ``shapes``."""
-    chosen = []
-    for tag in curve_tags:
-        lo, hi = gmsh.model.getParametrizationBounds(1, tag)
-        mid = np.array(gmsh.model.getValue(1, tag, [0.5 * (lo[0] + hi[0])]))[:2]
-        if any(shape.distance(mid[None])[0] < 1e-6 for shape in shapes):
-            chosen.append(tag)
-    return chosen
-
-
-def _tag_faces(geometry: PlateGeometry, gmsh, bottom, top) -> None:
-    tags = geometry.facet_tags()
-    gmsh.model.addPhysicalGroup(2, [t for _, t in bottom], tag=FACET_BOTTOM, name="bottom")
-    gmsh.model.addPhysicalGroup(2, [t for _, t in top], tag=FACET_TOP, name="top")
-    sides: dict[str, list[int]] = {}
-    for _, s in gmsh.model.getEntities(2):
-        if s in [t for _, t in bottom + top]:
-            continue
-        lo, hi = gmsh.model.getParametrizationBounds(2, s)
-        point = np.array(gmsh.model.getValue(2, s, [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2]))
-        if abs(point[2]) < 1e-12 or any(abs(point[2] - z) < 1e-12 for z in geometry.interfaces()):
-            continue  # a horizontal face (interface between layers)
-        for name, distance in _side_distances(geometry).items():
-            if distance(point[None, :2])[0] < 1e-6:
-                sides.setdefault(name, []).append(s)
-                break
-    for name, surfaces in sides.items():
-        gmsh.model.addPhysicalGroup(2, surfaces, tag=tags[name], name=name)
-
-
-def _side_distances(geometry: PlateGeometry) -> dict:
-    """Face name → in-plane distance function, for classifying the side faces."""
+def side_distances(geometry: PlateGeometry) -> dict[str, Callable[[np.ndarray], np.ndarray]]:
+    """Face name → in-plane distance (mm) of points (n, 2) to that side of the plate: each
+    straight side of the outline (else ``outline``) and each hole; classifies side faces."""
     edges = geometry.outline_edges()
     # A closed polyline of two points is the segment itself.
     faces = {name: (lambda xy, seg=seg: _polyline_distance(seg, xy))
@@ -551,59 +345,6 @@ def _side_distances(geometry: PlateGeometry) -> dict:
     return faces
 
 
-def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
-               verbose: bool = False) -> PlateMesh:
-    """Mesh ``geometry`` with gmsh on rank 0 and distribute it; tag regions and rims."""
-    import gmsh
-
-    gmsh.initialize(["-nt", "1"], interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
-        error = None
-        if comm.rank == 0:
-            gmsh.model.add(geometry.name)
-            try:
-                build_gmsh_model(geometry, gmsh)
-            except ValueError as err:
-                error = str(err)
-        error = comm.bcast(error, root=0)
-        if error:
-            raise ValueError(error)
-        mesh, cell_tags, facet_tags = compat.mesh_from_gmsh(gmsh.model, comm, rank=0, gdim=3)
-    finally:
-        gmsh.finalize()
-    cell_tags, materials = _tag_cells(geometry, mesh, cell_tags)
-    return PlateMesh(geometry, mesh, cell_tags, facet_tags, materials, geometry.facet_tags())
-
-
-def _tag_cells(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh, layer_tags):
-    """Cell tags of layers, regions and rims (module docstring) and material → tags."""
-    tdim = mesh.topology.dim
-    imap = mesh.topology.index_map(tdim)
-    cells = np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32)
-    values = np.zeros(len(cells), dtype=np.int32)
-    values[layer_tags.indices] = layer_tags.values
-    midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
-    materials: dict[str, list[int]] = {}
-    for i, layer in enumerate(geometry.layers):
-        materials.setdefault(layer.material, []).append(i + 1)
-    layer_of_cell = values.copy()
-    for r, region in enumerate(geometry.regions):
-        inside = _inside(region.shape.polyline(), midpoints[:, :2])
-        for i, layer in enumerate(geometry.layers):
-            tag = REGION_TAG + 10 * r + i
-            values[inside & (layer_of_cell == i + 1)] = tag
-            materials.setdefault(region.materials.get(layer.name, layer.material), []).append(tag)
-    for j, rim in enumerate(geometry.rims):
-        distance = np.min([shape.distance(midpoints) for name in rim.curves
-                           for shape in geometry.curves(name)], axis=0)
-        values[distance < rim.width] = RIM_TAG + j
-        materials.setdefault(rim.material, []).append(RIM_TAG + j)
-    return dolfinx.mesh.meshtags(mesh, tdim, cells, values), materials
-
-
-def load_geometry(path) -> PlateGeometry:
+def load_geometry(path: str | Path) -> PlateGeometry:
     """Read a ``geometries/*.toml`` file (keys: the fields of :class:`PlateGeometry`)."""
-    from hydrofold.config import from_table, load_toml
-
     return from_table(PlateGeometry, load_toml(path), str(path))

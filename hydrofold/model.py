@@ -15,17 +15,15 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from hydrofold.materials import (
+from hydrofold.energy import (
     EigenstrainConstants,
-    EigenstrainParameters,
     ElasticConstants,
-    ElasticParameters,
     GelConstants,
-    GelParameters,
     eigenstrain_energy_density,
     gel_energy_density,
     neo_hookean_energy_density,
 )
+from hydrofold.materials import EigenstrainParameters, ElasticParameters, GelParameters
 
 Material = GelParameters | ElasticParameters | EigenstrainParameters
 

@@ -31,11 +31,11 @@ import numpy as np
 from mpi4py import MPI
 
 import hydrofold
-from hydrofold.geometry import PlateMesh, mesh_plate
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import gather_deformed_grid, plot_tracked, render_snapshot
 from hydrofold.materials import GelParameters
+from hydrofold.mesh import PlateMesh, mesh_plate
 from hydrofold.model import SwellingSolid, clamp, nearest_node, rigid_support
 from hydrofold.scene import Scene
 from hydrofold.solver.continuation import (

@@ -16,8 +16,8 @@ from hydrofold.geometry import (
     PlateGeometry,
     Rim,
     Shape,
-    mesh_plate,
 )
+from hydrofold.mesh import mesh_plate
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 

@@ -23,7 +23,7 @@ import ufl
 from petsc4py import PETSc
 
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
-from hydrofold.geometry import PlateMesh
+from hydrofold.mesh import PlateMesh
 from hydrofold.solver.snes import set_options
 
 

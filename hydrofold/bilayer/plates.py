@@ -33,8 +33,9 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial, swelling_stretch
-from hydrofold.geometry import PlateMesh, signed_area
+from hydrofold.geometry import signed_area
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
+from hydrofold.mesh import PlateMesh
 from hydrofold.model import SwellingSolid, point_constraints
 from hydrofold.solver.continuation import (
     Continuation,

@@ -23,9 +23,9 @@ from scipy.spatial.transform import Rotation
 
 from hydrofold.bilayer.diffusion import WaterUptake
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
-from hydrofold.geometry import PlateMesh
 from hydrofold.io import atomic
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
+from hydrofold.mesh import PlateMesh
 from hydrofold.model import SwellingSolid, rigid_support
 from hydrofold.solver.snes import EnergyMinimiser
 

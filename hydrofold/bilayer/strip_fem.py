@@ -57,15 +57,15 @@ import ufl
 from mpi4py import MPI
 
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
-from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape, mesh_plate
-from hydrofold.materials import (
+from hydrofold.energy import (
     EigenstrainConstants,
-    EigenstrainParameters,
     ElasticConstants,
-    ElasticParameters,
     eigenstrain_energy_density,
     neo_hookean_energy_density,
 )
+from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape
+from hydrofold.materials import EigenstrainParameters, ElasticParameters
+from hydrofold.mesh import mesh_plate
 from hydrofold.model import point_constraints
 from hydrofold.solver.snes import EnergyMinimiser, SolveResult
 from hydrofold.solver.stability import TangentAnalysis

@@ -15,8 +15,8 @@ from hydrofold.geometry import (
     Region,
     Shape,
     load_geometry,
-    mesh_plate,
 )
+from hydrofold.mesh import mesh_plate
 
 pytestmark = [pytest.mark.dolfinx]
 

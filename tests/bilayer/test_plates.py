@@ -21,7 +21,8 @@ from hydrofold.bilayer.plates import (
     principal,
     run_bending,
 )
-from hydrofold.geometry import load_geometry, mesh_plate, signed_area
+from hydrofold.geometry import load_geometry, signed_area
+from hydrofold.mesh import mesh_plate
 from hydrofold.solver.snes import EnergyMinimiser
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]

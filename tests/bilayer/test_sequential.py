@@ -14,7 +14,8 @@ from hydrofold.bilayer.sequential import (
     SequentialActuation,
     section_rotation,
 )
-from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
+from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape
+from hydrofold.mesh import mesh_plate
 
 pytestmark = [pytest.mark.dolfinx]
 

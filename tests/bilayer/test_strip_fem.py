@@ -22,11 +22,8 @@ from hydrofold.bilayer.strip_fem import (
     StripMaterials,
     finite_strain_arc,
 )
-from hydrofold.materials import (
-    EigenstrainConstants,
-    EigenstrainParameters,
-    eigenstrain_energy_density,
-)
+from hydrofold.energy import EigenstrainConstants, eigenstrain_energy_density
+from hydrofold.materials import EigenstrainParameters
 
 pytestmark = [pytest.mark.dolfinx]
 

@@ -9,7 +9,8 @@ from mpi4py import MPI
 from hydrofold.bilayer import TABLE1
 from hydrofold.bilayer.diffusion import WaterUptake
 from hydrofold.bilayer.model import relative_concentration
-from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
+from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape
+from hydrofold.mesh import mesh_plate
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 

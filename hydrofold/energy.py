@@ -1,0 +1,88 @@
+"""Free-energy densities in UFL and the ``fem.Constant`` material parameters they read.
+
+Units: lengths mm, stresses and energy densities MPa (= mJ/mm³), chemical potential by kT.
+Every density here is per unit volume of the *reference* configuration, which for the gel is
+the state freely swollen at ``mu0`` (the dry state is singular for the mixing energy).
+Parameters (the dataclasses of :mod:`hydrofold.materials`) enter the forms as
+``fem.Constant`` so changing a value never recompiles a form.
+"""
+
+from __future__ import annotations
+
+import dolfinx
+import ufl
+
+from hydrofold.materials import EigenstrainParameters, ElasticParameters, GelParameters
+
+
+class GelConstants:
+    """The gel's parameters as fem.Constant on a mesh; ``mu`` is the load parameter."""
+
+    def __init__(self, mesh: dolfinx.mesh.Mesh, gel: GelParameters) -> None:
+        self.parameters = gel
+        self.Nv = dolfinx.fem.Constant(mesh, gel.Nv)
+        self.chi = dolfinx.fem.Constant(mesh, gel.chi)
+        self.kT_over_v = dolfinx.fem.Constant(mesh, gel.kT_over_v)
+        self.lam0 = dolfinx.fem.Constant(mesh, gel.reference_stretch)
+        self.mu = dolfinx.fem.Constant(mesh, gel.mu0)
+
+
+class ElasticConstants:
+    """The neo-Hookean shear modulus G and Lamé λ (MPa) as fem.Constant on a mesh."""
+
+    def __init__(self, mesh: dolfinx.mesh.Mesh, material: ElasticParameters) -> None:
+        self.parameters = material
+        self.G = dolfinx.fem.Constant(mesh, material.shear_modulus)
+        self.lmbda = dolfinx.fem.Constant(mesh, material.lame_lambda)
+
+
+def gel_mixing_and_network(Fd: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.Expr:
+    """W(Fd, mu) per *dry* volume in MPa, Fd the deformation gradient from the dry state."""
+    J = ufl.det(Fd)
+    I1 = ufl.tr(Fd.T * Fd)
+    network = 0.5 * c.Nv * (I1 - 3 - 2 * ufl.ln(J))
+    mixing = -((J - 1) * ufl.ln(J / (J - 1)) + c.chi / J)
+    chemical = -c.mu * (J - 1)
+    return c.kT_over_v * (network + mixing + chemical)
+
+
+def gel_energy_density(F: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.Expr:
+    """Gel free energy per reference (swollen at mu0) volume, MPa: W(λ0 F, mu) / λ0³."""
+    return gel_mixing_and_network(c.lam0 * F, c) / c.lam0**3
+
+
+def neo_hookean_energy_density(F: ufl.core.expr.Expr, c: ElasticConstants) -> ufl.core.expr.Expr:
+    """ψ = G/2 (I1 − 3 − 2 ln J) + λ/2 (ln J)², MPa."""
+    J = ufl.det(F)
+    return 0.5 * c.G * (ufl.tr(F.T * F) - 3 - 2 * ufl.ln(J)) + 0.5 * c.lmbda * ufl.ln(J) ** 2
+
+
+# -- elastic solids swelling by a prescribed eigenstretch (PEGDA/PPGDMA bilayers) ------------
+class EigenstrainConstants:
+    """(G, λ) as fem.Constant and the eigenstretch λs: a fem.Constant (uniform, from
+    ``material.stretch`` unless given) or a dolfinx Function (a field, e.g. λs(z, t) at
+    quadrature points). A Python number is refused: it would be compiled into the form."""
+
+    def __init__(
+        self,
+        mesh: dolfinx.mesh.Mesh,
+        material: EigenstrainParameters,
+        stretch: dolfinx.fem.Constant | dolfinx.fem.Function | None = None,
+    ) -> None:
+        if stretch is None:
+            stretch = dolfinx.fem.Constant(mesh, material.stretch)
+        if not isinstance(stretch, dolfinx.fem.Constant | dolfinx.fem.Function):
+            raise TypeError("the eigenstretch must be a fem.Constant or a fem.Function, got "
+                            f"{type(stretch).__name__}")
+        self.parameters = material
+        self.elastic = ElasticConstants(mesh, material.elastic)
+        self.stretch = stretch
+
+
+def eigenstrain_energy_density(
+    F: ufl.core.expr.Expr, c: EigenstrainConstants, stretch: ufl.core.expr.Expr | None = None
+) -> ufl.core.expr.Expr:
+    """λs³ ψ(F/λs) per reference volume, MPa (ψ: :func:`neo_hookean_energy_density`);
+    λs is ``c.stretch`` unless ``stretch`` (e.g. a ufl.variable of it) is given."""
+    stretch = c.stretch if stretch is None else stretch
+    return stretch**3 * neo_hookean_energy_density(F / stretch, c.elastic)
