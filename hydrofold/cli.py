@@ -79,16 +79,18 @@ def _plot_swelling(path: Path, mu, free, confined, args) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from mpi4py import MPI
-
     from hydrofold.config import ConfigError
-    from hydrofold.run import run_scene
     from hydrofold.scene import load_scene
 
     try:
         scene = load_scene(args.scene)
     except (ConfigError, ValueError) as err:
         raise CliError(str(err)) from None
+    # The FEniCSx stack is imported only for a valid scene: bad files fail on any Python.
+    from mpi4py import MPI
+
+    from hydrofold.run import run_scene
+
     out = Path(args.out) if args.out else Path("results") / scene.name
     status = run_scene(scene, out, progress=not args.quiet)
     if MPI.COMM_WORLD.rank == 0:
