@@ -2,7 +2,7 @@
 RUN := env/run
 MPI_RANKS ?= 2
 
-.PHONY: test test-serial test-mpi demo bootstrap lint docker-check
+.PHONY: test test-serial test-mpi test-light demo bootstrap lint docker-check
 
 test: test-serial test-mpi
 
@@ -11,6 +11,11 @@ test-serial:
 
 test-mpi:
 	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900
+
+# The tests that need no FEniCSx (schema, swelling, analytic bilayer, CLI), on the python3 on
+# PATH with numpy, scipy, matplotlib and pytest; modules marked dolfinx are not collected.
+test-light:
+	python3 -m pytest -p no:cacheprovider -m "not dolfinx"
 
 demo:
 	$(RUN) hydrofold run square
