@@ -17,7 +17,7 @@ import dolfinx
 import numpy as np
 import ufl
 
-from hydrofold.materials import eigenstrain_energy_density
+from hydrofold.energy import eigenstrain_energy_density
 from hydrofold.model import SwellingSolid
 
 

@@ -56,9 +56,10 @@ import numpy as np
 from mpi4py import MPI
 
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
-from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape, mesh_plate
+from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape
 from hydrofold.loads import StretchBlend
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
+from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, point_constraints
 from hydrofold.solver.continuation import Continuation
 from hydrofold.solver.settings import ContinuationSettings, PathResult
