@@ -11,6 +11,7 @@ Units: mm, MPa, s.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -24,9 +25,12 @@ from scipy.spatial.transform import Rotation
 from hydrofold.bilayer.diffusion import WaterUptake
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
 from hydrofold.io import atomic
+from hydrofold.loads import StretchBlend
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
 from hydrofold.mesh import PlateMesh
 from hydrofold.model import SwellingSolid, rigid_support
+from hydrofold.solver.continuation import Continuation, ContinuationError
+from hydrofold.solver.settings import ContinuationSettings
 from hydrofold.solver.snes import EnergyMinimiser
 
 #: Poisson's ratio of both rubbers in the paper's FEM ("to approximate incompressibility").
@@ -205,7 +209,7 @@ class SequentialActuation:
         self.water = WaterUptake(plate, material, wet_faces=("top", "bottom"),
                                  prefix=prefix + "water_")
         self.stretch = self.water.swelling_stretch()
-        self._target = self.stretch.x.array.copy()
+        self._target = dolfinx.fem.Function(self.water.V)
         materials = {"pegda": EigenstrainParameters(material.E1, nu),
                      "ppgdma": ElasticParameters(material.E2, nu)}
         self.solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
@@ -214,6 +218,11 @@ class SequentialActuation:
         z = plate.geometry.interfaces()
         bcs = rigid_support(self.solid.V, (*centre, z[len(z) // 2]), 1.0)
         self.newton = EnergyMinimiser(self.solid.energy, self.solid.u, bcs, prefix=prefix)
+        #: The load between two times: the PEGDA's λs blended from the last time's field to
+        #: the current one.
+        self.blend = StretchBlend(self.solid, ["pegda"])
+        self.path = Continuation(self.solid, self.newton, _blend_path(0.125, 8),
+                                 length_scale=plate.geometry.thickness, load=self.blend)
         self.records: list[ActuationRecord] = []
 
     def curvature(self, part: str) -> float:
@@ -221,35 +230,21 @@ class SequentialActuation:
 
     def advance_to(self, time: float, first_increment: float = 0.125,
                    max_halvings: int = 8) -> ActuationRecord:
-        """Diffuse to ``time`` (s), then move λs there from its last value in increments
-        of the blend (starting at ``first_increment``, doubled after an easy Newton solve,
-        halved after a failed one; a secant predictor from the last two states); raises
-        RuntimeError when an increment below 2^-max_halvings fails."""
+        """Diffuse to ``time`` (s), then move λs there from its last value along the blend
+        s ∈ (0, 1] (:class:`~hydrofold.loads.StretchBlend`) with
+        :class:`~hydrofold.solver.continuation.Continuation`: steps from
+        ``first_increment``, doubled after an easy Newton solve, halved after a failed one,
+        a secant predictor from the last two states; raises
+        :class:`~hydrofold.solver.continuation.ContinuationError` (the last equilibrium
+        kept) when a step below 2^-max_halvings fails."""
         self.water.advance_to(time)
-        start = self.stretch.x.array.copy()
-        target = self.water.swelling_stretch(dolfinx.fem.Function(self.water.V)).x.array
-        done, increment, iterations = 0.0, first_increment, 0
-        u = self.solid.u.x.array
-        u_saved, velocity = u.copy(), None  # last converged state, du per unit increment
-        while done < 1.0:
-            step = min(increment, 1.0 - done)
-            self.stretch.x.array[:] = start + (done + step) * (target - start)
-            if velocity is not None:  # secant predictor along the path in the blend
-                u[:] = u_saved + step * velocity
-            result = self.newton.solve()
-            iterations += result.iterations
-            if result.converged:
-                velocity = (u - u_saved) / step
-                done += step
-                u_saved[:] = u
-                increment = min(2 * step, 1.0) if result.iterations <= 6 else step
-                continue
-            u[:] = u_saved
-            increment = step / 2
-            if increment < 0.5**max_halvings:
-                raise RuntimeError(f"t = {time} s: Newton failed ({result.reason}) with the "
-                                   f"eigenstretch increment down to {step:.3g}")
-        record = ActuationRecord(time, iterations, self.water.mean_concentration(),
+        self.blend.retarget({"pegda": self.water.swelling_stretch(self._target).x.array})
+        self.path.settings = _blend_path(first_increment, max_halvings)
+        result = self.path.run(start_converged=True)
+        if not result.converged:
+            raise ContinuationError(dataclasses.replace(
+                result.failure, reason=f"t = {time} s: {result.failure.reason}"))
+        record = ActuationRecord(time, result.iterations, self.water.mean_concentration(),
                                  {name: self.curvature(name) for name in self.parts})
         self.records.append(record)
         return record
@@ -287,8 +282,17 @@ class SequentialActuation:
         return self.run(times, report)
 
     def destroy(self) -> None:
+        self.path.destroy()
         self.newton.destroy()
         self.water.destroy()
+
+
+def _blend_path(first: float, max_halvings: int) -> ContinuationSettings:
+    """The blend's path 0 → 1 between two times for :meth:`SequentialActuation.advance_to`."""
+    return ContinuationSettings(
+        load_start=0.0, load_end=1.0, load_name="blend", step=first, max_step=1.0,
+        min_step=0.5**max_halvings, grow=2.0, easy_iterations=6, predictor="secant",
+        check_stability=False, switch_branch=False, load_tolerance=None)
 
 
 def write_actuation(out: Path, records: list[ActuationRecord],
