@@ -35,12 +35,12 @@ from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import gather_deformed_grid, plot_tracked, render_snapshot
 from hydrofold.materials import GelParameters
-from hydrofold.mesh import PlateMesh, mesh_plate
-from hydrofold.model import SwellingSolid, clamp, nearest_node, rigid_support
+from hydrofold.mesh import mesh_plate
+from hydrofold.model import SwellingSolid, nearest_node
+from hydrofold.problem import build_problem
 from hydrofold.scene import Scene
 from hydrofold.solver.continuation import Continuation
 from hydrofold.solver.settings import CriticalPoint, StepRecord
-from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.timing import TIMINGS
 
 
@@ -62,14 +62,6 @@ class PointTracker:
         if self.local is not None:
             value = self.u.x.array[3 * self.local: 3 * self.local + 3].copy()
         return self.comm.allreduce(value, op=MPI.SUM)
-
-
-def _support(scene: Scene, plate: PlateMesh, solid: SwellingSolid):
-    s = scene.settings.support
-    if s.kind == "clamp":
-        return [clamp(solid.V, plate.facets(face)) for face in s.faces]
-    z = s.z if s.z is not None else plate.geometry.interfaces()[1]
-    return rigid_support(solid.V, (*s.centre, z), s.arm)
 
 
 def _options_prefix(name: str) -> str:
@@ -167,17 +159,13 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     try:
         with TIMINGS.measure("mesh"):
             plate = mesh_plate(scene.geometry, comm)
-        solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
-                              {k: v for k, v in scene.materials.items() if k in plate.materials},
-                              degree=scene.geometry.mesh.degree,
-                              quadrature_degree=settings.solver.quadrature_degree)
-        bcs = _support(scene, plate, solid)
+        problem = build_problem(plate, scene.materials, settings.support,
+                                _options_prefix(scene.name), options=settings.solver.petsc,
+                                quadrature_degree=settings.solver.quadrature_degree)
+        solid, minimiser = problem.solid, problem.minimiser
         z_track = (settings.output.track_z if settings.output.track_z is not None
                    else scene.geometry.interfaces()[1])
-        force = _imperfection_force(scene, solid, z_track)
-        minimiser = EnergyMinimiser(solid.energy, solid.u, bcs,
-                                    prefix=_options_prefix(scene.name),
-                                    options=settings.solver.petsc, external_force=force)
+        minimiser.external_force = _imperfection_force(scene, solid, z_track)
         trackers = {name: PointTracker(solid, (*scene.geometry.points[name], z_track))
                     for name in settings.output.track}
         info = {

@@ -47,21 +47,40 @@ class GelLoading(StepControl, _MuPath):
                                     load_name="mu", **self.control())
 
 
+#: The faces a ``symmetry`` support can hold, and the displacement component it holds there.
+SYMMETRY_FACES = {"x_min": 0, "x_max": 0, "y_min": 1, "y_max": 1}
+
+
 @dataclass(frozen=True)
 class Support:
-    """How the plate is held.
+    """How the plate is held (built by :func:`hydrofold.problem.support_conditions`).
 
-    * ``rigid`` (the paper's): the 3-2-1 support around ``centre`` (in-plane, mm) at height
-      ``z`` (default: the first layer interface), with the two other nodes ``arm`` mm away
-      along x and y. Removes the rigid motions and nothing else.
+    The point supports remove the six rigid motions and nothing else (the self-equilibrated
+    swelling meets no reaction); their nodes are those nearest the points named here, at
+    height ``z`` (default: the first layer interface; ``mirror``: the bottom face).
+
+    * ``rigid`` (the paper's): the 3-2-1 support: u = 0 at ``centre``; u_y = u_z = 0 at
+      ``arm`` mm along x; u_z = 0 at ``arm`` mm along y.
+    * ``mirror``: keeps a state mirror-symmetric about the line x = centre_x exactly (the
+      polygon plates): u = 0 at ``centre`` on the bottom, u_x = 0 above it on the top face,
+      u_x = u_z = 0 at ``arm`` mm along y on the bottom.
+    * ``midplanes``: keeps both mirrors x and y about ``centre`` (the strips): u = 0 at
+      ``centre``, u_x = u_y = 0 above it on the top face, u_y = 0 at ``arm`` mm along x.
+    * ``symmetry``: the mirror conditions u·n = 0 on the straight outline ``faces`` (a
+      quarter or half model: ``x_min``/``x_max`` hold u_x, ``y_min``/``y_max`` u_y) and
+      u_z = 0 at ``centre``.
     * ``clamp``: u = 0 on the named ``faces`` (bottom, top, outline, a hole's name, holes).
+
+    ``held``: in-plane points (mm) where, in addition, u_z = 0 on the bottom face (bending
+    imposed about the line through them).
     """
 
-    kind: str = choice(("rigid", "clamp"), "rigid")
+    kind: str = choice(("rigid", "mirror", "midplanes", "symmetry", "clamp"), "rigid")
     centre: tuple[float, float] = (0.0, 0.0)
     z: float | None = None
     arm: float = positive(1.0)
     faces: list[str] = field(default_factory=list)
+    held: list[tuple[float, float]] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -201,14 +220,17 @@ def load_scene(name_or_path: str) -> Scene:
 
 def _check_names(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
     faces = geometry.face_names()
-    if settings.support.kind == "clamp":
-        if not settings.support.faces:
-            raise ConfigError(f"{path}: [support] kind = \"clamp\" needs faces (one of "
-                              f"{', '.join(faces)})")
-        bad = [f for f in settings.support.faces if f not in faces]
+    support = settings.support
+    if support.kind in ("clamp", "symmetry"):
+        allowed = faces if support.kind == "clamp" else [f for f in faces
+                                                         if f in SYMMETRY_FACES]
+        if not support.faces:
+            raise ConfigError(f"{path}: [support] kind = \"{support.kind}\" needs faces "
+                              f"(of {', '.join(allowed) or 'none for this outline'})")
+        bad = [f for f in support.faces if f not in allowed]
         if bad:
-            raise ConfigError(f"{path}: [support].faces: no face named {bad}; faces are "
-                              f"{', '.join(faces)}")
+            raise ConfigError(f"{path}: [support].faces: no {support.kind} face named {bad}; "
+                              f"allowed: {', '.join(allowed) or 'none for this outline'}")
     if settings.imperfection and settings.imperfection.point not in geometry.points:
         raise ConfigError(f"{path}: [imperfection].point: no point named "
                           f"{settings.imperfection.point!r}; the geometry defines "

@@ -1,0 +1,97 @@
+"""The problem factory: a meshed plate → its swelling solid → supports → Newton solver.
+
+Every run builds its problem here: the gel scenes (:mod:`hydrofold.run`), the PEGDA/PPGDMA
+strips, plates and water-driven plates (:mod:`hydrofold.bilayer`) and the benchmarks, so a
+support or a solver option means the same everywhere. The supports are the data of a scene's
+``[support]`` table (:class:`hydrofold.scene.Support`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import dolfinx
+import numpy as np
+
+from hydrofold.mesh import PlateMesh
+from hydrofold.model import Material, SwellingSolid, clamp, point_constraints, rigid_support
+from hydrofold.scene import SYMMETRY_FACES, Support
+from hydrofold.solver.snes import EnergyMinimiser
+
+
+@dataclass
+class Problem:
+    """A plate's solid, its Dirichlet conditions and its Newton solver."""
+
+    plate: PlateMesh
+    solid: SwellingSolid
+    bcs: list[dolfinx.fem.DirichletBC]
+    minimiser: EnergyMinimiser
+
+    def destroy(self) -> None:
+        self.minimiser.destroy()
+
+
+def build_problem(plate: PlateMesh, materials: Mapping[str, Material], support: Support,
+                  prefix: str, options: Mapping[str, object] | None = None,
+                  quadrature_degree: int = 4,
+                  stretch_fields: Mapping[str, dolfinx.fem.Function] | None = None
+                  ) -> Problem:
+    """The :class:`Problem` of ``plate``: a :class:`~hydrofold.model.SwellingSolid` of the
+    plate's materials (parameters from ``materials``, which may hold more; displacement
+    degree from the geometry's mesh settings), the ``support`` and an
+    :class:`~hydrofold.solver.snes.EnergyMinimiser` under the PETSc options ``prefix``
+    (``options`` override its defaults); ``stretch_fields``: eigenstretch fields of
+    eigenstrain materials (see :class:`~hydrofold.model.SwellingSolid`). A dead load is set
+    afterwards (``problem.minimiser.external_force``)."""
+    missing = sorted(set(plate.materials) - set(materials))
+    if missing:
+        raise ValueError(f"plate {plate.geometry.name!r}: no parameters for materials "
+                         f"{missing}; given: {sorted(materials)}")
+    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
+                          {name: materials[name] for name in plate.materials},
+                          degree=plate.geometry.mesh.degree,
+                          quadrature_degree=quadrature_degree, stretch_fields=stretch_fields)
+    bcs = support_conditions(support, plate, solid.V)
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options)
+    return Problem(plate, solid, bcs, minimiser)
+
+
+def support_conditions(support: Support, plate: PlateMesh, V: dolfinx.fem.FunctionSpace
+                       ) -> list[dolfinx.fem.DirichletBC]:
+    """The Dirichlet conditions of ``support`` (the kinds of :class:`~hydrofold.scene.
+    Support`) on the displacement space ``V`` of ``plate``."""
+    geometry = plate.geometry
+    top = geometry.thickness
+    z = support.z if support.z is not None else geometry.interfaces()[1]
+    cx, cy = support.centre
+    arm = support.arm
+    if support.kind == "rigid":
+        bcs = rigid_support(V, (cx, cy, z), arm)
+    elif support.kind == "mirror":
+        z = support.z if support.z is not None else 0.0
+        bcs = (point_constraints(V, (cx, cy, z), (0, 1, 2))
+               + point_constraints(V, (cx, cy, top), (0,))
+               + point_constraints(V, (cx, cy + arm, z), (0, 2)))
+    elif support.kind == "midplanes":
+        bcs = (point_constraints(V, (cx, cy, z), (0, 1, 2))
+               + point_constraints(V, (cx, cy, top), (0, 1))
+               + point_constraints(V, (cx + arm, cy, z), (1,)))
+    elif support.kind == "symmetry":
+        fdim = V.mesh.topology.dim - 1
+        bcs = []
+        for face in support.faces:
+            component = SYMMETRY_FACES[face]
+            dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), fdim,
+                                                       plate.facets(face))
+            bcs.append(dolfinx.fem.dirichletbc(np.float64(0.0), dofs, V.sub(component)))
+        bcs += point_constraints(V, (cx, cy, z), (2,))
+    elif support.kind == "clamp":
+        bcs = [clamp(V, plate.facets(face)) for face in support.faces]
+    else:
+        raise ValueError(f"support kind {support.kind!r} is not one of rigid, mirror, "
+                         "midplanes, symmetry, clamp")
+    for x, y in support.held:
+        bcs += point_constraints(V, (x, y, 0.0), (2,))
+    return bcs
