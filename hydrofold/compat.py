@@ -38,11 +38,11 @@ def mesh_from_gmsh(model, comm: MPI.Comm, rank: int = 0, gdim: int = 3) -> GmshM
 
 
 def create_vector(form: dolfinx.fem.Form) -> PETSc.Vec:
-    """A PETSc vector for the residual ``form`` (0.10 takes its function space instead)."""
+    """A PETSc vector for the linear ``form`` (0.9 takes the form; 0.10 only a function space
+    or a list of them, ``create_vector(V, /, kind=None)``, so it gets the form's test space)."""
     if IS_0_9:
         return dolfinx.fem.petsc.create_vector(form)
     return dolfinx.fem.petsc.create_vector(form.function_spaces[0])
-
 
 
 def interpolation_points(V: dolfinx.fem.FunctionSpace):

@@ -1,4 +1,5 @@
-"""The dolfinx version shim: gmsh models become distributed dolfinx meshes with tags."""
+"""The dolfinx version shim: gmsh models become distributed dolfinx meshes with tags; vectors
+for linear forms."""
 
 import dolfinx
 import gmsh
@@ -39,3 +40,15 @@ def test_gmsh_box_with_physical_groups():
     assert volume == pytest.approx(1.0, rel=1e-12)
     assert area == pytest.approx(2.0, rel=1e-12)
     assert np.all(np.isin(cell_tags.values, [7]))
+
+
+def test_create_vector_fits_the_form_space():
+    mesh = dolfinx.mesh.create_unit_square(MPI.COMM_WORLD, 4, 3)
+    V = dolfinx.fem.functionspace(mesh, ("Lagrange", 2))
+    L = dolfinx.fem.form(ufl.TestFunction(V) * ufl.dx)
+    b = compat.create_vector(L)
+    index_map = V.dofmap.index_map
+    with b.localForm() as local:
+        assert local.getSize() == index_map.size_local + index_map.num_ghosts
+    assert b.getSize() == index_map.size_global
+    b.destroy()

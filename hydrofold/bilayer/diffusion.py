@@ -22,6 +22,7 @@ import numpy as np
 import ufl
 from petsc4py import PETSc
 
+from hydrofold import compat
 from hydrofold.bilayer.model import TABLE1, BilayerMaterial
 from hydrofold.geometry import PlateMesh
 from hydrofold.solver.snes import set_options
@@ -61,7 +62,7 @@ class WaterUptake:
         self.bcs = [dolfinx.fem.dirichletbc(C0, wet, self.V),
                     dolfinx.fem.dirichletbc(dolfinx.fem.Constant(mesh, 0.0), dry, self.V)]
         self._A = dolfinx.fem.petsc.create_matrix(self._a)
-        self._b = dolfinx.fem.petsc.create_vector(self._L)
+        self._b = compat.create_vector(self._L)
         set_options(prefix, {"ksp_type": "preonly", "pc_type": "lu",
                              "pc_factor_mat_solver_type": "mumps"})
         self.ksp = PETSc.KSP().create(mesh.comm)
