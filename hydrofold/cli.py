@@ -1,16 +1,52 @@
-"""The ``hydrofold`` command line."""
+"""The hydrofold command: swell, run, list, check and bilayer (``hydrofold --help``).
+
+Commands import what they need when they run: ``--help`` and ``list`` read TOML only and
+need no FEniCSx stack.
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
+import numbers
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 import hydrofold
+from hydrofold.config import ConfigError, load_toml
 from hydrofold.io import atomic
+
+#: The checkout (or install prefix) hydrofold is imported from; its scenes/ is searched last.
+REPOSITORY = Path(hydrofold.__file__).resolve().parent.parent
+
+DESCRIPTION = """\
+Design and simulate self-folding soft bilayers with FEniCSx.
+
+Hydrogel/film bilayers with programmed holes and rolled edges are scenes (TOML files): a
+geometry, materials and a path in the solvent's chemical potential mu, followed with
+stability checks, critical points and branch switching. PEGDA/PPGDMA photopolymer bilayers
+have an analytic diffusion-bending model (the bilayer commands).
+Units: mm, MPa, N, s; mu in units of kT."""
+
+EPILOG = """\
+examples:
+  hydrofold list                        scenes and geometries found, with descriptions
+  hydrofold check square                validate a scene, print its settings after defaults
+  hydrofold run square                  run it; results in results/square/
+  mpirun -n 2 hydrofold run square-ci   the same on two MPI ranks
+  hydrofold swell --mu -0.03:0          homogeneous swelling stretch of the gel
+  hydrofold bilayer curvature --h1 0.051 --h2 0.584
+
+Each command's --help says what it writes and where. A scene NAME is looked up in ./scenes,
+then $HYDROFOLD_SCENES, then the source tree's scenes/; a path to a .toml file also works.
+Exit status: 0 done, 1 a run failed (its converged states are kept), 2 bad input (one line
+on stderr naming the problem; nothing written).
+Scene and geometry keys: docs/scenes.md; the model: docs/theory.md."""
 
 
 class CliError(Exception):
@@ -100,6 +136,273 @@ def _run(args: argparse.Namespace) -> int:
     return 0 if status["state"] == "complete" else 1
 
 
+def scene_roots() -> list[Path]:
+    """The folders a scene name is looked up in, in order (as hydrofold.scene.find_scene)."""
+    roots = [Path.cwd() / "scenes", REPOSITORY / "scenes"]
+    if os.environ.get("HYDROFOLD_SCENES"):
+        roots.insert(1, Path(os.environ["HYDROFOLD_SCENES"]))
+    return roots
+
+
+def _existing_folders(folders: list[Path]) -> list[Path]:
+    """The folders that exist, each once, in the given order."""
+    seen: set[Path] = set()
+    kept = []
+    for folder in folders:
+        if folder.is_dir() and folder.resolve() not in seen:
+            seen.add(folder.resolve())
+            kept.append(folder)
+    return kept
+
+
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def _tables(table: dict, key: str) -> list[dict]:
+    """``table[key]`` as a list of tables (empty if absent or malformed)."""
+    value = table.get(key, [])
+    return [t for t in value if isinstance(t, dict)] if isinstance(value, list) else []
+
+
+def _unique(items) -> list:
+    return list(dict.fromkeys(items))
+
+
+def _geometry_materials(table: dict) -> list[str]:
+    """Material names a geometry table uses: layers (bottom first), rims, regions."""
+    names = [layer.get("material", "?") for layer in _tables(table, "layers")]
+    names += [rim.get("material", "rim") for rim in _tables(table, "rims")]
+    for region in _tables(table, "regions"):
+        materials = region.get("materials", {})
+        names += list(materials.values()) if isinstance(materials, dict) else []
+    return _unique(str(n) for n in names)
+
+
+def _geometry_summary(path: Path) -> tuple[str, str]:
+    """(description, what it is made of) of a geometry file, from its TOML only."""
+    try:
+        table = load_toml(path)
+    except ConfigError as err:
+        return "(cannot be read)", str(err)
+    layers = "/".join(str(layer.get("material", "?")) for layer in _tables(table, "layers"))
+    holes = len(_tables(table, "holes")) + sum(
+        row.get("count", 0) for row in _tables(table, "hole_rows")
+        if isinstance(row.get("count", 0), int))
+    rims, regions = _tables(table, "rims"), _tables(table, "regions")
+    details = f"layers {layers or 'none'} (bottom first)"
+    if rims:
+        details += f", rims {', '.join(_unique(str(r.get('material', 'rim')) for r in rims))}"
+    region_materials = _unique(str(m) for r in regions if isinstance(r.get("materials"), dict)
+                               for m in r["materials"].values())
+    if region_materials:
+        details += f", regions {', '.join(region_materials)}"
+    details += (f"; {_count(holes, 'hole')}, {_count(len(rims), 'rim')}, "
+                f"{_count(len(regions), 'region')}")
+    return str(table.get("description", "")), details
+
+
+def _scene_summary(path: Path) -> tuple[str, str]:
+    """(description, loading, geometry and materials) of a scene file, from TOML only."""
+    try:
+        table = load_toml(path)
+    except ConfigError as err:
+        return "(cannot be read)", str(err)
+    loading = table.get("loading", {})
+    kind = loading.get("kind", "mu") if isinstance(loading, dict) else "?"
+    geometry = str(table.get("geometry", "?"))
+    materials = table.get("materials", {})
+    names = list(materials) if isinstance(materials, dict) else []
+    try:
+        names = _unique([*_geometry_materials(load_toml(path.parent / geometry)), *names])
+    except ConfigError:
+        geometry += " (missing)"
+    details = (f"loading {kind}; geometry {Path(geometry).stem}; "
+               f"materials {', '.join(names) or 'none'}")
+    return str(table.get("description", "")), details
+
+
+def _print_files(folders: list[Path], summarise: Callable[[Path], tuple[str, str]],
+                 shadowing: bool) -> None:
+    """Each folder and its TOML files, two lines a file: name and description, details."""
+    files = [(folder, sorted(folder.glob("*.toml"))) for folder in folders]
+    width = max((len(f.stem) for _, paths in files for f in paths), default=0) + 2
+    seen: set[str] = set()
+    for folder, paths in files:
+        print(f"  {folder}{os.sep}")
+        for path in paths:
+            description, details = summarise(path)
+            hidden = shadowing and path.stem in seen
+            seen.add(path.stem)
+            note = " (hidden: a folder above has this name)" if hidden else ""
+            print(f"    {path.stem:<{width}}{description}{note}")
+            print(f"    {'':<{width}}{details}")
+
+
+def _list(args: argparse.Namespace) -> int:
+    roots = scene_roots()
+    scene_folders = _existing_folders(roots)
+    geometry_folders = _existing_folders([root.parent / "geometries" for root in roots])
+    looked_in = ", ".join(str(r) for r in roots)
+    print("Scenes (hydrofold run NAME; a name is taken from the first folder that has it):")
+    if scene_folders:
+        _print_files(scene_folders, _scene_summary, shadowing=True)
+    else:
+        print(f"  none found (looked in {looked_in})")
+    print()
+    print("Geometries (a scene's geometry key is a path to one):")
+    if geometry_folders:
+        _print_files(geometry_folders, _geometry_summary, shadowing=False)
+    else:
+        print("  none found (looked in the geometries/ folders beside the scene folders)")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from hydrofold.scene import load_scene
+
+    try:
+        scene = load_scene(args.scene)
+    except (ConfigError, ValueError) as err:
+        raise CliError(str(err)) from None
+    if args.json:
+        print(json.dumps(_resolved(scene), indent=1, default=str))
+    else:
+        print("\n".join(_check_report(scene)))
+    return 0
+
+
+def _material_table(material) -> dict:
+    """A resolved material as its scene table: ``kind`` and every parameter."""
+    kinds = {"GelParameters": "gel", "ElasticParameters": "elastic"}
+    kind = kinds.get(type(material).__name__, type(material).__name__)
+    return {"kind": kind, **dataclasses.asdict(material)}
+
+
+def _geometry_path(scene) -> Path:
+    return (scene.path.parent / scene.settings.geometry).resolve()
+
+
+def _resolved(scene) -> dict:
+    """Everything ``check`` reports, as plain data: scene file, settings after defaults (the
+    materials resolved), the geometry as read."""
+    settings = dataclasses.asdict(scene.settings)
+    settings["materials"] = {name: _material_table(m) for name, m in scene.materials.items()}
+    return {"scene": {"name": scene.name, "path": str(scene.path), "sha256": scene.sha256},
+            "settings": settings,
+            "geometry": {"path": str(_geometry_path(scene)),
+                         **dataclasses.asdict(scene.geometry)}}
+
+
+def _plain(value) -> str:
+    """A short human-readable number, point or flag."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, numbers.Real):
+        return f"{value:g}"
+    if isinstance(value, list | tuple):
+        return "(" + ", ".join(_plain(v) for v in value) + ")"
+    return str(value)
+
+
+def _shape_text(shape) -> str:
+    """``kind`` and the keys that are set, e.g. ``rectangle, width 10, height 10``."""
+    table = dataclasses.asdict(shape)
+    parts = [table.pop("kind")]
+    table.pop("name", None)
+    points = table.pop("points", None)
+    parts += [f"{k} {_plain(v)}" for k, v in table.items()
+              if k == "center" or v not in (0, "", None, [], ())]
+    if points:
+        parts.append(f"{len(points)} points")
+    return ", ".join(parts)
+
+
+def _geometry_report(geometry, path: Path) -> list[str]:
+    """The geometry after the scene's mesh overrides, one line a part."""
+    layers = "; ".join(f"{layer.name}: {layer.material} {layer.thickness:g} mm, "
+                       f"{_count(layer.cells, 'cell')}" for layer in geometry.layers)
+    holes = geometry.all_holes()
+    rows = {
+        "outline": _shape_text(geometry.outline),
+        "layers": f"{layers} (bottom first; {geometry.thickness:g} mm)",
+        "holes": f"{len(holes)}: {', '.join(h.name for h in holes)}" if holes else "none",
+        "rims": "; ".join(f"{', '.join(r.curves)}: {r.material} {r.width:g} mm wide"
+                          for r in geometry.rims) or "none",
+        "regions": "; ".join(f"{r.name} ({_shape_text(r.shape)}): "
+                             + ", ".join(f"layer {k} of {v}" for k, v in r.materials.items())
+                             for r in geometry.regions) or "none",
+        "mesh": ", ".join(f"{k} {'default' if v is None else _plain(v)}"
+                          for k, v in dataclasses.asdict(geometry.mesh).items()),
+        "points": ", ".join(f"{k} {_plain(v)}" for k, v in geometry.points.items()) or "none",
+        "faces": ", ".join(geometry.face_names()),
+    }
+    lines = [f"geometry {geometry.name}: {path}"]
+    if geometry.description:
+        lines.append(f"  {geometry.description}")
+    lines += [f"  {key:<9}{text}" for key, text in rows.items()]
+    return lines
+
+
+def _check_report(scene) -> list[str]:
+    """The report of ``check``: comments, then the scene as TOML with every default spelled
+    out (a valid scene file, saved beside the original: ``geometry`` stays relative)."""
+    resolved = _resolved(scene)
+    lines = [f"hydrofold check: {scene.path} is a valid scene (sha256 {scene.sha256[:12]})"]
+    lines += ["", *_geometry_report(scene.geometry, _geometry_path(scene)), "",
+              "The scene with every default written out and the materials resolved "
+              "(keys: docs/scenes.md):"]
+    return [f"# {line}".rstrip() for line in lines] + ["", *_toml_lines(resolved["settings"])]
+
+
+def _toml_key(key: str) -> str:
+    bare = key.replace("_", "").replace("-", "").isalnum() and key.isascii()
+    return key if bare else json.dumps(key)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(v)}" for k, v in value.items()
+                               if v is not None) + "}"
+    return json.dumps(str(value), ensure_ascii=False)
+
+
+def _is_table(value) -> bool:
+    return isinstance(value, dict) and bool(value)
+
+
+def _is_table_list(value) -> bool:
+    return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
+
+
+def _toml_lines(table: dict, prefix: str = "") -> list[str]:
+    """``table`` as TOML: its plain keys, then its sub-tables; unset (None) keys as comments."""
+    lines = []
+    for key, value in table.items():
+        if value is None:
+            lines.append(f"# {key}: not set (its default: docs/scenes.md)")
+        elif not (_is_table(value) or _is_table_list(value)):
+            lines.append(f"{_toml_key(key)} = {_toml_value(value)}")
+    for key, value in table.items():
+        name = f"{prefix}.{_toml_key(key)}" if prefix else _toml_key(key)
+        if _is_table(value):
+            plain = any(not (_is_table(v) or _is_table_list(v)) for v in value.values())
+            lines += ["", f"[{name}]"] if plain else []
+            lines += _toml_lines(value, name)
+        elif _is_table_list(value):
+            for item in value:
+                lines += ["", f"[[{name}]]", *_toml_lines(item, name)]
+    return lines
+
+
 def _bilayer_material(args: argparse.Namespace):
     from hydrofold.bilayer import TABLE1, BilayerInputError
 
@@ -164,8 +467,56 @@ def _bilayer_design(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_parser(sub, name: str, summary: str, details: str) -> argparse.ArgumentParser:
+    """A subcommand with a one-line summary (in ``hydrofold --help``) and a description that
+    says what it writes and where (in ``hydrofold NAME --help``)."""
+    description = f"{summary[0].upper()}{summary[1:]}.\n\n{details}"
+    return sub.add_parser(name, help=summary, description=description,
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+SWELL_DETAILS = """\
+Prints λ(μ) of free and laterally confined swelling (J = λ³) and writes
+  OUT/swelling.csv   mu, free_stretch, free_J, confined_stretch (one row per mu)
+  OUT/swelling.png   the plot (or the path given by --plot)
+OUT is results/swell unless --out says otherwise; files are written atomically. Bad
+parameters exit with status 2 and write nothing."""
+
+RUN_DETAILS = """\
+Meshes the scene's geometry, follows its loading path with stability checks, locates
+critical points and switches branches, and writes into OUT (default results/<scene name>/):
+  path.csv           one row per state: step, kind, mu, dmu, Newton iterations, energy,
+                     tracked displacements, negative eigenvalues, lowest eigenvalue
+  critical.json      critical points: mu_c, bracket, type, multiplicity, branch switch
+  displacement.bp, cells.bp   VTX series for ParaView (unless [output] fields = false)
+  snapshot_mu*.png   deformed shapes at the [output] snapshots
+  tracked.png        displacement of the tracked points against mu
+  run.json           scene file and hash, settings after defaults, versions, sizes, timings
+  status.json        complete, or failed with the reason and the last converged mu
+The run writes into OUT.partial/ and moves it onto OUT at the end, so OUT only ever holds a
+finished run. Exit status 0 complete, 1 failed (converged states kept), 2 bad scene
+(nothing written). Runs under mpirun -n N as well."""
+
+LIST_DETAILS = """\
+Writes nothing. Prints every scene found in ./scenes, $HYDROFOLD_SCENES and the source
+tree's scenes/ (the folders hydrofold run searches, in that order), with its description,
+loading (the [loading] kind, or mu for gel scenes), geometry and materials; then every
+geometry in the geometries/ folders beside them, with its layers' materials and its numbers
+of holes, rims and regions. Reads the TOML files only."""
+
+CHECK_DETAILS = """\
+Writes nothing. Reads the scene and its geometry with every check hydrofold run makes
+before it writes anything, then prints the geometry (after the scene's [mesh] overrides)
+and the scene with every default written out and its materials resolved, as TOML with
+comments (or as JSON with --json). Exit status 0 valid, 2 not (one line on stderr naming
+the file, the key and what is allowed)."""
+
+
 def _add_bilayer_parser(sub) -> None:
-    bilayer = sub.add_parser("bilayer", help="PEGDA/PPGDMA bilayer model (second paper)")
+    bilayer = _add_parser(
+        sub, "bilayer", "PEGDA/PPGDMA bilayer model (second paper)",
+        "The analytic diffusion-bending model of a PEGDA/PPGDMA strip: curvature against\n"
+        "time, figures of the paper, inverse design. Material options default to Table 1.")
     commands = bilayer.add_subparsers(dest="bilayer_command", required=True)
 
     def material_options(p) -> None:
@@ -177,19 +528,27 @@ def _add_bilayer_parser(sub) -> None:
         p.add_argument("--fraction", type=float, default=0.85,
                        help="actuation time = time to this fraction of the final curvature")
 
-    kappa = commands.add_parser("curvature", help="curvature against time, t85 (Eqs. 9, 10)")
+    kappa = _add_parser(commands, "curvature", "curvature against time, t85 (Eqs. 9, 10)",
+                        "Writes nothing: prints the final curvature, the actuation time and\n"
+                        "the curvature at each time of --t.")
     kappa.add_argument("--h1", type=float, required=True, help="PEGDA thickness, mm")
     kappa.add_argument("--h2", type=float, required=True, help="PPGDMA thickness, mm")
     kappa.add_argument("--t", default="1,10,30,100,300", help="times in s, comma-separated")
     material_options(kappa)
     kappa.set_defaults(func=_bilayer_curvature)
 
-    figure = commands.add_parser("figure", help="Figs. 3A/B, 3C, 3D, 4, 5 as PNG + CSV")
+    figure = _add_parser(commands, "figure", "Figs. 3A/B, 3C, 3D, 4, 5 as PNG + CSV",
+                         "Writes OUT/fig<NAME>.png and OUT/fig<NAME>.csv (the plotted numbers)\n"
+                         "for each NAME; all also writes OUT/summary.json. OUT is\n"
+                         "results/bilayer unless --out says otherwise.")
     figure.add_argument("names", nargs="+", help="3ab 3c 3d 4 5, or all")
     figure.add_argument("--out", default="results/bilayer", help="directory for the files")
     figure.set_defaults(func=_bilayer_figure)
 
-    design = commands.add_parser("design", help="layer thicknesses (or E2) for a target")
+    design = _add_parser(commands, "design", "layer thicknesses (or E2) for a target",
+                         "Writes nothing: prints the PEGDA and PPGDMA thicknesses (or, with\n"
+                         "--total-thickness, the PPGDMA modulus) that reach the final curvature\n"
+                         "in the actuation time.")
     design.add_argument("--curvature", type=float, required=True, help="final curvature, 1/mm")
     design.add_argument("--time", type=float, required=True, help="actuation time, s")
     design.add_argument("--total-thickness", type=float, default=None,
@@ -199,11 +558,13 @@ def _add_bilayer_parser(sub) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="hydrofold", description=__doc__)
+    parser = argparse.ArgumentParser(prog="hydrofold", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"hydrofold {hydrofold.__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    swell = sub.add_parser("swell", help="homogeneous swelling stretch λ(μ) of the gel")
+    swell = _add_parser(sub, "swell", "homogeneous swelling stretch λ(μ) of the gel",
+                        SWELL_DETAILS)
     swell.add_argument(
         "--Nv", type=float, default=0.001, help="chains per dry volume × v (default 0.001)"
     )
@@ -213,11 +574,23 @@ def build_parser() -> argparse.ArgumentParser:
     swell.add_argument("--plot", default=None, help="PNG path (default OUT/swelling.png)")
     swell.set_defaults(func=_swell)
 
-    run = sub.add_parser("run", help="run a scene (a name in scenes/ or a path to a .toml)")
+    run = _add_parser(sub, "run", "run a scene (a name in scenes/ or a path to a .toml)",
+                      RUN_DETAILS)
     run.add_argument("scene", help="scene name (e.g. square) or path/to/scene.toml")
     run.add_argument("--out", default=None, help="results directory (default results/<scene>)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=_run)
+
+    listing = _add_parser(sub, "list", "the scenes and geometries found, with what they use",
+                          LIST_DETAILS)
+    listing.set_defaults(func=_list)
+
+    check = _add_parser(sub, "check", "validate a scene and its geometry, print the settings",
+                        CHECK_DETAILS)
+    check.add_argument("scene", help="scene name (e.g. square) or path/to/scene.toml")
+    check.add_argument("--json", action="store_true",
+                       help="print JSON (scene, settings, the whole geometry) instead of TOML")
+    check.set_defaults(func=_check)
 
     _add_bilayer_parser(sub)
     return parser
