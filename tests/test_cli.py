@@ -1,6 +1,13 @@
 """The hydrofold command line (in-process)."""
 
 import csv
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +15,8 @@ import pytest
 import hydrofold
 from hydrofold.cli import main
 from hydrofold.swelling import free_swelling_stretch
+
+REPOSITORY = Path(__file__).resolve().parent.parent
 
 
 def test_version(capsys):
@@ -49,3 +58,223 @@ def test_swell_bad_input_fails_cleanly(tmp_path, capsys, argv, message):
     err = capsys.readouterr().err
     assert err.startswith("hydrofold swell: error:") and message in err
     assert not out.exists()
+
+
+def _help(capsys, argv: list[str]) -> str:
+    with pytest.raises(SystemExit) as exit_info:
+        main([*argv, "--help"])
+    assert exit_info.value.code == 0
+    return capsys.readouterr().out
+
+
+def test_help_is_plain_text_with_commands_and_examples(capsys):
+    text = _help(capsys, [])
+    assert "``" not in text and ":mod:" not in text
+    assert text.splitlines()[2] == "Design and simulate self-folding soft bilayers with FEniCSx."
+    for command in ("swell", "run", "list", "check", "bilayer"):
+        assert f"\n    {command} " in text
+    assert "examples:" in text and "hydrofold run square" in text and "Exit status" in text
+
+
+@pytest.mark.parametrize("argv, written", [
+    (["swell"], ["OUT/swelling.csv", "OUT/swelling.png", "results/swell"]),
+    (["run"], ["results/<scene name>/", "path.csv", "critical.json", "displacement.bp",
+               "snapshot_mu*.png", "tracked.png", "run.json", "status.json", "OUT.partial/"]),
+    (["list"], ["Writes nothing"]),
+    (["check"], ["Writes nothing"]),
+    (["bilayer", "curvature"], ["Writes nothing"]),
+    (["bilayer", "figure"], ["OUT/fig<NAME>.png", "OUT/fig<NAME>.csv", "results/bilayer"]),
+    (["bilayer", "design"], ["Writes nothing"]),
+])
+def test_every_command_help_says_what_it_writes(capsys, argv, written):
+    text = _help(capsys, argv)
+    assert "``" not in text
+    for item in written:
+        assert item in text
+
+
+def _entries(out: str) -> dict[str, list[tuple[str, str, str]]]:
+    """``hydrofold list`` output → {"scenes"|"geometries": [(name, description, details)]}."""
+    sections: dict[str, list] = {}
+    lines = out.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith("Scenes") or line.startswith("Geometries"):
+            current = sections.setdefault(line.split()[0].lower(), [])
+        elif line.startswith("    ") and not line.startswith("     "):
+            name, _, description = line.strip().partition(" ")
+            current.append((name, description.strip(), lines[i + 1].strip()))
+    return sections
+
+
+def _description(path: Path) -> str:
+    return tomllib.loads(path.read_text())["description"]
+
+
+def test_list_shows_scenes_and_geometries_with_what_they_use(capsys, monkeypatch):
+    monkeypatch.chdir(REPOSITORY / "docs")  # no scenes/ here: the source tree's are listed
+    monkeypatch.delenv("HYDROFOLD_SCENES", raising=False)
+    assert main(["list"]) == 0
+    sections = _entries(capsys.readouterr().out)
+    scenes = {name: (d, details) for name, d, details in sections["scenes"]}
+    geometries = {name: (d, details) for name, d, details in sections["geometries"]}
+    assert sorted(scenes) == sorted(p.stem for p in (REPOSITORY / "scenes").glob("*.toml"))
+    assert sorted(geometries) == sorted(
+        p.stem for p in (REPOSITORY / "geometries").glob("*.toml"))
+    assert scenes["square"] == (_description(REPOSITORY / "scenes/square.toml"),
+                                "loading mu; geometry square; materials gel, film, rim")
+    assert geometries["square"][0] == _description(REPOSITORY / "geometries/square.toml")
+    assert geometries["square"][1] == ("layers gel/film (bottom first), rims rim; 0 holes, "
+                                       "1 rim, 0 regions")
+    assert geometries["s-strip"][1] == ("layers ppgdma/ppgdma/ppgdma (bottom first), regions "
+                                        "pegda; 0 holes, 0 rims, 2 regions")
+
+
+def _write(path: Path, text: str) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def test_list_searches_like_run_first_folder_wins(tmp_path, capsys, monkeypatch):
+    """./scenes, then $HYDROFOLD_SCENES, then the source tree; geometries beside each; a name
+    in an earlier folder hides the later ones; a broken file is reported, not fatal."""
+    work, extra = tmp_path / "work", tmp_path / "opt"
+    _write(work / "scenes/square.toml", 'name = "square"\ndescription = "my square"\n'
+           f'geometry = "{REPOSITORY / "geometries/square.toml"}"\n'
+           "[loading]\nmu_start = -0.01\nmu_end = -0.011\n")
+    _write(work / "scenes/broken.toml", "name = \n")
+    _write(extra / "scenes/plate.toml", 'name = "plate"\ndescription = "a plate"\n'
+           'geometry = "../geometries/disc.toml"\n[loading]\nkind = "eigenstretch"\n'
+           '[materials.pegda]\nkind = "elastic"\nE = 27.0\nnu = 0.49\n')
+    _write(extra / "geometries/disc.toml",
+           'name = "disc"\ndescription = "a disc with two holes"\n'
+           '[[layers]]\nname = "a"\nmaterial = "ppgdma"\nthickness = 0.1\n'
+           '[[layers]]\nname = "b"\nmaterial = "pegda"\nthickness = 0.1\n'
+           '[[holes]]\nkind = "circle"\nname = "h"\nradius = 1.0\n'
+           '[[hole_rows]]\nname = "r"\nstart = [0, 0]\nend = [1, 0]\ncount = 1\n'
+           'radius = 0.1\n')
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("HYDROFOLD_SCENES", str(extra / "scenes"))
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    folders = [line.strip() for line in out.splitlines() if line.startswith("  /")]
+    assert folders == [f"{work / 'scenes'}{os.sep}", f"{extra / 'scenes'}{os.sep}",
+                       f"{REPOSITORY / 'scenes'}{os.sep}", f"{extra / 'geometries'}{os.sep}",
+                       f"{REPOSITORY / 'geometries'}{os.sep}"]
+    scenes = _entries(out)["scenes"]
+    squares = [(d, details) for name, d, details in scenes if name == "square"]
+    assert squares[0] == ("my square", "loading mu; geometry square; materials gel, film, rim")
+    assert squares[1][0].endswith("(hidden: a folder above has this name)")
+    assert ("plate", "a plate", "loading eigenstretch; geometry disc; materials ppgdma, pegda"
+            ) in scenes
+    broken = [(d, details) for name, d, details in scenes if name == "broken"]
+    assert broken[0][0] == "(cannot be read)" and "not valid TOML" in broken[0][1]
+    disc = [e for e in _entries(out)["geometries"] if e[0] == "disc"]
+    assert disc == [("disc", "a disc with two holes",
+                     "layers ppgdma/pegda (bottom first); 2 holes, 0 rims, 0 regions")]
+
+
+def test_list_names_resolve_as_find_scene_does(tmp_path, capsys, monkeypatch):
+    from hydrofold.scene import find_scene
+
+    _write(tmp_path / "scenes/strip.toml", "")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("HYDROFOLD_SCENES", raising=False)
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out.split("\nGeometries")[0]
+    folder = None
+    first: dict[str, Path] = {}
+    for line in out.splitlines()[1:]:
+        if line.startswith("  ") and not line.startswith("   "):
+            folder = Path(line.strip())
+        elif line.startswith("    ") and not line.startswith("     "):
+            first.setdefault(line.split()[0], folder / f"{line.split()[0]}.toml")
+    assert first["strip"] == tmp_path / "scenes/strip.toml"
+    for name, path in first.items():
+        assert find_scene(name) == path
+
+
+def test_list_reads_toml_only():
+    code = ("import sys; from hydrofold.cli import main; main(['list']); "
+            "assert 'dolfinx' not in sys.modules and 'ufl' not in sys.modules, 'imported'")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(REPOSITORY), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            env=env, cwd=REPOSITORY, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert "square" in result.stdout
+
+
+def test_check_prints_the_scene_with_every_default(capsys, monkeypatch, tmp_path):
+    from hydrofold.config import from_table
+    from hydrofold.scene import SceneFile, load_scene
+
+    monkeypatch.chdir(tmp_path)  # the source tree's scenes/
+    assert main(["check", "square"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"# hydrofold check: {REPOSITORY / 'scenes/square.toml'} is a valid")
+    assert f"# geometry square: {REPOSITORY / 'geometries/square.toml'}" in out
+    assert "#   rims     outline: rim 0.5 mm wide" in out
+    assert "#   faces    bottom, top, y_min, x_max, y_max, x_min, outline, holes" in out
+    parsed = tomllib.loads(out)  # the report is TOML: comments, then the scene
+    assert parsed["loading"]["step"] == 2e-4 and parsed["loading"]["grow"] == 1.5
+    assert parsed["solver"]["quadrature_degree"] == 4
+    assert parsed["materials"]["gel"] == {"kind": "gel", "Nv": 0.001, "chi": 0.1,
+                                          "mu0": -0.01, "kT": 4e-21, "v": 1e-28}
+    scene = load_scene("square")
+    settings = from_table(SceneFile, {**parsed, "materials": {}}, "check output")
+    assert settings == dataclasses.replace(scene.settings, materials={})
+    assert sorted(parsed["materials"]) == sorted(scene.materials)
+
+
+def test_check_shows_mesh_overrides_and_json(tmp_path, capsys):
+    scene = _write(tmp_path / "coarse.toml", 'name = "coarse"\n'
+                   f'geometry = "{REPOSITORY / "geometries/strip.toml"}"\n'
+                   "[loading]\nmu_start = -0.01\nmu_end = -0.011\n[mesh]\nsize = 1.0\n")
+    assert main(["check", str(scene)]) == 0
+    assert "#   mesh     size 1, " in capsys.readouterr().out
+    assert main(["check", str(scene), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["scene"]["path"] == str(scene) and len(report["scene"]["sha256"]) == 64
+    assert report["settings"]["mesh"]["size"] == 1.0
+    assert report["geometry"]["mesh"]["size"] == 1.0 and report["geometry"]["name"] == "strip"
+    assert report["settings"]["materials"]["film"] == {"kind": "elastic", "E": 0.03, "nu": 0.3}
+
+
+def _one_line_error(capsys, argv: list[str], command: str) -> str:
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith(f"hydrofold {command}: error: ")
+    assert captured.err.endswith("\n") and captured.err.count("\n") == 1
+    return captured.err
+
+
+@pytest.mark.parametrize("command", ["check", "run"])
+def test_unknown_scene_names_what_was_asked_and_what_exists(capsys, monkeypatch, command,
+                                                            tmp_path):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("HYDROFOLD_SCENES", raising=False)
+    err = _one_line_error(capsys, [command, "no-such-scene"], command)
+    assert "'no-such-scene'" in err
+    assert "available: " in err and "square-ci" in err and "euler-strip" in err
+    assert not (tmp_path / "results").exists()
+
+
+@pytest.mark.parametrize("table, message", [
+    ("[loading]\nmu_start = -0.01\nmu_end = -0.011\nstepp = 1e-4\n",
+     ".loading: unknown key stepp; allowed: mu_start, mu_end, step"),
+    ("[loading]\nmu_start = -0.01\nmu_end = -0.01\n", "does not move"),
+    ("[loading]\nmu_start = -0.01\nmu_end = -0.011\n[support]\nkind = \"clamp\"\n"
+     "faces = [\"left\"]\n", "[support].faces: no face named ['left']"),
+])
+def test_check_bad_scene_is_one_line(tmp_path, capsys, table, message):
+    scene = _write(tmp_path / "bad.toml", 'name = "bad"\n'
+                   f'geometry = "{REPOSITORY / "geometries/strip.toml"}"\n' + table)
+    err = _one_line_error(capsys, ["check", str(scene)], "check")
+    assert str(scene) in err and message in err
+
+
+def test_check_missing_file(tmp_path, capsys):
+    err = _one_line_error(capsys, ["check", str(tmp_path / "none.toml")], "check")
+    assert "none.toml: no such scene file" in err
