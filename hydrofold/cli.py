@@ -169,14 +169,25 @@ def _unique(items) -> list:
     return list(dict.fromkeys(items))
 
 
+def _layer_materials(table: dict) -> list[str]:
+    """A geometry table's layer materials, bottom first (repeats kept)."""
+    return [str(layer.get("material", "?")) for layer in _tables(table, "layers")]
+
+
+def _rim_materials(table: dict) -> list[str]:
+    return _unique(str(rim.get("material", "rim")) for rim in _tables(table, "rims"))
+
+
+def _region_materials(table: dict) -> list[str]:
+    materials = [r.get("materials") for r in _tables(table, "regions")]
+    return _unique(str(m) for table in materials if isinstance(table, dict)
+                   for m in table.values())
+
+
 def _geometry_materials(table: dict) -> list[str]:
     """Material names a geometry table uses: layers (bottom first), rims, regions."""
-    names = [layer.get("material", "?") for layer in _tables(table, "layers")]
-    names += [rim.get("material", "rim") for rim in _tables(table, "rims")]
-    for region in _tables(table, "regions"):
-        materials = region.get("materials", {})
-        names += list(materials.values()) if isinstance(materials, dict) else []
-    return _unique(str(n) for n in names)
+    return _unique([*_layer_materials(table), *_rim_materials(table),
+                    *_region_materials(table)])
 
 
 def _geometry_summary(path: Path) -> tuple[str, str]:
@@ -185,18 +196,15 @@ def _geometry_summary(path: Path) -> tuple[str, str]:
         table = load_toml(path)
     except ConfigError as err:
         return "(cannot be read)", str(err)
-    layers = "/".join(str(layer.get("material", "?")) for layer in _tables(table, "layers"))
     holes = len(_tables(table, "holes")) + sum(
         row.get("count", 0) for row in _tables(table, "hole_rows")
         if isinstance(row.get("count", 0), int))
     rims, regions = _tables(table, "rims"), _tables(table, "regions")
-    details = f"layers {layers or 'none'} (bottom first)"
+    details = f"layers {'/'.join(_layer_materials(table)) or 'none'} (bottom first)"
     if rims:
-        details += f", rims {', '.join(_unique(str(r.get('material', 'rim')) for r in rims))}"
-    region_materials = _unique(str(m) for r in regions if isinstance(r.get("materials"), dict)
-                               for m in r["materials"].values())
-    if region_materials:
-        details += f", regions {', '.join(region_materials)}"
+        details += f", rims {', '.join(_rim_materials(table))}"
+    if _region_materials(table):
+        details += f", regions {', '.join(_region_materials(table))}"
     details += (f"; {_count(holes, 'hole')}, {_count(len(rims), 'rim')}, "
                 f"{_count(len(regions), 'region')}")
     return str(table.get("description", "")), details
@@ -215,7 +223,7 @@ def _scene_summary(path: Path) -> tuple[str, str]:
     names = list(materials) if isinstance(materials, dict) else []
     try:
         names = _unique([*_geometry_materials(load_toml(path.parent / geometry)), *names])
-    except ConfigError:
+    except (ConfigError, OSError):
         geometry += " (missing)"
     details = (f"loading {kind}; geometry {Path(geometry).stem}; "
                f"materials {', '.join(names) or 'none'}")
@@ -306,41 +314,44 @@ def _plain(value) -> str:
 
 
 def _shape_text(shape) -> str:
-    """``kind`` and the keys that are set, e.g. ``rectangle, width 10, height 10``."""
+    """``kind`` and the keys that are set, e.g. ``rectangle, width 10, height 10`` (a centre
+    at the origin is left out)."""
     table = dataclasses.asdict(shape)
     parts = [table.pop("kind")]
     table.pop("name", None)
     points = table.pop("points", None)
     parts += [f"{k} {_plain(v)}" for k, v in table.items()
-              if k == "center" or v not in (0, "", None, [], ())]
+              if v not in (0, "", None, [], (), (0, 0))]
     if points:
         parts.append(f"{len(points)} points")
     return ", ".join(parts)
 
 
 def _geometry_report(geometry, path: Path) -> list[str]:
-    """The geometry after the scene's mesh overrides, one line a part."""
-    layers = "; ".join(f"{layer.name}: {layer.material} {layer.thickness:g} mm, "
-                       f"{_count(layer.cells, 'cell')}" for layer in geometry.layers)
+    """The geometry after the scene's mesh overrides: a line a part (layers, rims and regions
+    a line each)."""
     holes = geometry.all_holes()
     rows = {
-        "outline": _shape_text(geometry.outline),
-        "layers": f"{layers} (bottom first; {geometry.thickness:g} mm)",
-        "holes": f"{len(holes)}: {', '.join(h.name for h in holes)}" if holes else "none",
-        "rims": "; ".join(f"{', '.join(r.curves)}: {r.material} {r.width:g} mm wide"
-                          for r in geometry.rims) or "none",
-        "regions": "; ".join(f"{r.name} ({_shape_text(r.shape)}): "
-                             + ", ".join(f"layer {k} of {v}" for k, v in r.materials.items())
-                             for r in geometry.regions) or "none",
-        "mesh": ", ".join(f"{k} {'default' if v is None else _plain(v)}"
-                          for k, v in dataclasses.asdict(geometry.mesh).items()),
-        "points": ", ".join(f"{k} {_plain(v)}" for k, v in geometry.points.items()) or "none",
-        "faces": ", ".join(geometry.face_names()),
+        "outline": [_shape_text(geometry.outline)],
+        "layers": [f"{layer.name}: {layer.material} {layer.thickness:g} mm, "
+                   f"{_count(layer.cells, 'cell')}" for layer in geometry.layers]
+                  + [f"(bottom first; {geometry.thickness:g} mm in all)"],
+        "holes": [f"{len(holes)}: {', '.join(h.name for h in holes)}" if holes else "none"],
+        "rims": [f"{', '.join(r.curves)}: {r.material} {r.width:g} mm wide"
+                 for r in geometry.rims] or ["none"],
+        "regions": [f"{r.name} ({_shape_text(r.shape)}): "
+                    + ", ".join(f"layer {k} of {v}" for k, v in r.materials.items())
+                    for r in geometry.regions] or ["none"],
+        "mesh": [", ".join(f"{k} {'default' if v is None else _plain(v)}"
+                           for k, v in dataclasses.asdict(geometry.mesh).items())],
+        "points": [", ".join(f"{k} {_plain(v)}" for k, v in geometry.points.items()) or "none"],
+        "faces": [", ".join(geometry.face_names())],
     }
     lines = [f"geometry {geometry.name}: {path}"]
     if geometry.description:
         lines.append(f"  {geometry.description}")
-    lines += [f"  {key:<9}{text}" for key, text in rows.items()]
+    for key, texts in rows.items():
+        lines += [f"  {key if i == 0 else '':<9}{text}" for i, text in enumerate(texts)]
     return lines
 
 

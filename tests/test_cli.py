@@ -250,7 +250,7 @@ def _one_line_error(capsys, argv: list[str], command: str) -> str:
     return captured.err
 
 
-@pytest.mark.parametrize("command", ["check", "run"])
+@pytest.mark.parametrize("command", ["check", pytest.param("run", marks=pytest.mark.dolfinx)])
 def test_unknown_scene_names_what_was_asked_and_what_exists(capsys, monkeypatch, command,
                                                             tmp_path):
     monkeypatch.chdir(tmp_path)
@@ -278,3 +278,50 @@ def test_check_bad_scene_is_one_line(tmp_path, capsys, table, message):
 def test_check_missing_file(tmp_path, capsys):
     err = _one_line_error(capsys, ["check", str(tmp_path / "none.toml")], "check")
     assert "none.toml: no such scene file" in err
+
+
+def test_check_reports_holes_rims_and_regions(tmp_path, capsys):
+    _write(tmp_path / "holey.toml", '''name = "holey"
+outline = { kind = "rectangle", width = 10.0, height = 4.0 }
+holes = [{ kind = "circle", name = "big", center = [4.0, 1.0], radius = 0.5 }]
+hole_rows = [{ name = "f", start = [-2.0, 0.0], end = [2.0, 0.0], count = 3, radius = 0.3 }]
+[mesh]
+size = 0.5
+[[layers]]
+name = "gel"
+material = "gel"
+thickness = 0.1
+[[layers]]
+name = "film"
+material = "film"
+thickness = 0.1
+cells = 2
+[[rims]]
+curves = ["holes"]
+width = 0.2
+[[regions]]
+name = "valley"
+shape = { kind = "polygon", points = [[-5, -2], [0, -2], [0, 2], [-5, 2]] }
+materials = { gel = "film", film = "gel" }
+''')
+    scene = _write(tmp_path / "scene.toml", 'name = "holey"\ngeometry = "holey.toml"\n'
+                   "[loading]\nmu_start = -0.01\nmu_end = -0.02\n"
+                   "[solver]\npetsc = { snes_rtol = 1e-9 }\n[materials.gel]\nchi = 0.2\n")
+    assert main(["check", str(scene)]) == 0
+    out = capsys.readouterr().out
+    assert "\n".join(line for line in out.splitlines() if line.startswith("#   ")) == """\
+#   outline  rectangle, width 10, height 4
+#   layers   gel: gel 0.1 mm, 1 cell
+#            film: film 0.1 mm, 2 cells
+#            (bottom first; 0.2 mm in all)
+#   holes    4: big, f0, f1, f2
+#   rims     holes: rim 0.2 mm wide
+#   regions  valley (polygon, 4 points): layer gel of film, layer film of gel
+#   mesh     size 0.5, rim_size default, degree 2, structured false, conform_regions false
+#   points   none
+#   faces    bottom, top, y_min, x_max, y_max, x_min, big, f0, f1, f2, outline, holes"""
+    parsed = tomllib.loads(out)
+    assert parsed["solver"] == {"quadrature_degree": 4, "eigenvalues": 2,
+                                "petsc": {"snes_rtol": 1e-9}}
+    assert parsed["materials"]["gel"]["chi"] == 0.2 and parsed["materials"]["gel"]["Nv"] == 0.001
+    assert "imperfection" not in parsed and "# imperfection: not set" in out
