@@ -527,7 +527,9 @@ def _add_bilayer_parser(sub) -> None:
     bilayer = _add_parser(
         sub, "bilayer", "PEGDA/PPGDMA bilayer model (second paper)",
         "The analytic diffusion-bending model of a PEGDA/PPGDMA strip: curvature against\n"
-        "time, figures of the paper, inverse design. Material options default to Table 1.")
+        "time, figures of the paper, inverse design. Material options default to Table 1.\n"
+        "curvature and design print only; figure writes PNG + CSV files (default into\n"
+        "results/bilayer/).")
     commands = bilayer.add_subparsers(dest="bilayer_command", required=True)
 
     def material_options(p) -> None:

@@ -82,6 +82,7 @@ def test_help_is_plain_text_with_commands_and_examples(capsys):
                "snapshot_mu*.png", "tracked.png", "run.json", "status.json", "OUT.partial/"]),
     (["list"], ["Writes nothing"]),
     (["check"], ["Writes nothing"]),
+    (["bilayer"], ["print only", "results/bilayer/"]),
     (["bilayer", "curvature"], ["Writes nothing"]),
     (["bilayer", "figure"], ["OUT/fig<NAME>.png", "OUT/fig<NAME>.csv", "results/bilayer"]),
     (["bilayer", "design"], ["Writes nothing"]),
