@@ -229,8 +229,9 @@ def _check_names(settings: SceneFile, geometry: PlateGeometry, path: Path) -> No
                               f"(of {', '.join(allowed) or 'none for this outline'})")
         bad = [f for f in support.faces if f not in allowed]
         if bad:
-            raise ConfigError(f"{path}: [support].faces: no {support.kind} face named {bad}; "
-                              f"allowed: {', '.join(allowed) or 'none for this outline'}")
+            raise ConfigError(f"{path}: [support].faces: no face named {bad}"
+                              f"{' for a symmetry support' if support.kind == 'symmetry' else ''}"
+                              f"; faces are {', '.join(allowed) or 'none for this outline'}")
     if settings.imperfection and settings.imperfection.point not in geometry.points:
         raise ConfigError(f"{path}: [imperfection].point: no point named "
                           f"{settings.imperfection.point!r}; the geometry defines "

@@ -81,7 +81,7 @@ def test_good_scene_loads_with_defaults(tmp_path):
          "'rubber' is not one of gel, elastic"),
         (SCENE + "[support]\nkind = 'clamp'\nfaces = ['left']\n", GEOMETRY,
          "no face named ['left']"),
-        (SCENE + "[support]\nkind = 'pinned'\n", GEOMETRY, "'pinned' is not one of rigid, clamp"),
+        (SCENE + "[support]\nkind = 'pinned'\n", GEOMETRY, "'pinned' is not one of rigid, mirror, midplanes, symmetry, clamp"),
         (SCENE.replace('geometry = "plate.toml"', 'geometry = "nowhere.toml"'), GEOMETRY,
          "no such file"),
     ],
