@@ -32,9 +32,9 @@ class _MuPath:
 
 @dataclass(frozen=True, kw_only=True)
 class GelLoading(StepControl, _MuPath):
-    """[loading] of a gel scene: the path in the solvent's chemical potential mu (by kT) from
-    ``mu_start`` to ``mu_end`` and its step control (:class:`~hydrofold.solver.settings.
-    StepControl`, steps in mu)."""
+    """``[loading]`` of a gel scene (``kind = "mu"``, the default): the path in the solvent's
+    chemical potential mu (by kT) from ``mu_start`` to ``mu_end`` and its step control
+    (:class:`~hydrofold.solver.settings.StepControl`, steps in mu)."""
 
     def __post_init__(self) -> None:
         if self.mu_start == self.mu_end:
@@ -45,6 +45,126 @@ class GelLoading(StepControl, _MuPath):
         """The path as continuation settings (load = mu)."""
         return ContinuationSettings(load_start=self.mu_start, load_end=self.mu_end,
                                     load_name="mu", **self.control())
+
+
+@dataclass(frozen=True, kw_only=True)
+class EigenstretchLoading(StepControl):
+    """``[loading] kind = "eigenstretch"``: the uniform swelling eigenstretch λs of every
+    eigenstrain material (the PEGDA of the free-swelling plates, the paper's "constant
+    volume expansion") from ``stretch_start`` to ``stretch_end`` (default: the equilibrium
+    swelling of Table 1, Eq. 5), with the stability check and branch switching of the gels.
+    ``pushes``: the switching directions, ``modes`` (the critical modes, ±) or ``cylinders``
+    (u_z fields bending the current cap into cylinders about y, then x: the cap → cylinder
+    bifurcation of a plate with :class:`Support` kind ``mirror``)."""
+
+    stretch_start: float = 1.0
+    stretch_end: float | None = None
+    pushes: str = choice(("modes", "cylinders"), "modes")
+    step: float = 0.004
+    min_step: float = 1e-6
+    max_step: float = 0.02
+    bisection_tol: float = 1e-5
+    max_switch_attempts: int = 2
+
+    def __post_init__(self) -> None:
+        for name in ("stretch_start", "stretch_end"):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                raise ValueError(f"{name} must be > 0, got {value}")
+        if self.stretch_start == self.end:
+            raise ValueError(f"the stretch path does not move: stretch_start = stretch_end "
+                             f"= {self.stretch_start}")
+        super().__post_init__()
+
+    @property
+    def end(self) -> float:
+        """``stretch_end``, or the equilibrium swelling stretch of Table 1."""
+        if self.stretch_end is not None:
+            return self.stretch_end
+        from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
+
+        return float(swelling_stretch(TABLE1.C0, TABLE1))
+
+    def continuation(self) -> ContinuationSettings:
+        """The path in λs as continuation settings."""
+        return ContinuationSettings(load_start=self.stretch_start, load_end=self.end,
+                                    load_name="stretch", **self.control())
+
+
+@dataclass(frozen=True, kw_only=True)
+class WaterLoading(StepControl):
+    """``[loading] kind = "water"``: the plate put into water at t = 0 through its
+    ``wet_faces``; water diffuses into the PEGDA (Table 1's D, C0, Ω) and at each of the
+    ``times`` (s, increasing) the plate's equilibrium under the PEGDA's λs(x, t) is found,
+    the λs field blended from the last time's in steps of the blend s ∈ (0, 1] (step
+    control here: first step 1/8, doubled after ≤ 6 Newton iterations, secant predictor,
+    no stability checks)."""
+
+    times: list[float]
+    wet_faces: list[str] = field(default_factory=lambda: ["top", "bottom"])
+    diffusion_steps: int = positive(40)  # implicit Euler steps between two times
+    step: float = 0.125
+    min_step: float = 0.5**8
+    max_step: float = 1.0
+    grow: float = 2.0
+    easy_iterations: int = 6
+    predictor: str = "secant"
+    check_stability: bool = False
+    switch_branch: bool = False
+    load_tolerance: float | None = None
+
+    def __post_init__(self) -> None:
+        if not self.times:
+            raise ValueError("times: at least one time (s) is needed")
+        if any(not t > 0 for t in self.times) or any(
+                b <= a for a, b in zip(self.times, self.times[1:])):
+            raise ValueError(f"times must be > 0 s and increasing, got {self.times}")
+        if self.max_step > 1.0:
+            raise ValueError(f"max_step is a step of the blend s ∈ [0, 1]: at most 1, got "
+                             f"{self.max_step}")
+        super().__post_init__()
+
+    def continuation(self) -> ContinuationSettings:
+        """The blend's path 0 → 1 between two times."""
+        return ContinuationSettings(load_start=0.0, load_end=1.0, load_name="blend",
+                                    **self.control())
+
+
+#: ``[loading] kind`` → its table.
+LOADINGS = {"mu": GelLoading, "eigenstretch": EigenstretchLoading, "water": WaterLoading}
+Loading = GelLoading | EigenstretchLoading | WaterLoading
+
+
+@dataclass(frozen=True)
+class Measure:
+    """``[[measure]]``: what a run measures on every state, written to measures.csv.
+
+    * ``curvature``: the fibre-rotation curvature (1/mm, per reference length) of the band
+      from ``start`` to ``end`` (in-plane, mm), ``half_width`` wide on each side
+      (:class:`hydrofold.bilayer.measure.Part`).
+    * ``helix``: the band's bending and twist rates and the helix they make (radius, pitch,
+      angle).
+    * ``centre_curvature``: the principal curvatures and bending axis of the bottom face at
+      the centre, from a quartic fit of its nodes within ``fit_radius`` mm.
+    """
+
+    kind: str = choice(("curvature", "helix", "centre_curvature"))
+    name: str = ""
+    start: tuple[float, float] = (0.0, 0.0)
+    end: tuple[float, float] = (0.0, 0.0)
+    half_width: float = 0.5
+    spacing: float = positive(0.5)  # mm between the band's sections
+    fit_radius: float = positive(1.5)
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            raise ValueError("name: every measure needs a name (its columns in measures.csv)")
+        if self.kind in ("curvature", "helix"):
+            if self.start == self.end:
+                raise ValueError(f"measure {self.name!r}: start and end must differ")
+            if not self.half_width > 0:
+                raise ValueError(f"measure {self.name!r}: half_width must be > 0, got "
+                                 f"{self.half_width}")
 
 
 #: The faces a ``symmetry`` support can hold, and the displacement component it holds there.
@@ -100,7 +220,7 @@ class Output:
 
     track: list[str] = field(default_factory=list)  # geometry point names, tracked at z
     track_z: float | None = None  # height of tracked nodes (default: first interface)
-    snapshots: list[float] = field(default_factory=list)  # mu of PNG snapshots
+    snapshots: list[float] = field(default_factory=list)  # loads (mu, λs, t) of PNG snapshots
     fields: bool = True  # VTX time series of displacement, J and stress
     fields_every: int = positive(1)  # write every n-th path state
 
@@ -127,7 +247,7 @@ class SceneFile:
 
     name: str
     geometry: str
-    loading: GelLoading
+    loading: Loading
     description: str = ""
     materials: dict[str, dict] = field(default_factory=dict)
     support: Support = field(default_factory=Support)
@@ -135,6 +255,7 @@ class SceneFile:
     solver: SolverSettings = field(default_factory=SolverSettings)
     mesh: MeshOverride = field(default_factory=MeshOverride)
     imperfection: Imperfection | None = None
+    measure: list[Measure] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -173,6 +294,15 @@ def _resolve_materials(table: dict[str, dict], where: str, needed: set[str]):
     return materials
 
 
+def _loading(table: dict, where: str) -> Loading:
+    """The ``[loading]`` table as the dataclass of its ``kind`` (default ``mu``)."""
+    values = dict(table)
+    kind = values.pop("kind", "mu")
+    if kind not in LOADINGS:
+        raise ConfigError(f"{where}.kind: {kind!r} is not one of {', '.join(LOADINGS)}")
+    return from_table(LOADINGS[kind], values, where)
+
+
 def find_scene(name_or_path: str) -> Path:
     """A scene file path, or a scene name looked up in ./scenes, $HYDROFOLD_SCENES and the
     source tree's scenes/."""
@@ -196,6 +326,8 @@ def load_scene(name_or_path: str) -> Scene:
     path = find_scene(name_or_path)
     raw = path.read_bytes()
     table = load_toml(path)
+    if isinstance(table.get("loading"), dict):
+        table = {**table, "loading": _loading(table["loading"], f"{path}.loading")}
     settings = from_table(SceneFile, table, str(path))
     geometry_path = (path.parent / settings.geometry).resolve()
     geometry = load_geometry(geometry_path)
