@@ -28,7 +28,7 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from hydrofold.bilayer import (
+from hydrofold.bilayer.analytic import (
     TABLE1,
     BilayerMaterial,
     curvature,

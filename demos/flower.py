@@ -17,7 +17,7 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from hydrofold.bilayer import curvature
+from hydrofold.bilayer.analytic import curvature
 from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry, mesh_plate
 

@@ -1,7 +1,7 @@
 """PEGDA/PPGDMA (hydrophilic/hydrophobic) bilayers of the second paper: the analytic
-diffusion–bending model (:mod:`.model`), inverse design (:mod:`.design`) and figures."""
+diffusion–bending model (:mod:`.analytic`), inverse design (:mod:`.design`) and figures."""
 
-from hydrofold.bilayer.model import (
+from hydrofold.bilayer.analytic import (
     TABLE1,
     BilayerInputError,
     BilayerMaterial,

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from hydrofold.bilayer.model import (
+from hydrofold.bilayer.analytic import (
     TABLE1,
     BilayerInputError,
     BilayerMaterial,

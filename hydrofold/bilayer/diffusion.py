@@ -22,7 +22,7 @@ import numpy as np
 import ufl
 from petsc4py import PETSc
 
-from hydrofold.bilayer.model import TABLE1, BilayerMaterial
+from hydrofold.bilayer.analytic import TABLE1, BilayerMaterial
 from hydrofold.geometry import PlateMesh
 from hydrofold.solver.snes import set_options
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrofold.bilayer.model import (
+from hydrofold.bilayer.analytic import (
     TABLE1,
     BilayerMaterial,
     actuation_time,

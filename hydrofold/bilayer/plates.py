@@ -32,7 +32,7 @@ import ufl
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from hydrofold.bilayer.model import TABLE1, BilayerMaterial, swelling_stretch
+from hydrofold.bilayer.analytic import TABLE1, BilayerMaterial, swelling_stretch
 from hydrofold.geometry import PlateMesh, signed_area
 from hydrofold.materials import EigenstrainParameters, ElasticParameters
 from hydrofold.model import SwellingSolid, point_constraints

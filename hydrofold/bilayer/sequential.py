@@ -21,8 +21,8 @@ import numpy as np
 from mpi4py import MPI
 from scipy.spatial.transform import Rotation
 
+from hydrofold.bilayer.analytic import TABLE1, BilayerMaterial
 from hydrofold.bilayer.diffusion import WaterUptake
-from hydrofold.bilayer.model import TABLE1, BilayerMaterial
 from hydrofold.geometry import PlateMesh
 from hydrofold.io import atomic
 from hydrofold.materials import EigenstrainParameters, ElasticParameters

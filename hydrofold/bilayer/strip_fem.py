@@ -56,7 +56,7 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from hydrofold.bilayer.model import TABLE1, BilayerMaterial
+from hydrofold.bilayer.analytic import TABLE1, BilayerMaterial
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape, mesh_plate
 from hydrofold.materials import (
     EigenstrainConstants,

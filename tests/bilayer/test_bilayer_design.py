@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from hydrofold.bilayer import TABLE1, actuation_time, final_curvature
+from hydrofold.bilayer.analytic import TABLE1, actuation_time, final_curvature
 from hydrofold.bilayer.design import DesignError, design_modulus, design_thicknesses
 from hydrofold.cli import main
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from hydrofold.bilayer import (
+from hydrofold.bilayer.analytic import (
     TABLE1,
     BilayerInputError,
     BilayerMaterial,

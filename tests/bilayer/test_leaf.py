@@ -6,7 +6,7 @@ import dolfinx
 import pytest
 import ufl
 
-from hydrofold.bilayer import curvature
+from hydrofold.bilayer.analytic import curvature
 from hydrofold.bilayer.sequential import Part, SequentialActuation
 from hydrofold.geometry import (
     Layer,

@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hydrofold.bilayer import final_curvature
-from hydrofold.bilayer.model import TABLE1
+from hydrofold.bilayer.analytic import TABLE1, final_curvature
 from hydrofold.bilayer.plates import (
     PlateLoading,
     areal_energy_density,

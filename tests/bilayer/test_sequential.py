@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hydrofold.bilayer import curvature
+from hydrofold.bilayer.analytic import curvature
 from hydrofold.bilayer.sequential import (
     HelixShape,
     Part,

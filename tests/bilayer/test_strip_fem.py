@@ -15,7 +15,7 @@ import pytest
 import ufl
 from mpi4py import MPI
 
-from hydrofold.bilayer import TABLE1, curvature, final_curvature, swelling_stretch_profile
+from hydrofold.bilayer.analytic import TABLE1, curvature, final_curvature, swelling_stretch_profile
 from hydrofold.bilayer.strip_fem import (
     BilayerStripFEM,
     StripGeometry,

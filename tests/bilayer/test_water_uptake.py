@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hydrofold.bilayer import TABLE1
+from hydrofold.bilayer.analytic import TABLE1, relative_concentration
 from hydrofold.bilayer.diffusion import WaterUptake
-from hydrofold.bilayer.model import relative_concentration
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
