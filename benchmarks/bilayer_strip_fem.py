@@ -35,13 +35,9 @@ from hydrofold.bilayer.analytic import (
     final_curvature,
     swelling_stretch_profile,
 )
-from hydrofold.bilayer.strip_fem import (
-    PAPER_NU,
-    BilayerStripFEM,
-    StripGeometry,
-    StripMaterials,
-    finite_strain_arc,
-)
+from hydrofold.bilayer.arc import finite_strain_arc
+from hydrofold.bilayer.layers import PAPER_NU, LayerMaterials
+from hydrofold.bilayer.strip_fem import BilayerStripFEM, StripGeometry
 from hydrofold.io import atomic
 
 H1, H2 = 0.051, 0.584  # mm
@@ -61,7 +57,7 @@ def ratios(measures: dict[str, float], reference: float) -> dict[str, float]:
 def arc_references(material: BilayerMaterial, stretch) -> dict[str, float]:
     """1D finite-strain arc curvatures (1/mm): the FEM's material with the three width
     conditions, and the variants that take the finite-strain effects apart."""
-    materials = StripMaterials.of(material)
+    materials = LayerMaterials.of(material)
     variants = {
         "free": {}, "plate": {"width": "plate"}, "plane_strain": {"width": "plane_strain"},
         "free_per_dry_volume": {"volume_factor": False},
@@ -79,7 +75,7 @@ def arc_references(material: BilayerMaterial, stretch) -> dict[str, float]:
 
 def solve_equilibrium(strip: StripGeometry, material: BilayerMaterial, prefix: str) -> dict:
     start = time.perf_counter()
-    model = BilayerStripFEM(strip, StripMaterials.of(material), prefix=prefix)
+    model = BilayerStripFEM(strip, LayerMaterials.of(material), prefix=prefix)
     ramp = model.solve_to(material.equilibrium_stretch, steps=4)
     result = {"measures": model.measure(), "converged": ramp.converged,
               "load_steps": len(ramp.fractions), "newton_iterations": ramp.iterations,
@@ -101,7 +97,7 @@ def validation(strip: StripGeometry, material: BilayerMaterial, times: list[floa
         f"{equilibrium['fem_over_eq10']}, arc/Eq.10 = {equilibrium['arc_over_eq10']} "
         f"({equilibrium['wall_seconds']} s)")
 
-    model = BilayerStripFEM(strip, StripMaterials.of(material), field=True,
+    model = BilayerStripFEM(strip, LayerMaterials.of(material), field=True,
                             prefix=f"bench_{label}_t_")
     transient = []
     for t in times:
@@ -110,7 +106,7 @@ def validation(strip: StripGeometry, material: BilayerMaterial, times: list[floa
         ramp = model.solve_to(model.profile_values(profile), steps=2)
         eq9 = float(curvature(t, H1, H2, material))
         measures = model.measure()
-        arcs = {width: finite_strain_arc(H1, H2, StripMaterials.of(material), profile,
+        arcs = {width: finite_strain_arc(H1, H2, LayerMaterials.of(material), profile,
                                          width=width).curvature for width in ("free", "plate")}
         row = {"t_s": t, "eq9": eq9, "measures": measures, "fem_over_eq9": ratios(measures, eq9),
                "arc": arcs, "arc_over_eq9": ratios(arcs, eq9), "converged": ramp.converged,
@@ -126,7 +122,7 @@ def validation(strip: StripGeometry, material: BilayerMaterial, times: list[floa
 def width_study(widths: list[float], length: float, size: float,
                 material: BilayerMaterial, label: str) -> list[dict]:
     eq10 = final_curvature(H1, H2, material.E1, material.E2, material.equilibrium_stretch)
-    plane_strain_arc = finite_strain_arc(H1, H2, StripMaterials.of(material),
+    plane_strain_arc = finite_strain_arc(H1, H2, LayerMaterials.of(material),
                                          material.equilibrium_stretch,
                                          width="plane_strain").curvature
     rows = []

@@ -27,7 +27,8 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
+from hydrofold.bilayer.measure import Part
+from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry, mesh_plate
 from hydrofold.io import atomic
 from hydrofold.io.render import gather_deformed_grid, render_snapshot

@@ -20,7 +20,8 @@ from pathlib import Path
 from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import curvature
-from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
+from hydrofold.bilayer.measure import Part
+from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry, mesh_plate
 
 # -

@@ -28,12 +28,13 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from hydrofold.bilayer.plates import (
+from hydrofold.bilayer.plate_study import (
     compare_axes,
     comparison_table,
-    outline_polygon,
+    read_comparison,
     write_comparison,
 )
+from hydrofold.bilayer.plates import outline_polygon
 from hydrofold.geometry import load_geometry, mesh_plate
 from hydrofold.io import atomic
 
@@ -58,9 +59,10 @@ geometries = Path(__file__).parents[1] / "geometries"
 # of each polygon) and x, perpendicular to it; each imposed run is then released (its held
 # points let go) to find the free cylinder about that axis and its stability.
 
-summaries = []
+summaries, comparisons = [], []
 if args.table_only:
     summaries = json.loads((out / "summary.json").read_text())["plates"]
+    comparisons = [read_comparison(summary) for summary in summaries]
 for shape in [] if args.table_only else args.shapes:
     geometry = load_geometry(geometries / f"plate-{shape}.toml")
     geometry = dataclasses.replace(geometry,
@@ -79,6 +81,7 @@ for shape in [] if args.table_only else args.shapes:
     summary = write_comparison(out / shape, comparison, maps, outline_polygon(plate))
     summary["seconds"] = round(time.perf_counter() - start, 1)
     summaries.append(summary)
+    comparisons.append(comparison)
 
 # One table over the plates (`comparison_table`): the free run's critical points and final
 # state, the runs with bending imposed about y and about x (the paper's comparison), the same
@@ -86,7 +89,7 @@ for shape in [] if args.table_only else args.shapes:
 # eigenvalues) and how many edges relax (edge effect) in each run.
 
 if rank0:
-    table = comparison_table(summaries)
+    table = comparison_table(comparisons)
     atomic.write_text(out / "table.md", table)
 if rank0 and not args.table_only:
     atomic.write_text(out / "summary.json", json.dumps(

@@ -23,6 +23,7 @@ import ufl
 from petsc4py import PETSc
 
 from hydrofold.bilayer.analytic import TABLE1, BilayerMaterial
+from hydrofold.bilayer.layers import ACTIVE
 from hydrofold.geometry import PlateMesh
 from hydrofold.solver.snes import set_options
 
@@ -31,7 +32,7 @@ class WaterUptake:
     """Concentration field C(t) (mol/L) on ``plate``; :meth:`advance_to` steps it in time."""
 
     def __init__(self, plate: PlateMesh, material: BilayerMaterial = TABLE1,
-                 active: str = "pegda", wet_faces: Sequence[str] = ("top",), degree: int = 2,
+                 active: str = ACTIVE, wet_faces: Sequence[str] = ("top",), degree: int = 2,
                  prefix: str = "hydrofold_water_") -> None:
         if active not in plate.materials:
             raise ValueError(f"no cells of material {active!r}; materials are "

@@ -22,26 +22,29 @@ u_y = 0 (y = 0): the 3-2-1 support of :func:`hydrofold.model.rigid_support` puts
 point on the edge y = W/2, and tilts the strip about its axis as soon as the cross-section
 curves across the width (harmless for the energy, not for edge-by-edge measurements).
 
-Curvature: θ(x), the rotation of the deformed cross-section at reference x (least-squares
-line through its nodes), per unit reference length. ``end``: (θ(L/2) − θ(−L/2)) / L, the end
-cross-section relative to the middle, which is the κ of the beam model's fibre strain
-e = εb + κ z; ``interior``: the slope of θ(x) away from the free ends' boundary layers
-(|x| ≤ L/2 − 2(h1 + h2)); and, for comparison, the curvature of the circle fitted to the
-deformed interface line (per unit *deformed* length of the stretched interface).
+Curvature: θ(x), the rotation of the deformed cross-section at reference x
+(:func:`hydrofold.bilayer.measure.section_rotation` with e = +x: the fibre of the
+least-squares affine map of its nodes, positive when its top leans towards +x), per unit
+reference length. ``end``: (θ(L/2) − θ(−L/2)) / L, the end cross-section relative to the
+middle, which is the κ of the beam model's fibre strain e = εb + κ z; ``interior``: the slope
+of θ(x) away from the free ends' boundary layers (|x| ≤ L/2 − 2(h1 + h2)); and, for
+comparison, the curvature of the circle fitted to the deformed interface line (per unit
+*deformed* length of the stretched interface). Both are positive for the PEGDA on top.
 
-:func:`finite_strain_arc` is an independent 1D reference: the same materials, the strip bent
-into an exact circular arc, solved through the thickness. It separates the finite-strain
-effects that Eqs. (9)–(10) (small strain) leave out from discretisation errors.
+:func:`hydrofold.bilayer.arc.finite_strain_arc` is an independent 1D reference: the same
+materials, the strip bent into an exact circular arc, solved through the thickness. It
+separates the finite-strain effects that Eqs. (9)–(10) (small strain) leave out from
+discretisation errors.
 
 Measured (benchmarks/bilayer_strip_fem.py; 20 × 0.635 mm strip, 51/584 µm, nu = 0.49, size
 0.25 with 2/4 cells, interior curvature): with Table 1's Ω/400 (λs − 1 = 6e-4) the FEM is
 +0.10 % from Eq. (10) and +0.07…0.10 % from Eq. (9); at the paper's λs = 1.206 it is 1.300 ×
 Eq. (10) and 1.35 / 1.24 / 1.26 × Eq. (9) at 5 / 20 / 60 s. The gap is finite strain, not
-discretisation: in the 1D arc the factor λs³ (the swollen PEGDA is λs thicker and carries
-≈ λs² σ per dry area) multiplies the curvature by 1.29 (0.973 → 1.256 × Eq. 10 without /
-with it); a Hencky (log-strain) law per dry volume, i.e. Eqs. (9)–(10) taken literally at
-finite strain, gives 1.005 × Eq. (10); the 3D strip's lateral constraint adds 3.5 % over the
-arc with free fibres (1.256 → 1.300).
+discretisation: in the 1D arc (:mod:`hydrofold.bilayer.arc`) the factor λs³ (the swollen
+PEGDA is λs thicker and carries ≈ λs² σ per dry area) multiplies the curvature by 1.29
+(0.973 → 1.256 × Eq. 10 without / with it); a Hencky (log-strain) law per dry volume, i.e.
+Eqs. (9)–(10) taken literally at finite strain, gives 1.005 × Eq. (10); the 3D strip's
+lateral constraint adds 3.5 % over the arc with free fibres (1.256 → 1.300).
 """
 
 from __future__ import annotations
@@ -56,13 +59,13 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
-from hydrofold.bilayer.analytic import TABLE1, BilayerMaterial
+from hydrofold.bilayer.layers import ACTIVE, PASSIVE, LayerMaterials
+from hydrofold.bilayer.measure import fit_circle, owned_nodes, section_rotation
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape, mesh_plate
 from hydrofold.materials import (
     EigenstrainConstants,
     EigenstrainParameters,
     ElasticConstants,
-    ElasticParameters,
     eigenstrain_energy_density,
     neo_hookean_energy_density,
 )
@@ -70,10 +73,6 @@ from hydrofold.model import point_constraints
 from hydrofold.solver.snes import EnergyMinimiser, SolveResult
 from hydrofold.solver.stability import TangentAnalysis
 
-ACTIVE, PASSIVE = "pegda", "ppgdma"  # material names, as in hydrofold.bilayer.diffusion
-#: Poisson's ratio of both rubbers in the paper's ABAQUS model ("to approximate the
-#: incompressible behaviour of rubbers").
-PAPER_NU = 0.49
 #: Newton gives up early inside a load step (the step is then halved instead).
 SOLVER_OPTIONS: dict[str, object] = {"snes_max_it": 12}
 
@@ -121,19 +120,6 @@ class StripGeometry:
         )
 
 
-@dataclass(frozen=True)
-class StripMaterials:
-    """PEGDA (active, swells) and PPGDMA (passive), E in MPa."""
-
-    active: ElasticParameters
-    passive: ElasticParameters
-
-    @classmethod
-    def of(cls, material: BilayerMaterial = TABLE1, nu: float = PAPER_NU) -> StripMaterials:
-        """E1, E2 of the analytic model's material (Table 1) with Poisson's ratio ``nu``."""
-        return cls(ElasticParameters(material.E1, nu), ElasticParameters(material.E2, nu))
-
-
 @dataclass
 class RampResult:
     """Load steps of one :meth:`BilayerStripFEM.solve_to` call."""
@@ -155,7 +141,7 @@ class BilayerStripFEM:
     def __init__(
         self,
         strip: StripGeometry | None = None,
-        materials: StripMaterials | None = None,
+        materials: LayerMaterials | None = None,
         field: bool = False,
         quadrature_degree: int = 4,
         comm: MPI.Comm = MPI.COMM_WORLD,
@@ -163,7 +149,7 @@ class BilayerStripFEM:
         options: dict | None = None,
     ) -> None:
         self.strip = strip = strip or StripGeometry()
-        materials = materials or StripMaterials.of()
+        materials = materials or LayerMaterials.of()
         self.plate = plate = mesh_plate(strip.plate(), comm)
         self.mesh = mesh = plate.mesh
         self.V = dolfinx.fem.functionspace(mesh, ("Lagrange", strip.degree, (3,)))
@@ -297,41 +283,22 @@ class BilayerStripFEM:
         return self.analysis.tangent_direction()
 
     # -- measuring -------------------------------------------------------------------------
-    def _nodes(self) -> tuple[np.ndarray, np.ndarray]:
-        """Owned reference node coordinates and their displacements, (n, 3) each."""
-        n = self.V.dofmap.index_map.size_local
-        return self.V.tabulate_dof_coordinates()[:n], self.u.x.array.reshape(-1, 3)[:n]
-
     def _tolerance(self) -> float:
         return 1e-6 * self.strip.thickness
 
-    def section_rotation(self, x0: float, y: float | None = None) -> float:
-        """Rotation (rad) about −y of the deformed cross-section at reference x = ``x0``,
-        positive when its top leans towards +x: the direction of the least-squares line of
-        its nodes' deformed (x, z) against their reference z. ``y``: only the nodes on the
-        line y = const (mid-width 0, edge W/2), else the whole cross-section."""
-        X, u = self._nodes()
-        tol = self._tolerance()
-        on = np.abs(X[:, 0] - x0) < tol
-        if y is not None:
-            on &= np.abs(X[:, 1] - y) < tol
-        Z, xd, zd = X[on, 2], X[on, 0] + u[on, 0], X[on, 2] + u[on, 2]
-        sums = np.array([len(Z), Z.sum(), (Z * Z).sum(), xd.sum(), (xd * Z).sum(), zd.sum(),
-                         (zd * Z).sum()])
-        n, sz, szz, sx, sxz, sd, sdz = self.mesh.comm.allreduce(sums, op=MPI.SUM)
-        if n < 2:
-            raise ValueError(f"no cross-section nodes at x = {x0}, y = {y}")
-        var = szz - sz * sz / n
-        return math.atan2((sxz - sx * sz / n) / var, (sdz - sd * sz / n) / var)
-
     def rotation_profile(self, y: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Reference x (mm) of every node plane and the cross-section rotation θ there (rad),
-        unwrapped along x and zero at the middle: its slope is the local curvature."""
-        X, _ = self._nodes()
+        """Reference x (mm) of every node plane and the cross-section rotation θ there (rad,
+        :func:`~hydrofold.bilayer.measure.section_rotation` about +y, positive when the
+        section's top leans towards +x), unwrapped along x and zero at the middle: its slope
+        is the local curvature. ``y``: the sections are the nodes of the line y = const
+        (mid-width 0, edge W/2), else whole cross-sections."""
+        X, _ = owned_nodes(self.V)
         tol = self._tolerance()
         local = np.unique(np.round(X[:, 0] / tol).astype(np.int64))
         xs = np.unique(np.concatenate(self.mesh.comm.allgather(local))) * tol
-        theta = np.unwrap([self.section_rotation(float(x), y) for x in xs])
+        origin_y, half_width = (0.0, self.strip.width / 2) if y is None else (y, 0.0)
+        theta = np.unwrap([section_rotation(self.u, (float(x), origin_y), (1.0, 0.0),
+                                            half_width, 0.0, tolerance=tol) for x in xs])
         return xs, theta - np.interp(0.0, xs, theta)
 
     def curvature(self, y: float | None = None) -> dict[str, float]:
@@ -348,7 +315,7 @@ class BilayerStripFEM:
     def interface_line(self, y: float = 0.0) -> np.ndarray:
         """Deformed (x, z) of the interface nodes on reference y = ``y``, sorted by reference
         x, on every rank, (m, 2)."""
-        X, u = self._nodes()
+        X, u = owned_nodes(self.V, self.u)
         tol = self._tolerance()
         on = (np.abs(X[:, 2] - self.strip.h_passive) < tol) & (np.abs(X[:, 1] - y) < tol)
         rows = np.column_stack([X[on, 0], X[on, 0] + u[on, 0], X[on, 2] + u[on, 2]])
@@ -365,7 +332,7 @@ class BilayerStripFEM:
         1/R of the circle through its deformed (y, z) (mirrored in the quarter model),
         positive when it bends the same way as along the length (synclastic, a sphere),
         negative when anticlastic, ~0 for cylindrical bending (plane strain)."""
-        X, u = self._nodes()
+        X, u = owned_nodes(self.V, self.u)
         tol = self._tolerance()
         on = (np.abs(X[:, 0]) < tol) & (np.abs(X[:, 2] - self.strip.h_passive) < tol)
         rows = np.concatenate(self.mesh.comm.allgather(
@@ -412,157 +379,3 @@ def strip_support(V: dolfinx.fem.FunctionSpace, plate, strip: StripGeometry
     return (point_constraints(V, (0.0, 0.0, h2), (0, 1, 2))
             + point_constraints(V, (0.0, 0.0, top), (0, 1))
             + point_constraints(V, (min(strip.width, strip.length) / 2, 0.0, h2), (1,)))
-
-
-def fit_circle(points: np.ndarray, iterations: int = 20) -> tuple[float, float, float]:
-    """Centre (a, b) and radius R of the circle nearest (least squares of the distances) to
-    the points (m, 2): algebraic (Kåsa) start, then Gauss–Newton on the distances."""
-    x, y = points[:, 0], points[:, 1]
-    A = np.column_stack([2 * x, 2 * y, np.ones_like(x)])
-    (a, b, c), *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
-    R = math.sqrt(c + a * a + b * b)
-    for _ in range(iterations):
-        dx, dy = x - a, y - b
-        r = np.hypot(dx, dy)
-        J = np.column_stack([-dx / r, -dy / r, -np.ones_like(r)])
-        step, *_ = np.linalg.lstsq(J, -(r - R), rcond=None)
-        a, b, R = a + step[0], b + step[1], R + step[2]
-        if np.max(np.abs(step)) < 1e-14 * R:
-            break
-    return float(a), float(b), float(R)
-
-
-# -- 1D finite-strain reference: the strip bent into a circular arc ---------------------------
-@dataclass(frozen=True)
-class ArcSolution:
-    """Equilibrium of :func:`finite_strain_arc`."""
-
-    curvature: float  # rotation per unit reference length, 1/mm
-    interface_stretch: float  # hoop stretch of the interface fibre
-    newton_iterations: int
-
-    @property
-    def deformed_curvature(self) -> float:
-        """1/r of the interface (per unit deformed length), 1/mm."""
-        return self.curvature / self.interface_stretch
-
-
-def _principal_energy(l: np.ndarray, G: np.ndarray, lam: np.ndarray, law: str):
-    """ψ, ∂ψ/∂l_i (3, n), ∂²ψ/∂l_i∂l_j (3, 3, n) of the principal stretches l (3, n):
-    ``neo-hookean`` as :func:`hydrofold.materials.neo_hookean_energy_density`, or
-    ``hencky`` = G |ln l|² + λ/2 (tr ln l)², linear in the log strain like the beam model."""
-    eye = np.eye(3)[:, :, None]
-    if law == "neo-hookean":
-        lnJ = np.log(l.prod(0))
-        psi = 0.5 * G * ((l**2).sum(0) - 3 - 2 * lnJ) + 0.5 * lam * lnJ**2
-        d = G * (l - 1 / l) + lam * lnJ / l
-        dd = eye * (G * (1 + 1 / l**2) - lam * lnJ / l**2)[None] + lam / (l[:, None] * l[None])
-    elif law == "hencky":
-        e = np.log(l)
-        tr = e.sum(0)
-        psi = G * (e**2).sum(0) + 0.5 * lam * tr**2
-        d = (2 * G * e + lam * tr) / l
-        dd = eye * ((2 * G - 2 * G * e - lam * tr) / l**2)[None] + lam / (l[:, None] * l[None])
-    else:
-        raise ValueError(f"law must be 'neo-hookean' or 'hencky', got {law!r}")
-    return psi, d, dd
-
-
-def finite_strain_arc(
-    h1: float, h2: float, materials: StripMaterials,
-    stretch: float | Callable[[np.ndarray], np.ndarray],
-    width: str = "free", law: str = "neo-hookean", volume_factor: bool = True,
-    cells_active: int = 32, cells_passive: int = 64, initial_curvature: float = 0.1,
-) -> ArcSolution:
-    """A long strip bent into a circular arc at finite strain, solved through the thickness.
-
-    The fibre at reference height Z ∈ [0, h1 + h2] goes to radius r(Z); its principal
-    stretches are the hoop stretch k r (k: rotation per unit reference length), the width
-    stretch l2 and the radial stretch r'. Energy per unit length and width ∫ vf ψ(l/λs) dZ,
-    vf = λs³ (the model of :class:`BilayerStripFEM`) or 1 (``volume_factor=False``: energy
-    per dry volume, as the beam model counts the PEGDA). ``width``: ``free`` (l2 free in each
-    fibre: the narrow limit, σ_yy = 0 everywhere), ``plate`` (l2 linear in Z: a plate's
-    lateral stretch and anticlastic curvature, N_y = M_y = 0) or ``plane_strain`` (l2 = 1:
-    the middle of a wide strip). ``stretch``: λs of the PEGDA, a number or a function of the
-    height x = Z − h2 ∈ [0, h1]. P1 in Z, two Gauss points per cell, Newton with the exact
-    Hessian; unknowns r(Z) − r(h2), the interface hoop stretch, k and the width stretches.
-    """
-    Z = np.concatenate([np.linspace(0, h2, cells_passive + 1),
-                        np.linspace(h2, h2 + h1, cells_active + 1)[1:]])
-    ne, le = len(Z) - 1, np.diff(Z)
-    g = np.array([0.5 - 0.5 / math.sqrt(3), 0.5 + 0.5 / math.sqrt(3)])
-    Zq = (Z[:-1, None] + le[:, None] * g[None]).ravel()
-    wq = np.repeat(le / 2, 2)
-    nq = len(Zq)
-    active = Zq > h2
-    ls = np.ones(nq)
-    ls[active] = stretch(Zq[active] - h2) if callable(stretch) else stretch
-    G = np.where(active, materials.active.shear_modulus, materials.passive.shear_modulus)
-    lam = np.where(active, materials.active.lame_lambda, materials.passive.lame_lambda)
-    weight = wq * (ls**3 if volume_factor else 1.0)
-    # w = r − r(h2) at the nodes but the interface one; N w at Gauss points, B w = r'.
-    N, B = np.zeros((nq, ne + 1)), np.zeros((nq, ne + 1))
-    for e in range(ne):
-        for a in range(2):
-            N[2 * e + a, e:e + 2] = 1 - g[a], g[a]
-            B[2 * e + a, e:e + 2] = -1 / le[e], 1 / le[e]
-    interface = cells_passive
-    N, B = np.delete(N, interface, axis=1), np.delete(B, interface, axis=1)
-    widths = {"free": np.eye(nq), "plate": np.column_stack([np.ones(nq), Zq - h2]),
-              "plane_strain": np.zeros((nq, 0))}
-    if width not in widths:
-        raise ValueError(f"width must be one of {sorted(widths)}, got {width!r}")
-    W2 = widths[width]
-    nw, nc = ne, W2.shape[1]
-    n = nw + 2 + nc  # w, interface hoop stretch a, k, width coefficients c
-
-    def stretches(p):
-        w, a, k, c = p[:nw], p[nw], p[nw + 1], p[nw + 2:]
-        l2 = W2 @ c if nc else np.ones(nq)
-        return np.vstack([a + k * (N @ w), l2, B @ w])
-
-    def energy(p) -> float:
-        L = stretches(p)
-        if np.any(L <= 0):
-            return math.inf
-        return float(np.sum(weight * _principal_energy(L / ls, G, lam, law)[0]))
-
-    def gradient_and_hessian(p):
-        w, k = p[:nw], p[nw + 1]
-        _, d, dd = _principal_energy(stretches(p) / ls, G, lam, law)
-        d, dd = weight * d / ls, weight * dd / ls**2
-        J = [np.zeros((nq, n)) for _ in range(3)]  # J[i] = ∂l_i/∂p
-        J[0][:, :nw], J[0][:, nw], J[0][:, nw + 1] = k * N, 1.0, N @ w
-        J[1][:, nw + 2:] = W2
-        J[2][:, :nw] = B
-        grad = sum(J[i].T @ d[i] for i in range(3))
-        H = sum(J[i].T @ (dd[i, j][:, None] * J[j]) for i in range(3) for j in range(3))
-        cross = N.T @ d[0]  # ∂²l1/∂k∂w = N
-        H[:nw, nw + 1] += cross
-        H[nw + 1, :nw] += cross
-        return grad, H
-
-    c0 = {"free": np.ones(nq), "plate": np.array([1.0, 0.0]), "plane_strain": np.zeros(0)}
-    p = np.concatenate([np.delete(Z - h2, interface), [1.0, initial_curvature], c0[width]])
-    for iteration in range(1, 101):
-        grad, H = gradient_and_hessian(p)
-        if iteration == 1:
-            scale = np.max(np.abs(grad))
-        if np.max(np.abs(grad)) <= 1e-10 * scale:
-            break
-        dp = -np.linalg.solve(H, grad)
-        t, Pi = 1.0, energy(p)
-        while not energy(p + t * dp) <= Pi + 1e-4 * t * (grad @ dp):
-            t /= 2
-            if t < 1e-6:  # the energy's round-off floor: accept if the gradient is small
-                break
-        if t < 1e-6:
-            if np.max(np.abs(grad)) <= 1e-6 * scale:
-                break
-            raise RuntimeError(f"finite_strain_arc: line search failed, |g| = "
-                               f"{np.max(np.abs(grad)):.2e}")
-        p = p + t * dp
-    else:
-        raise RuntimeError("finite_strain_arc: Newton did not converge in 100 iterations")
-    return ArcSolution(curvature=float(p[nw + 1]), interface_stretch=float(p[nw]),
-                       newton_iterations=iteration)

@@ -7,7 +7,8 @@ import pytest
 import ufl
 
 from hydrofold.bilayer.analytic import curvature
-from hydrofold.bilayer.sequential import Part, SequentialActuation
+from hydrofold.bilayer.measure import Part
+from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.geometry import (
     Layer,
     MeshSize,

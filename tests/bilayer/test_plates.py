@@ -10,14 +10,13 @@ import pytest
 from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import TABLE1, final_curvature
+from hydrofold.bilayer.measure import curvature_at_centre, principal
+from hydrofold.bilayer.plate_records import PlateLoading
 from hydrofold.bilayer.plates import (
-    PlateLoading,
     areal_energy_density,
     cell_energies,
-    curvature_at_centre,
     half_chord,
     plate_solid,
-    principal,
     run_bending,
 )
 from hydrofold.geometry import load_geometry, mesh_plate, signed_area

@@ -8,12 +8,8 @@ import pytest
 from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import curvature
-from hydrofold.bilayer.sequential import (
-    HelixShape,
-    Part,
-    SequentialActuation,
-    section_rotation,
-)
+from hydrofold.bilayer.measure import HelixShape, Part, section_rotation
+from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
 
 pytestmark = [pytest.mark.dolfinx]

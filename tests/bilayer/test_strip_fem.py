@@ -16,12 +16,9 @@ import ufl
 from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import TABLE1, curvature, final_curvature, swelling_stretch_profile
-from hydrofold.bilayer.strip_fem import (
-    BilayerStripFEM,
-    StripGeometry,
-    StripMaterials,
-    finite_strain_arc,
-)
+from hydrofold.bilayer.arc import finite_strain_arc
+from hydrofold.bilayer.layers import LayerMaterials
+from hydrofold.bilayer.strip_fem import BilayerStripFEM, StripGeometry
 from hydrofold.materials import (
     EigenstrainConstants,
     EigenstrainParameters,
@@ -95,7 +92,7 @@ def test_eigenstretch_must_be_a_constant_or_a_function():
 @pytest.fixture(scope="module")
 def small_swelling():
     """The narrow strip at SMALL's equilibrium, then from dry through the transient."""
-    materials = StripMaterials.of(SMALL)
+    materials = LayerMaterials.of(SMALL)
     uniform = BilayerStripFEM(NARROW, materials, prefix="stripfem_small_eq_")
     assert uniform.solve_to(SMALL.equilibrium_stretch, steps=1).converged
     equilibrium = uniform.measure()
@@ -134,7 +131,7 @@ def test_small_swelling_transient_matches_eq9(small_swelling, t):
 # -- the paper's swelling: finite strain ----------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_swelling():
-    model = BilayerStripFEM(SHORT, StripMaterials.of(TABLE1), prefix="stripfem_paper_")
+    model = BilayerStripFEM(SHORT, LayerMaterials.of(TABLE1), prefix="stripfem_paper_")
     assert model.solve_to(TABLE1.equilibrium_stretch, steps=4).converged
     result = model.measure()
     model.destroy()
@@ -144,7 +141,7 @@ def paper_swelling():
 def test_paper_swelling_lies_between_the_finite_strain_arc_limits(paper_swelling):
     """The 1D arc of the same materials with the width stretch free in each fibre (narrow
     limit) and linear through the thickness (plate limit) bracket the 3D strip's curvature."""
-    materials = StripMaterials.of(TABLE1)
+    materials = LayerMaterials.of(TABLE1)
     lam = TABLE1.equilibrium_stretch
     free = finite_strain_arc(H1, H2, materials, lam, width="free").curvature
     plate = finite_strain_arc(H1, H2, materials, lam, width="plate").curvature

@@ -8,6 +8,7 @@ from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import TABLE1, relative_concentration
 from hydrofold.bilayer.diffusion import WaterUptake
+from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, mesh_plate
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
@@ -21,10 +22,10 @@ def _uptake(tau: float) -> float:
 
 
 def _interface_value(uptake: WaterUptake, z: float) -> float:
-    coords = uptake.V.tabulate_dof_coordinates()[: uptake.V.dofmap.index_map.size_local]
+    coords, values = owned_nodes(uptake.V, uptake.C)
     at = np.abs(coords[:, 2] - z) < 1e-9
     comm = uptake.V.mesh.comm
-    total = comm.allreduce(float(uptake.C.x.array[: len(at)][at].sum()))
+    total = comm.allreduce(float(values[at].sum()))
     return total / comm.allreduce(int(at.sum()))
 
 
@@ -57,13 +58,12 @@ def test_thin_pegda_region_saturates_first():
     uptake = WaterUptake(mesh_plate(geometry, MPI.COMM_WORLD))
     uptake.advance_to(10.0, steps=30)
     # Concentration at the bottom of each side's PEGDA: z = H2 + H1 (thin) and z = H2 (thick).
-    coords = uptake.V.tabulate_dof_coordinates()[: uptake.V.dofmap.index_map.size_local]
+    coords, values = owned_nodes(uptake.V, uptake.C)
     comm = uptake.V.mesh.comm
 
     def mean_at(x_sign: float, z: float) -> float:
         at = (np.abs(coords[:, 2] - z) < 1e-9) & (coords[:, 0] * x_sign > 0.75)
-        return comm.allreduce(float(uptake.C.x.array[: len(at)][at].sum())) / comm.allreduce(
-            int(at.sum()))
+        return comm.allreduce(float(values[at].sum())) / comm.allreduce(int(at.sum()))
 
     thin_bottom, thick_bottom = mean_at(-1.0, H2 + H1), mean_at(1.0, H2)
     tau_thin, tau_thick = TABLE1.D * 10.0 / H1**2, TABLE1.D * 10.0 / (2 * H1) ** 2
