@@ -4,9 +4,9 @@ Eqs. (9)–(10) are small-strain beam formulas. With swelling small enough for t
 (Ω reduced so that λs − 1 < 1e-3) the FEM must match them within 3 %: the equilibrium and two
 times of the transient (λs(z, t) of Eq. 3 put on the quadrature points). At the paper's
 swelling (λs = 1.206) the FEM curvature is 30 % above Eq. (10) (25–35 % above Eq. 9 in the
-transient); the 1D finite-strain arc of the same materials brackets it (see
-hydrofold/bilayer/strip_fem.py), and the 3 % criterion is kept, unloosened, as a strict
-expected failure that documents the gap.
+transient), the finite-strain gap of hydrofold/bilayer/strip_fem.py: the 1D finite-strain arc
+of the same materials (hydrofold/bilayer/arc.py) brackets it, and the ratio FEM / Eq. (10) is
+asserted at its measured 1.300, within the mesh study's spread.
 """
 
 import dolfinx
@@ -149,9 +149,15 @@ def test_paper_swelling_lies_between_the_finite_strain_arc_limits(paper_swelling
     assert free < paper_swelling["interior"] < plate
 
 
-@pytest.mark.xfail(strict=True, reason="finite strain: the swollen PEGDA carries λs³ ψ(Fe) "
-                   "(thicker by λs, stress per dry area ≈ λs² σ), which Eq. 10 ignores; "
-                   "FEM ≈ 1.30 × Eq. 10 at λs = 1.206 (see the module docstring)")
-def test_paper_swelling_matches_eq10_within_3_percent(paper_swelling):
+def test_paper_swelling_is_1_300_times_eq10(paper_swelling):
+    """Finite strain: the swollen PEGDA carries λs³ ψ(Fe) (thicker by λs, stress per dry area
+    ≈ λs² σ), which Eq. (10) ignores, so at λs = 1.206 the FEM bends 1.300 × Eq. (10), not
+    within the 3 % of the small-strain regime. Measured on SHORT, one rank: 1.30015
+    (2026-12-16; the 20 mm strip of benchmarks/bilayer_strip_fem.py: 1.300). Tolerance
+    ±0.005: by the mesh study quoted at the CI meshes above, this mesh's interior curvature
+    is within 0.3 % (0.004 in the ratio) of those of size 0.125 and of 4 / 8 cells, so the
+    assertion holds for the converged ratio, not just this mesh's; losing a finite-strain
+    effect moves it by ≥ 0.04 (1.256 for free fibres, 0.973 without λs³:
+    hydrofold/bilayer/arc.py)."""
     expected = final_curvature(H1, H2, TABLE1.E1, TABLE1.E2, TABLE1.equilibrium_stretch)
-    assert _rel(paper_swelling["interior"], expected) < 0.03
+    assert paper_swelling["interior"] / expected == pytest.approx(1.300, abs=0.005)

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from hydrofold.bilayer import analytic
 from hydrofold.bilayer.analytic import (
     TABLE1,
     BilayerInputError,
@@ -16,7 +17,6 @@ from hydrofold.bilayer.analytic import (
     curvature,
     final_curvature,
     mean_swelling_stretch,
-    model,
     swelling_stretch_profile,
 )
 
@@ -26,10 +26,10 @@ LAMBDA_E = TABLE1.equilibrium_stretch
 @pytest.mark.parametrize("tau", [0.02, 0.08, 0.1, 0.15, 0.5])
 def test_short_and_long_time_series_agree(monkeypatch, tau):
     xi = np.linspace(0.0, 1.0, 21)
-    monkeypatch.setattr(model, "SHORT_TIME_TAU", 10.0)
-    short = model.relative_concentration(xi, tau)
-    monkeypatch.setattr(model, "SHORT_TIME_TAU", 0.0)
-    long = model.relative_concentration(xi, tau)
+    monkeypatch.setattr(analytic, "SHORT_TIME_TAU", 10.0)
+    short = analytic.relative_concentration(xi, tau)
+    monkeypatch.setattr(analytic, "SHORT_TIME_TAU", 0.0)
+    long = analytic.relative_concentration(xi, tau)
     np.testing.assert_allclose(short, long, atol=1e-13)
 
 
@@ -37,7 +37,7 @@ def test_short_and_long_time_series_agree(monkeypatch, tau):
 def test_concentration_solves_the_diffusion_problem(tau):
     """∂c/∂τ = ∂²c/∂ξ² inside, c = 1 at the wet face, ∂c/∂ξ = 0 at the interface, and the
     uptake matches Crank's M_t/M_∞ = 1 − Σ 8/((2n+1)²π²) exp(−(2n+1)²π²τ/4)."""
-    c = model.relative_concentration
+    c = analytic.relative_concentration
     d = 1e-4 * math.sqrt(tau)
     xi = 1.0 - np.linspace(0.5, 4.0, 8) * math.sqrt(tau) if tau < 0.05 else np.linspace(
         0.1, 0.9, 9)
