@@ -17,8 +17,9 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-from hydrofold.bilayer import curvature
-from hydrofold.bilayer.sequential import Part, SequentialActuation, write_actuation
+from hydrofold.bilayer.analytic import curvature
+from hydrofold.bilayer.measure import Part
+from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry
 from hydrofold.mesh import mesh_plate
 

@@ -6,8 +6,9 @@ import dolfinx
 import pytest
 import ufl
 
-from hydrofold.bilayer import curvature
-from hydrofold.bilayer.sequential import Part, SequentialActuation
+from hydrofold.bilayer.analytic import curvature
+from hydrofold.bilayer.measure import Part
+from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.geometry import (
     Layer,
     MeshSize,

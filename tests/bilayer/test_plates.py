@@ -9,20 +9,18 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hydrofold.bilayer import final_curvature
-from hydrofold.bilayer.model import TABLE1
+from hydrofold.bilayer.analytic import TABLE1, final_curvature
+from hydrofold.bilayer.measure import curvature_at_centre, principal
 from hydrofold.bilayer.plates import (
-    PlateLoading,
     areal_energy_density,
     cell_energies,
-    curvature_at_centre,
     half_chord,
     plate_solid,
-    principal,
     run_bending,
 )
 from hydrofold.geometry import load_geometry, signed_area
 from hydrofold.mesh import mesh_plate
+from hydrofold.scene import EigenstretchLoading
 from hydrofold.solver.snes import EnergyMinimiser
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
@@ -94,7 +92,7 @@ def test_energy_map_adds_up_to_the_total(pentagon):
 def test_small_mismatch_bends_a_regular_polygon_into_a_sphere(pentagon):
     """λs = 1.002: a spherical cap (equal principal curvatures) whose curvature is the
     bilayer's Eq. (10) (for equal ν the biaxial plate has the beam's curvature)."""
-    loading = PlateLoading(stretch_end=1.002, step=0.001, max_step=0.001)
+    loading = EigenstretchLoading(stretch_end=1.002, step=0.001, max_step=0.001)
     result, _ = run_bending(pentagon, loading)
     final = result.final
     k1, k2 = final.curvatures
@@ -109,7 +107,7 @@ def test_regular_polygon_switches_from_the_cap_onto_a_cylinder_about_a_symmetry_
     """On the symmetric sector mesh the cap → cylinder bifurcation of a regular polygon is
     double (the cos 2θ / sin 2θ pair); the switch pushes along cylinders about y and x and
     the descent lands on a stable cylinder exactly about one of these symmetry axes."""
-    result, _ = run_bending(pentagon, PlateLoading(stretch_end=1.1))
+    result, _ = run_bending(pentagon, EigenstretchLoading(stretch_end=1.1))
     assert result.failure is None
     point = result.critical[0]
     assert point.kind == "bifurcation" and point.multiplicity == 2 and point.switched
@@ -123,7 +121,7 @@ def test_regular_polygon_switches_from_the_cap_onto_a_cylinder_about_a_symmetry_
 def test_releasing_an_imposed_cap_returns_to_the_free_cap(pentagon):
     """At small mismatch the plate is a cap: holding points of the y axis at z = 0 costs
     energy, and letting them go (release) finds the free cap again, stable."""
-    loading = PlateLoading(stretch_end=1.01, step=0.005, max_step=0.005)
+    loading = EigenstretchLoading(stretch_end=1.01, step=0.005, max_step=0.005)
     free, _ = run_bending(pentagon, loading)
     imposed, _ = run_bending(pentagon, loading, constrained_axis_deg=90.0)
     released = imposed.released

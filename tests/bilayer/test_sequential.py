@@ -7,13 +7,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hydrofold.bilayer import curvature
-from hydrofold.bilayer.sequential import (
-    HelixShape,
-    Part,
-    SequentialActuation,
-    section_rotation,
-)
+from hydrofold.bilayer.analytic import curvature
+from hydrofold.bilayer.measure import HelixShape, Part, section_rotation
+from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape
 from hydrofold.mesh import mesh_plate
 

@@ -4,9 +4,9 @@ Eqs. (9)–(10) are small-strain beam formulas. With swelling small enough for t
 (Ω reduced so that λs − 1 < 1e-3) the FEM must match them within 3 %: the equilibrium and two
 times of the transient (λs(z, t) of Eq. 3 put on the quadrature points). At the paper's
 swelling (λs = 1.206) the FEM curvature is 30 % above Eq. (10) (25–35 % above Eq. 9 in the
-transient); the 1D finite-strain arc of the same materials brackets it (see
-hydrofold/bilayer/strip_fem.py), and the 3 % criterion is kept, unloosened, as a strict
-expected failure that documents the gap.
+transient), the finite-strain gap of hydrofold/bilayer/strip_fem.py: the 1D finite-strain arc
+of the same materials (hydrofold/bilayer/arc.py) brackets it, and the ratio FEM / Eq. (10) is
+asserted at its measured 1.300, within the mesh study's spread.
 """
 
 import dolfinx
@@ -15,13 +15,10 @@ import pytest
 import ufl
 from mpi4py import MPI
 
-from hydrofold.bilayer import TABLE1, curvature, final_curvature, swelling_stretch_profile
-from hydrofold.bilayer.strip_fem import (
-    BilayerStripFEM,
-    StripGeometry,
-    StripMaterials,
-    finite_strain_arc,
-)
+from hydrofold.bilayer.analytic import TABLE1, curvature, final_curvature, swelling_stretch_profile
+from hydrofold.bilayer.arc import finite_strain_arc
+from hydrofold.bilayer.layers import LayerMaterials
+from hydrofold.bilayer.strip_fem import BilayerStripFEM, StripGeometry
 from hydrofold.energy import EigenstrainConstants, eigenstrain_energy_density
 from hydrofold.materials import EigenstrainParameters
 
@@ -92,7 +89,7 @@ def test_eigenstretch_must_be_a_constant_or_a_function():
 @pytest.fixture(scope="module")
 def small_swelling():
     """The narrow strip at SMALL's equilibrium, then from dry through the transient."""
-    materials = StripMaterials.of(SMALL)
+    materials = LayerMaterials.of(SMALL)
     uniform = BilayerStripFEM(NARROW, materials, prefix="stripfem_small_eq_")
     assert uniform.solve_to(SMALL.equilibrium_stretch, steps=1).converged
     equilibrium = uniform.measure()
@@ -131,7 +128,7 @@ def test_small_swelling_transient_matches_eq9(small_swelling, t):
 # -- the paper's swelling: finite strain ----------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_swelling():
-    model = BilayerStripFEM(SHORT, StripMaterials.of(TABLE1), prefix="stripfem_paper_")
+    model = BilayerStripFEM(SHORT, LayerMaterials.of(TABLE1), prefix="stripfem_paper_")
     assert model.solve_to(TABLE1.equilibrium_stretch, steps=4).converged
     result = model.measure()
     model.destroy()
@@ -141,7 +138,7 @@ def paper_swelling():
 def test_paper_swelling_lies_between_the_finite_strain_arc_limits(paper_swelling):
     """The 1D arc of the same materials with the width stretch free in each fibre (narrow
     limit) and linear through the thickness (plate limit) bracket the 3D strip's curvature."""
-    materials = StripMaterials.of(TABLE1)
+    materials = LayerMaterials.of(TABLE1)
     lam = TABLE1.equilibrium_stretch
     free = finite_strain_arc(H1, H2, materials, lam, width="free").curvature
     plate = finite_strain_arc(H1, H2, materials, lam, width="plate").curvature
@@ -149,9 +146,15 @@ def test_paper_swelling_lies_between_the_finite_strain_arc_limits(paper_swelling
     assert free < paper_swelling["interior"] < plate
 
 
-@pytest.mark.xfail(strict=True, reason="finite strain: the swollen PEGDA carries λs³ ψ(Fe) "
-                   "(thicker by λs, stress per dry area ≈ λs² σ), which Eq. 10 ignores; "
-                   "FEM ≈ 1.30 × Eq. 10 at λs = 1.206 (see the module docstring)")
-def test_paper_swelling_matches_eq10_within_3_percent(paper_swelling):
+def test_paper_swelling_is_1_300_times_eq10(paper_swelling):
+    """Finite strain: the swollen PEGDA carries λs³ ψ(Fe) (thicker by λs, stress per dry area
+    ≈ λs² σ), which Eq. (10) ignores, so at λs = 1.206 the FEM bends 1.300 × Eq. (10), not
+    within the 3 % of the small-strain regime. Measured on SHORT, one rank: 1.30015
+    (2026-12-16; the 20 mm strip of benchmarks/bilayer_strip_fem.py: 1.300). Tolerance
+    ±0.005: by the mesh study quoted at the CI meshes above, this mesh's interior curvature
+    is within 0.3 % (0.004 in the ratio) of those of size 0.125 and of 4 / 8 cells, so the
+    assertion holds for the converged ratio, not just this mesh's; losing a finite-strain
+    effect moves it by ≥ 0.04 (1.256 for free fibres, 0.973 without λs³:
+    hydrofold/bilayer/arc.py)."""
     expected = final_curvature(H1, H2, TABLE1.E1, TABLE1.E2, TABLE1.equilibrium_stretch)
-    assert _rel(paper_swelling["interior"], expected) < 0.03
+    assert paper_swelling["interior"] / expected == pytest.approx(1.300, abs=0.005)
