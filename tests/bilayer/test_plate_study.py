@@ -26,7 +26,7 @@ from hydrofold.bilayer.plate_study import (
 from hydrofold.solver.settings import CriticalPoint
 
 Y, X = 90.0, 0.0  # the candidate axes, degrees from +x
-CRITICAL = CriticalPoint(mu_c=1.0412, bracket=(1.041, 1.0413), found_by="bisection",
+CRITICAL = CriticalPoint(load_c=1.0412, bracket=(1.041, 1.0413), found_by="bisection",
                          kind="bifurcation", multiplicity=2, eigenvalues=[-1e-3, -2e-3],
                          load_alignment=[0.0, 0.0], switched=True)
 
@@ -120,7 +120,7 @@ def test_summary_keys_and_its_round_trip_through_json():
     assert summary["edges_with_edge_effect"] == {"free": 2, "axis 90°": 1, "axis 0°": 2}
     back = read_comparison(json.loads(json.dumps(summary)))
     assert back.name == c.name and back.edge_ratios == c.edge_ratios
-    assert back.free.critical[0].mu_c == CRITICAL.mu_c
+    assert back.free.critical[0].load_c == CRITICAL.load_c
     for run, result in c.runs().items():
         assert back.runs()[run].final.energy == result.final.energy
         assert back.runs()[run].failure == result.failure
