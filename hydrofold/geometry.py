@@ -5,6 +5,13 @@ Pure NumPy (no gmsh, no dolfinx), so scene and geometry files are checked on any
 
 A plate is a 2D outline with holes, extruded into a stack of layers (bottom first).
 
+Shapes are circles, rectangles, ellipses, polygons and regular polygons; a hole or a region
+may carry a :class:`Pattern` (copies turned about a centre, or moved along a row). A
+:class:`PlateGeometry` expands them once, when it is made: its ``outline``, ``holes`` and
+``regions`` hold plain circles, rectangles, ellipses and polygons only (a regular polygon
+becomes the polygon of its corners, a patterned entry its named copies), so everything that
+reads a geometry sees plain shapes.
+
 Named curves: ``outline``, every hole by its name, and ``holes`` (all holes). A rim along a
 named curve is the band of cells whose centre lies within ``width`` (in the plane) of that
 curve, through the whole stack: it stands for the rolled edge ("tube") of the first paper, a
@@ -27,7 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -43,22 +50,76 @@ RECTANGLE_SIDES = ("y_min", "x_max", "y_max", "x_min")
 
 # -- 2D shapes --------------------------------------------------------------------------------
 @dataclass(frozen=True)
+class Pattern:
+    """Copies of a hole or a region (``pattern = {...}`` in its table); copy i is named
+    ``{name}{i}``, i = 0 ... count - 1, in this order.
+
+    * ``rotate``: copy i is turned by ``i * angle / count`` degrees (counter-clockwise) about
+      ``center`` (mm): ``angle = 360`` (the default) spreads the copies evenly round it.
+    * ``row``: copy i is moved by ``i * step`` (mm), or with ``centered`` by
+      ``(i - (count - 1) / 2) * step``: a row symmetric about the shape as written.
+
+    Copy 0 of a ``rotate`` or uncentred ``row`` pattern is the shape as written.
+    """
+
+    kind: str = choice(("rotate", "row"))
+    count: int = positive()
+    center: tuple[float, float] = (0.0, 0.0)
+    angle: float = 360.0
+    step: tuple[float, float] = (0.0, 0.0)
+    centered: bool = False
+
+    def __post_init__(self) -> None:
+        if self.kind == "rotate" and (self.step != (0.0, 0.0) or self.centered):
+            raise ValueError("pattern: step and centered are keys of row patterns, not rotate")
+        if self.kind == "row" and (self.center != (0.0, 0.0) or self.angle != 360.0):
+            raise ValueError("pattern: center and angle are keys of rotate patterns, not row")
+        if self.kind == "row" and self.count > 1 and self.step == (0.0, 0.0):
+            raise ValueError("pattern.step: a row of several copies needs a step other than "
+                             "[0, 0] (mm)")
+        if self.kind == "rotate" and self.count > 1 and (self.angle / self.count) % 360 == 0:
+            raise ValueError(f"pattern.angle: {self.angle:g} degrees over {self.count} copies "
+                             "puts them all on top of each other")
+
+    def place(self, shape: Shape) -> list[Shape]:
+        """The ``count`` placed copies of the plain ``shape`` (names unchanged)."""
+        if self.kind == "rotate":
+            return [shape.turned(i * self.angle / self.count, self.center)
+                    for i in range(self.count)]
+        first = -(self.count - 1) / 2 if self.centered else 0.0
+        return [shape.moved(((first + i) * self.step[0], (first + i) * self.step[1]))
+                for i in range(self.count)]
+
+
+@dataclass(frozen=True)
 class Shape:
     """A closed curve in the plane (mm). ``kind`` picks the form; unused keys must be absent.
 
     * ``circle``: ``center``, ``radius``
     * ``rectangle``: ``center`` (default origin), ``width``, ``height``
-    * ``polygon``: ``points`` (counter-clockwise or not, not self-intersecting)
+    * ``polygon``: ``points`` (counter-clockwise or not, not self-intersecting); with
+      ``repeat = n`` the points are followed by their copies turned by 360 k / n degrees
+      (k = 1 ... n - 1) about ``center``: a polygon of n-fold symmetry given by one period
+    * ``regular_polygon``: ``sides`` (>= 3), ``circumradius`` (centre to corner), ``center``
+      (default origin), ``rotation`` (degrees from +x to the first corner, default 90: a
+      corner on +y); corners counter-clockwise. It is the polygon of its corners everywhere
     * ``ellipse``: ``center``, ``width``, ``height`` (full axes along x, y)
+
+    ``pattern`` (holes only): copies of the hole, see :class:`Pattern`.
     """
 
-    kind: str = choice(("circle", "rectangle", "polygon", "ellipse"))
+    kind: str = choice(("circle", "rectangle", "polygon", "regular_polygon", "ellipse"))
     name: str = ""
     center: tuple[float, float] = (0.0, 0.0)
     radius: float = 0.0
     width: float = 0.0
     height: float = 0.0
     points: list[tuple[float, float]] = field(default_factory=list)
+    repeat: int | None = None
+    sides: int = 0
+    circumradius: float = 0.0
+    rotation: float | None = None
+    pattern: Pattern | None = None
 
     def __post_init__(self) -> None:
         label = f"{self.kind} {self.name!r}" if self.name else self.kind
@@ -67,10 +128,19 @@ class Shape:
         if self.kind in ("rectangle", "ellipse") and not (self.width > 0 and self.height > 0):
             raise ValueError(f"{label}: width and height must be > 0, got "
                              f"{self.width}, {self.height}")
+        if self.kind == "regular_polygon":
+            _check_regular_polygon(self, label)
+        elif self.sides or self.circumradius or self.rotation is not None:
+            raise ValueError(f"{label}: sides, circumradius and rotation are keys of "
+                             "regular_polygon shapes")
+        if self.repeat is not None and (self.kind != "polygon" or self.repeat < 1):
+            raise ValueError(f"{label}: repeat is a key of polygon shapes and must be >= 1, "
+                             f"got {self.repeat}")
         if self.kind == "polygon":
-            if len(self.points) < 3:
-                raise ValueError(f"{label}: needs at least 3 points, got {len(self.points)}")
-            if abs(signed_area(np.asarray(self.points))) <= 0:
+            corners = self.polyline()
+            if len(corners) < 3:
+                raise ValueError(f"{label}: needs at least 3 points, got {len(corners)}")
+            if abs(signed_area(corners)) <= 0:
                 raise ValueError(f"{label}: points enclose no area")
 
     def polyline(self, segments: int = 256) -> np.ndarray:
@@ -87,7 +157,15 @@ class Shape:
             w, h = self.width / 2, self.height / 2
             return np.array([[cx - w, cy - h], [cx + w, cy - h],
                              [cx + w, cy + h], [cx - w, cy + h]])
-        return np.asarray(self.points, dtype=float)
+        if self.kind == "regular_polygon":
+            rotation = 90.0 if self.rotation is None else self.rotation
+            t = np.radians(rotation + 360.0 * np.arange(self.sides) / self.sides)
+            return np.column_stack([cx + self.circumradius * np.cos(t),
+                                    cy + self.circumradius * np.sin(t)])
+        points = np.asarray(self.points, dtype=float).reshape(-1, 2)
+        repeat = self.repeat or 1
+        return np.concatenate([_turn(points, 360.0 * k / repeat, self.center)
+                               for k in range(repeat)])
 
     def distance(self, xy: np.ndarray) -> np.ndarray:
         """In-plane distance (mm) of points (n, 2) to the curve."""
@@ -97,11 +175,77 @@ class Shape:
         return _polyline_distance(self.polyline(1024), xy)
 
     def area(self) -> float:
+        """Enclosed area (mm²)."""
         if self.kind == "circle":
             return math.pi * self.radius**2
         if self.kind == "ellipse":
             return math.pi * self.width * self.height / 4
         return abs(signed_area(self.polyline()))
+
+    def plain(self) -> Shape:
+        """The same curve as a circle, rectangle, ellipse or polygon, without a pattern: a
+        regular or repeated polygon becomes the polygon of its corners (same order)."""
+        if self.kind == "regular_polygon" or (self.kind == "polygon" and self.repeat):
+            return Shape(kind="polygon", name=self.name, points=_point_list(self.polyline()))
+        return replace(self, pattern=None) if self.pattern else self
+
+    def copies(self) -> list[Shape]:
+        """The plain holes this hole stands for: itself, or its pattern's copies named
+        ``{name}{i}``."""
+        if self.pattern is None:
+            return [self.plain()]
+        if not self.name:
+            raise ValueError("holes: a hole with a pattern needs a name (its copies are named "
+                             "name0, name1, ...)")
+        return [replace(copy, name=f"{self.name}{i}")
+                for i, copy in enumerate(self.pattern.place(self.plain()))]
+
+    def turned(self, degrees: float, center: tuple[float, float]) -> Shape:
+        """This plain shape turned by ``degrees`` (counter-clockwise) about ``center`` (mm):
+        circles and ellipses move their centre, polygons their points; a rectangle turned by
+        other than whole turns becomes a polygon. Ellipses turn by multiples of 180° only."""
+        if degrees % 360 == 0:
+            return self
+        if self.kind == "ellipse" and degrees % 180 != 0:
+            raise ValueError(f"pattern: an ellipse turns by multiples of 180 degrees only (its "
+                             f"axes stay along x and y), got {degrees:g}")
+        if self.kind in ("circle", "ellipse"):
+            (center_turned,) = _point_list(_turn(np.array([self.center]), degrees, center))
+            return replace(self, center=center_turned)
+        return Shape(kind="polygon", name=self.name,
+                     points=_point_list(_turn(self.polyline(), degrees, center)))
+
+    def moved(self, offset: tuple[float, float]) -> Shape:
+        """This plain shape moved by ``offset`` (mm)."""
+        if offset == (0.0, 0.0):
+            return self
+        if self.kind == "polygon":
+            return replace(self, points=_point_list(self.polyline() + np.asarray(offset)))
+        return replace(self, center=(self.center[0] + offset[0], self.center[1] + offset[1]))
+
+
+def _check_regular_polygon(shape: Shape, label: str) -> None:
+    if isinstance(shape.sides, bool) or not isinstance(shape.sides, int) or shape.sides < 3:
+        raise ValueError(f"{label}: sides must be an integer >= 3, got {shape.sides!r}")
+    if not shape.circumradius > 0:
+        raise ValueError(f"{label}: circumradius must be > 0 (mm), got {shape.circumradius}")
+    if shape.points or shape.radius or shape.width or shape.height or shape.repeat:
+        raise ValueError(f"{label}: keys are sides, circumradius, center and rotation "
+                         "(points, radius, width, height and repeat are not used)")
+
+
+def _turn(points: np.ndarray, degrees: float, center: tuple[float, float]) -> np.ndarray:
+    """Points (n, 2) turned by ``degrees`` counter-clockwise about ``center`` (mm)."""
+    if degrees % 360 == 0:
+        return points
+    a = math.radians(degrees)
+    c, s = math.cos(a), math.sin(a)
+    d = points - np.asarray(center)
+    return np.asarray(center) + d @ np.array([[c, s], [-s, c]])
+
+
+def _point_list(points: np.ndarray) -> list[tuple[float, float]]:
+    return [(float(x), float(y)) for x, y in points]
 
 
 def signed_area(p: np.ndarray) -> float:
@@ -162,11 +306,33 @@ class Rim:
 @dataclass(frozen=True)
 class Region:
     """A part of the plate with its own stack: in the cells whose centre lies inside
-    ``shape``, layer ``name`` is made of ``materials[name]`` (layers not named keep theirs)."""
+    ``shape``, layer ``name`` is made of ``materials[name]`` (layers not named keep theirs).
+
+    With a ``pattern`` the entry stands for the pattern's copies of ``shape``, regions named
+    ``{name}{i}``; ``materials`` may then be a list of tables, taken in turn (copy i has
+    ``materials[i % len(materials)]``: alternating stacks)."""
 
     name: str
     shape: Shape
-    materials: dict[str, str]
+    materials: dict[str, str] | list[dict[str, str]]
+    pattern: Pattern | None = None
+
+    def __post_init__(self) -> None:
+        if self.shape.pattern is not None:
+            raise ValueError(f"region {self.name!r}: the pattern is a key of the region, not "
+                             "of its shape")
+        if isinstance(self.materials, list) and (self.pattern is None or not self.materials):
+            raise ValueError(f"region {self.name!r}: materials as a list (one table per copy, "
+                             "in turn) needs a pattern and at least one table")
+
+    def copies(self) -> list[Region]:
+        """The plain regions this entry stands for: itself with a plain shape, or its
+        pattern's copies named ``{name}{i}``."""
+        if self.pattern is None:
+            return [replace(self, shape=self.shape.plain())]
+        tables = self.materials if isinstance(self.materials, list) else [self.materials]
+        return [Region(name=f"{self.name}{i}", shape=shape, materials=tables[i % len(tables)])
+                for i, shape in enumerate(self.pattern.place(self.shape.plain()))]
 
 
 @dataclass(frozen=True)
@@ -210,6 +376,7 @@ class PlateGeometry:
     description: str = ""
 
     def __post_init__(self) -> None:
+        self._expand()
         if not self.layers:
             raise ValueError("layers: at least one layer is needed")
         if self.mesh.structured and (self.outline.kind not in ("rectangle", "polygon")
@@ -235,11 +402,27 @@ class PlateGeometry:
             if bad:
                 raise ValueError(f"regions: region {region.name!r} names layers {bad} that "
                                  f"do not exist; layers are {layer_names}")
+        region_names = [region.name for region in self.regions]
+        duplicates = sorted({n for n in region_names if region_names.count(n) > 1})
+        if duplicates:
+            raise ValueError(f"regions: duplicate names {duplicates}")
         known = self.curve_names()
         for rim in self.rims:
             bad = [c for c in rim.curves if c not in known]
             if bad:
                 raise ValueError(f"rims: no curve named {bad}; curves are {known}")
+
+    def _expand(self) -> None:
+        """Replace the outline, holes and regions by plain shapes (module docstring): the
+        one place where regular polygons and patterns are expanded."""
+        if self.outline.pattern is not None:
+            raise ValueError("outline: a pattern makes copies; it is a key of holes and "
+                             "regions")
+        object.__setattr__(self, "outline", self.outline.plain())
+        object.__setattr__(self, "holes", [copy for hole in self.holes
+                                           for copy in hole.copies()])
+        object.__setattr__(self, "regions", [copy for region in self.regions
+                                             for copy in region.copies()])
 
     def all_holes(self) -> list[Shape]:
         return list(self.holes) + [h for row in self.hole_rows for h in row.holes()]
