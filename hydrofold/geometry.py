@@ -55,7 +55,8 @@ class Pattern:
     ``{name}{i}``, i = 0 ... count - 1, in this order.
 
     * ``rotate``: copy i is turned by ``i * angle / count`` degrees (counter-clockwise) about
-      ``center`` (mm): ``angle = 360`` (the default) spreads the copies evenly round it.
+      ``center`` (mm, default origin): ``angle = 360`` (the default) spreads the copies
+      evenly round it.
     * ``row``: copy i is moved by ``i * step`` (mm), or with ``centered`` by
       ``(i - (count - 1) / 2) * step``: a row symmetric about the shape as written.
 
@@ -64,31 +65,47 @@ class Pattern:
 
     kind: str = choice(("rotate", "row"))
     count: int = positive()
-    center: tuple[float, float] = (0.0, 0.0)
-    angle: float = 360.0
-    step: tuple[float, float] = (0.0, 0.0)
+    center: tuple[float, float] | None = None
+    angle: float | None = None
+    step: tuple[float, float] | None = None
     centered: bool = False
 
     def __post_init__(self) -> None:
-        if self.kind == "rotate" and (self.step != (0.0, 0.0) or self.centered):
+        if self.kind == "rotate" and (self.step is not None or self.centered):
             raise ValueError("pattern: step and centered are keys of row patterns, not rotate")
-        if self.kind == "row" and (self.center != (0.0, 0.0) or self.angle != 360.0):
+        if self.kind == "row" and (self.center is not None or self.angle is not None):
             raise ValueError("pattern: center and angle are keys of rotate patterns, not row")
+        if self.kind == "row" and self.step is None:
+            raise ValueError("pattern.step: a row needs step = [dx, dy] (mm), the move from "
+                             "one copy to the next")
         if self.kind == "row" and self.count > 1 and self.step == (0.0, 0.0):
             raise ValueError("pattern.step: a row of several copies needs a step other than "
                              "[0, 0] (mm)")
-        if self.kind == "rotate" and self.count > 1 and (self.angle / self.count) % 360 == 0:
-            raise ValueError(f"pattern.angle: {self.angle:g} degrees over {self.count} copies "
-                             "puts them all on top of each other")
+        if self.kind == "rotate" and self._coinciding() is not None:
+            raise ValueError(f"pattern.angle: {self.turn:g} degrees over {self.count} copies "
+                             f"puts copy {self._coinciding()} on top of copy 0")
+
+    def _coinciding(self) -> int | None:
+        """The first copy of a ``rotate`` pattern turned by whole turns, if any."""
+        for i in range(1, self.count):
+            rest = (i * self.turn / self.count) % 360.0
+            if min(rest, 360.0 - rest) < 1e-9:
+                return i
+        return None
+
+    @property
+    def turn(self) -> float:
+        """Degrees the ``rotate`` copies divide evenly (``angle``, default 360)."""
+        return 360.0 if self.angle is None else self.angle
 
     def place(self, shape: Shape) -> list[Shape]:
-        """The ``count`` placed copies of the plain ``shape`` (names unchanged)."""
+        """The ``count`` placed copies of ``shape``, as plain shapes (names unchanged)."""
         if self.kind == "rotate":
-            return [shape.turned(i * self.angle / self.count, self.center)
-                    for i in range(self.count)]
+            center = self.center or (0.0, 0.0)
+            return [shape.turned(i * self.turn / self.count, center) for i in range(self.count)]
         first = -(self.count - 1) / 2 if self.centered else 0.0
-        return [shape.moved(((first + i) * self.step[0], (first + i) * self.step[1]))
-                for i in range(self.count)]
+        dx, dy = self.step or (0.0, 0.0)
+        return [shape.moved(((first + i) * dx, (first + i) * dy)) for i in range(self.count)]
 
 
 @dataclass(frozen=True)
@@ -201,27 +218,29 @@ class Shape:
                 for i, copy in enumerate(self.pattern.place(self.plain()))]
 
     def turned(self, degrees: float, center: tuple[float, float]) -> Shape:
-        """This plain shape turned by ``degrees`` (counter-clockwise) about ``center`` (mm):
+        """The plain shape turned by ``degrees`` (counter-clockwise) about ``center`` (mm):
         circles and ellipses move their centre, polygons their points; a rectangle turned by
         other than whole turns becomes a polygon. Ellipses turn by multiples of 180° only."""
+        shape = self.plain()
         if degrees % 360 == 0:
-            return self
-        if self.kind == "ellipse" and degrees % 180 != 0:
+            return shape
+        if shape.kind == "ellipse" and degrees % 180 != 0:
             raise ValueError(f"pattern: an ellipse turns by multiples of 180 degrees only (its "
                              f"axes stay along x and y), got {degrees:g}")
-        if self.kind in ("circle", "ellipse"):
-            (center_turned,) = _point_list(_turn(np.array([self.center]), degrees, center))
-            return replace(self, center=center_turned)
-        return Shape(kind="polygon", name=self.name,
-                     points=_point_list(_turn(self.polyline(), degrees, center)))
+        if shape.kind in ("circle", "ellipse"):
+            (center_turned,) = _point_list(_turn(np.array([shape.center]), degrees, center))
+            return replace(shape, center=center_turned)
+        return Shape(kind="polygon", name=shape.name,
+                     points=_point_list(_turn(shape.polyline(), degrees, center)))
 
     def moved(self, offset: tuple[float, float]) -> Shape:
-        """This plain shape moved by ``offset`` (mm)."""
+        """The plain shape moved by ``offset`` (mm)."""
+        shape = self.plain()
         if offset == (0.0, 0.0):
-            return self
-        if self.kind == "polygon":
-            return replace(self, points=_point_list(self.polyline() + np.asarray(offset)))
-        return replace(self, center=(self.center[0] + offset[0], self.center[1] + offset[1]))
+            return shape
+        if shape.kind == "polygon":
+            return replace(shape, points=_point_list(shape.polyline() + np.asarray(offset)))
+        return replace(shape, center=(shape.center[0] + offset[0], shape.center[1] + offset[1]))
 
 
 def _check_regular_polygon(shape: Shape, label: str) -> None:
