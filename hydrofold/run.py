@@ -1,14 +1,22 @@
-"""Run a scene: mesh, model, continuation in mu, and everything written to results/<scene>/.
+"""Run a scene: mesh, problem, its load path, and everything written to results/<scene>/.
 
-Files (all written atomically, by rank 0 unless collective):
+Three kinds of path (the scene's ``[loading] kind``): ``mu`` (a gel scene, continuation in
+the solvent's chemical potential with stability checks and branch switching), ``eigenstretch``
+(the same in the uniform PEGDA eigenstretch λs: the free-swelling plates) and ``water`` (water
+diffuses into the PEGDA; one equilibrium per output time). The load column is ``mu``,
+``stretch`` or ``time_s``. Files (all written atomically, by rank 0 unless collective):
 
-* ``path.csv`` — one row per state on the path: step, kind, mu, dmu, Newton iterations, energy
-  (MPa·mm³), tracked displacements (mm), negative eigenvalues, lowest eigenvalue (MPa/mm²);
-* ``critical.json`` — critical points (mu_c, bracket, how found, type, multiplicity, switch);
-* ``displacement.bp``, ``cells.bp`` — VTX series for ParaView (time = mu);
-* ``snapshot_mu*.png``, ``tracked.png`` — deformed shapes and the FIG. 2(c) plot;
+* ``path.csv`` — one row per state on the path: step, kind, the load and its change, Newton
+  iterations, energy (MPa·mm³), tracked displacements (mm), negative eigenvalues, lowest
+  eigenvalue (MPa/mm²);
+* ``measures.csv`` — the load and the scene's ``[[measure]]`` columns per state (with the
+  PEGDA's mean water concentration for ``water`` scenes), if the scene has measures;
+* ``critical.json`` — critical points (``mu_c``/``stretch_c``, bracket, how found, type,
+  multiplicity, switch);
+* ``displacement.bp``, ``cells.bp`` — VTX series for ParaView (time = the load);
+* ``snapshot_<load>*.png``, ``tracked.png`` — deformed shapes and the FIG. 2(c) plot;
 * ``run.json`` — scene file and hash, parameters after defaults, versions, sizes, timings;
-* ``status.json`` — ``complete`` or ``failed`` with the reason and the last converged mu.
+* ``status.json`` — ``complete`` or ``failed`` with the reason and the last converged load.
 
 The run writes into ``<out>.partial`` and moves it onto ``<out>`` at the end, so ``<out>``
 only ever holds a finished run (complete, or failed with its status and converged states).
@@ -31,16 +39,23 @@ import numpy as np
 from mpi4py import MPI
 
 import hydrofold
+from hydrofold.bilayer.plates import cylinder_pushes
+from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import gather_deformed_grid, plot_tracked, render_snapshot
-from hydrofold.materials import GelParameters
+from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, nearest_node
-from hydrofold.problem import build_problem
-from hydrofold.scene import Scene
-from hydrofold.solver.continuation import Continuation
-from hydrofold.solver.settings import CriticalPoint, StepRecord
+from hydrofold.problem import Problem, build_problem
+from hydrofold.scene import EigenstretchLoading, GelLoading, Scene, WaterLoading, material_kind
+from hydrofold.solver.continuation import Continuation, ContinuationError
+from hydrofold.solver.settings import (
+    ContinuationSettings,
+    CriticalPoint,
+    PathFailure,
+    StepRecord,
+)
 from hydrofold.timing import TIMINGS
 
 
@@ -108,14 +123,19 @@ def _versions() -> dict[str, str]:
     }
 
 
-class _Progress:
-    """A one-line progress bar on rank 0 (rich), showing mu, step, Newton iterations and
-    the number of negative eigenvalues; silent elsewhere or when disabled."""
+#: The load column of path.csv per loading kind.
+LOAD_NAMES = {GelLoading: "mu", EigenstretchLoading: "stretch", WaterLoading: "time_s"}
 
-    def __init__(self, enabled: bool, mu_start: float, mu_end: float) -> None:
+
+class _Progress:
+    """A one-line progress bar on rank 0 (rich), showing the load, step, Newton iterations
+    and the number of negative eigenvalues; silent elsewhere or when disabled."""
+
+    def __init__(self, enabled: bool, name: str, start: float, end: float) -> None:
         self.enabled = enabled
-        self.total = abs(mu_end - mu_start)
-        self.mu_start = mu_start
+        self.name = name
+        self.total = abs(end - start)
+        self.start = start
         if enabled:
             from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -127,13 +147,89 @@ class _Progress:
     def update(self, r: StepRecord) -> None:
         if self.enabled:
             state = "stable" if r.negative_eigenvalues == 0 else f"{r.negative_eigenvalues} neg"
-            self.bar.update(self.task, completed=abs(r.load - self.mu_start),
-                            description=f"mu {r.load:+.6f} step {r.step:3d} {r.kind:9s} "
-                                        f"newton {r.iterations:2d} {state}")
+            self.bar.update(self.task, completed=abs(r.load - self.start),
+                            description=f"{self.name} {r.load:+.6g} step {r.step:3d} "
+                                        f"{r.kind:9s} newton {r.iterations:2d} {state}")
 
     def stop(self) -> None:
         if self.enabled:
             self.bar.stop()
+
+
+class _Outputs:
+    """What a run writes while it goes: every accepted state's row, tracked points,
+    measures, fields and snapshots, and the critical points (into the ``.partial`` folder)."""
+
+    def __init__(self, scene: Scene, partial: Path, solid: SwellingSolid, load_name: str,
+                 direction: float, extra: dict, comm: MPI.Comm) -> None:
+        settings = scene.settings
+        self.scene, self.partial, self.solid, self.comm = scene, partial, solid, comm
+        self.load_name = load_name
+        self.direction = direction
+        z_track = (settings.output.track_z if settings.output.track_z is not None
+                   else scene.geometry.interfaces()[1])
+        self.z_track = z_track
+        self.trackers = {name: PointTracker(solid, (*scene.geometry.points[name], z_track))
+                         for name in settings.output.track}
+        self.records: list[StepRecord] = []
+        self.tracked: dict[str, list[np.ndarray]] = {n: [] for n in settings.output.track}
+        self.measures = list(settings.measure)
+        #: Extra measures.csv columns: name → callable of no argument (collective).
+        self.extra = dict(extra)
+        self.measured: list[list[float]] = []
+        self.critical: list[CriticalPoint] = []
+        self.snapshots = list(settings.output.snapshots)
+        self.fields = FieldWriter(solid, partial) if settings.output.fields else None
+
+    def on_state(self, record: StepRecord, solid: SwellingSolid) -> None:
+        settings = self.scene.settings
+        self.records.append(record)
+        for name, t in self.trackers.items():
+            self.tracked[name].append(t.displacement())
+        with TIMINGS.measure("output"):
+            if self.measures or self.extra:
+                self.measured.append(evaluate_measures(self.measures, solid.u)
+                                     + [f() for f in self.extra.values()])
+            if self.fields is not None and (
+                    (len(self.records) - 1) % settings.output.fields_every == 0):
+                self.fields.write(record.load)
+            for m in [m for m in self.snapshots if self.direction * (record.load - m) >= 0]:
+                self.snapshots.remove(m)
+                grid = gather_deformed_grid(solid.u)
+                if self.comm.rank == 0:
+                    label = f"{self.load_name}{record.load:+.5f}"
+                    render_snapshot(self.partial / f"snapshot_{label}.png", grid,
+                                    f"{self.scene.name}: {self.load_name} = {record.load:.5g}")
+            self.write_tables()
+
+    def on_critical(self, point: CriticalPoint, modes) -> None:
+        self.critical.append(point)
+        with TIMINGS.measure("output"):
+            point.mode_files = _write_modes(self.solid, modes, self.partial,
+                                            len(self.critical))
+        self.write_critical()
+
+    def write_tables(self) -> None:
+        """path.csv and measures.csv of the states so far (rank 0)."""
+        if self.comm.rank != 0:
+            return
+        _write_path(self.partial / "path.csv", self.records, self.tracked, self.load_name)
+        if self.measured:
+            header = [self.load_name, *measure_columns(self.measures), *self.extra]
+            rows = [[r.load, *values] for r, values in zip(self.records, self.measured)]
+            _write_csv(self.partial / "measures.csv", header, rows)
+
+    def write_critical(self) -> None:
+        rows = []
+        for point in self.critical:
+            row = dataclasses.asdict(point)
+            rows.append({f"{self.load_name}_c" if key == "load_c" else key: value
+                         for key, value in row.items()})
+        _write_json(self.partial / "critical.json", rows, self.comm)
+
+    def close(self) -> None:
+        if self.fields is not None:
+            self.fields.close()
 
 
 def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
@@ -150,84 +246,122 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     comm.barrier()
 
     settings = scene.settings
-    records: list[StepRecord] = []
-    tracked: dict[str, list[np.ndarray]] = {name: [] for name in settings.output.track}
-    critical: list[CriticalPoint] = []
+    loading = settings.loading
+    load_name = LOAD_NAMES[type(loading)]
     status: dict = {"scene": scene.name, "state": "running"}
     info: dict = {}
-    fields = None
+    outputs = None
     try:
         with TIMINGS.measure("mesh"):
             plate = mesh_plate(scene.geometry, comm)
-        problem = build_problem(plate, scene.materials, settings.support,
-                                _options_prefix(scene.name), options=settings.solver.petsc,
-                                quadrature_degree=settings.solver.quadrature_degree)
+        prefix = _options_prefix(scene.name)
+        actuation = None
+        if isinstance(loading, WaterLoading):
+            actuation = SequentialActuation(
+                plate, {}, prefix=prefix, materials=scene.materials, support=settings.support,
+                wet_faces=loading.wet_faces, control=loading,
+                diffusion_steps=loading.diffusion_steps, options=settings.solver.petsc)
+            problem = actuation.problem
+            start, end, extra = 0.0, loading.times[-1], {
+                "mean_concentration_mol_per_L": actuation.water.mean_concentration}
+        else:
+            problem = build_problem(plate, scene.materials, settings.support, prefix,
+                                    options=settings.solver.petsc,
+                                    quadrature_degree=settings.solver.quadrature_degree)
+            path_settings = loading.continuation()
+            start, end, extra = path_settings.load_start, path_settings.load_end, {}
         solid, minimiser = problem.solid, problem.minimiser
-        z_track = (settings.output.track_z if settings.output.track_z is not None
-                   else scene.geometry.interfaces()[1])
-        minimiser.external_force = _imperfection_force(scene, solid, z_track)
-        trackers = {name: PointTracker(solid, (*scene.geometry.points[name], z_track))
-                    for name in settings.output.track}
+        outputs = _Outputs(scene, partial, solid, load_name, float(np.sign(end - start)),
+                           extra, comm)
+        minimiser.external_force = _imperfection_force(scene, solid, outputs.z_track)
         info = {
             "cells": plate.mesh.topology.index_map(3).size_global,
             "dofs": solid.V.dofmap.index_map.size_global * 3,
             "ranks": comm.size,
-            "tracked_nodes": {k: t.node.tolist() for k, t in trackers.items()},
+            "tracked_nodes": {k: t.node.tolist() for k, t in outputs.trackers.items()},
             "newton": minimiser.describe(),
         }
-        if settings.output.fields:
-            fields = FieldWriter(solid, partial)
-        direction = np.sign(settings.loading.mu_end - settings.loading.mu_start)
-        snapshots = list(settings.output.snapshots)
-        bar = _Progress(progress and comm.rank == 0, settings.loading.mu_start,
-                        settings.loading.mu_end)
+        bar = _Progress(progress and comm.rank == 0, load_name, start, end)
 
         def on_state(record: StepRecord, solid: SwellingSolid) -> None:
-            records.append(record)
-            for name, t in trackers.items():
-                tracked[name].append(t.displacement())
-            with TIMINGS.measure("output"):
-                if fields is not None and (len(records) - 1) % settings.output.fields_every == 0:
-                    fields.write(record.load)
-                for m in [m for m in snapshots if direction * (record.load - m) >= 0]:
-                    snapshots.remove(m)
-                    grid = gather_deformed_grid(solid.u)
-                    if comm.rank == 0:
-                        render_snapshot(partial / f"snapshot_mu{record.load:+.5f}.png", grid,
-                                        f"{scene.name}: mu = {record.load:.5f}")
-                _write_path(partial / "path.csv", records, tracked, comm)
+            outputs.on_state(record, solid)
             bar.update(record)
 
-        def on_critical(point: CriticalPoint, modes) -> None:
-            critical.append(point)
-            with TIMINGS.measure("output"):
-                point.mode_files = _write_modes(solid, modes, partial, len(critical))
-            _write_json(partial / "critical.json", _critical_rows(critical), comm)
-
-        path = Continuation(solid, minimiser, settings.loading.continuation(),
-                            length_scale=scene.geometry.thickness, on_state=on_state,
-                            on_critical=on_critical, eigenvalue_count=settings.solver.eigenvalues)
         try:
-            failure = path.run().failure
+            if actuation is not None:
+                failure, iterations = _follow_water(actuation, loading, on_state)
+            else:
+                failure, iterations = _follow_path(scene, problem, path_settings, on_state,
+                                                   outputs.on_critical)
             if failure is None:
                 status.update(state="complete")
             else:
                 status.update(state="failed", reason=failure.reason,
-                              last_converged_mu=failure.last_load)
+                              **{f"last_converged_{load_name}": failure.last_load})
+            info["newton_iterations"] = iterations
         finally:
             bar.stop()
-            info["newton_iterations"] = path.total_iterations
-            path.destroy()
-            minimiser.destroy()
+            if actuation is not None:
+                actuation.destroy()
+            else:
+                problem.destroy()
     except Exception as err:  # anything unforeseen still leaves a status behind
         status.update(state="failed", reason=f"{type(err).__name__}: {err}")
         raise
     finally:
-        if fields is not None:
-            fields.close()
+        if outputs is not None:
+            outputs.close()
         info["wall_seconds"] = round(time.perf_counter() - wall, 3)
-        _finish(scene, partial, out, records, tracked, critical, status, info, comm)
+        _finish(scene, partial, out, outputs, status, info, comm)
     return status
+
+
+def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings, on_state,
+                 on_critical) -> tuple[PathFailure | None, int]:
+    """A ``mu`` or ``eigenstretch`` path by :class:`Continuation`; the failure (None when
+    it reached its end) and the Newton iterations."""
+    loading = scene.settings.loading
+    solid = problem.solid
+    pushes = None
+    if isinstance(loading, EigenstretchLoading) and loading.pushes == "cylinders":
+        radius = float(np.max(np.linalg.norm(scene.geometry.outline.polyline(), axis=1)))
+        fit = next((m.fit_radius for m in scene.settings.measure
+                    if m.kind == "centre_curvature"), 1.5)
+        pushes = lambda modes: cylinder_pushes(solid, radius, fit)  # noqa: E731
+    path = Continuation(solid, problem.minimiser, settings,
+                        length_scale=scene.geometry.thickness, on_state=on_state,
+                        on_critical=on_critical,
+                        eigenvalue_count=scene.settings.solver.eigenvalues,
+                        switch_directions=pushes)
+    try:
+        result = path.run()
+        return result.failure, result.iterations
+    finally:
+        path.destroy()
+
+
+def _follow_water(actuation: SequentialActuation, loading: WaterLoading, on_state
+                  ) -> tuple[PathFailure | None, int]:
+    """The dry plate (t = 0), then the equilibrium at each of the loading's times."""
+    solid, minimiser = actuation.solid, actuation.newton
+    iterations = 0
+
+    def state(step: int, t: float, dt: float, its: int, kind: str) -> StepRecord:
+        energy = minimiser.assemble_energy() * solid.stress_scale
+        return StepRecord(step=step, load=t, dload=dt, iterations=its, energy=energy,
+                          negative_eigenvalues=0, kind=kind)
+
+    on_state(state(0, 0.0, 0.0, 0, "start"), solid)
+    previous = 0.0
+    for step, t in enumerate(loading.times, start=1):
+        try:
+            record = actuation.advance_to(t)
+        except ContinuationError as err:
+            return dataclasses.replace(err.failure, last_load=previous, step=step), iterations
+        iterations += record.newton_iterations
+        on_state(state(step, t, t - previous, record.newton_iterations, "time"), solid)
+        previous = t
+    return None, iterations
 
 
 def _write_modes(solid: SwellingSolid, modes, out: Path, index: int) -> list[str]:
@@ -247,30 +381,26 @@ def _write_modes(solid: SwellingSolid, modes, out: Path, index: int) -> list[str
     return names
 
 
-def _write_path(path: Path, records, tracked, comm) -> None:
-    if comm.rank != 0:
-        return
+def _write_path(path: Path, records: list[StepRecord], tracked: dict, load_name: str) -> None:
+    names = list(tracked)
+    header = (["step", "kind", load_name, f"d{load_name}", "newton_iterations", "energy_mJ"]
+              + [f"{n}_u{c}_mm" for n in names for c in "xyz"]
+              + ["negative_eigenvalues", "lowest_eigenvalue_MPa_per_mm2"])
+    rows = [[r.step, r.kind, f"{r.load:.10g}", f"{r.dload:.6g}", r.iterations,
+             f"{r.energy:.12g}", *(f"{v:.9g}" for n in names for v in tracked[n][i]),
+             r.negative_eigenvalues, f"{r.lowest_eigenvalue:.6g}"]
+            for i, r in enumerate(records)]
+    _write_csv(path, header, rows)
+
+
+def _write_csv(path: Path, header: list[str], rows: list[list]) -> None:
+    """A CSV file of ``rows`` under ``header``, atomically (numbers in full precision)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer)
-    names = list(tracked)
-    writer.writerow(["step", "kind", "mu", "dmu", "newton_iterations", "energy_mJ"]
-                    + [f"{n}_u{c}_mm" for n in names for c in "xyz"]
-                    + ["negative_eigenvalues", "lowest_eigenvalue_MPa_per_mm2"])
-    for i, r in enumerate(records):
-        values = [f"{v:.9g}" for n in names for v in tracked[n][i]]
-        writer.writerow([r.step, r.kind, f"{r.load:.10g}", f"{r.dload:.6g}", r.iterations,
-                         f"{r.energy:.12g}", *values, r.negative_eigenvalues,
-                         f"{r.lowest_eigenvalue:.6g}"])
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row])
     atomic.write_text(path, buffer.getvalue())
-
-
-def _critical_rows(critical: list[CriticalPoint]) -> list[dict]:
-    """critical.json's rows: the critical points, the load named ``mu`` (gel scenes)."""
-    rows = []
-    for point in critical:
-        row = dataclasses.asdict(point)
-        rows.append({"mu_c" if key == "load_c" else key: value for key, value in row.items()})
-    return rows
 
 
 def _write_json(path: Path, data, comm) -> None:
@@ -278,22 +408,24 @@ def _write_json(path: Path, data, comm) -> None:
         atomic.write_text(path, json.dumps(data, indent=2, default=float) + "\n")
 
 
-def _finish(scene: Scene, partial: Path, out: Path, records, tracked, critical, status, info,
-            comm) -> None:
-    _write_path(partial / "path.csv", records, tracked, comm)
-    _write_json(partial / "critical.json", _critical_rows(critical), comm)
-    if comm.rank == 0 and records and tracked:
-        mu = np.array([r.load for r in records])
-        plot_tracked(partial / "tracked.png", mu,
-                     {n: np.array(v)[:, 2] for n, v in tracked.items()},
-                     [p.load_c for p in critical], f"{scene.name}: tracked points")
+def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, status: dict,
+            info: dict, comm) -> None:
+    if outputs is not None:
+        outputs.write_tables()
+        outputs.write_critical()
+        if comm.rank == 0 and outputs.records and outputs.tracked:
+            load = np.array([r.load for r in outputs.records])
+            plot_tracked(partial / "tracked.png", load,
+                         {n: np.array(v)[:, 2] for n, v in outputs.tracked.items()},
+                         [p.load_c for p in outputs.critical], f"{scene.name}: tracked points",
+                         xlabel=outputs.load_name)
     run = {
         "scene": str(scene.path),
         "scene_sha256": scene.sha256,
         "settings": dataclasses.asdict(scene.settings),
         "geometry": dataclasses.asdict(scene.geometry),
-        "materials": {k: {"kind": "gel" if isinstance(v, GelParameters) else "elastic",
-                          **dataclasses.asdict(v)} for k, v in scene.materials.items()},
+        "materials": {k: {"kind": material_kind(v), **dataclasses.asdict(v)}
+                      for k, v in scene.materials.items()},
         "versions": _versions() if comm.rank == 0 else {},
         "command": sys.argv,
         "size": info,

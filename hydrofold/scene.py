@@ -13,10 +13,17 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
+from hydrofold.bilayer.layers import ACTIVE, LayerMaterials
 from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
 from hydrofold.geometry import PlateGeometry, check_holes, load_geometry
-from hydrofold.materials import DEFAULT_MATERIALS, ElasticParameters, GelParameters
-from hydrofold.solver.settings import ContinuationSettings, StepControl
+from hydrofold.materials import (
+    DEFAULT_MATERIALS,
+    EigenstrainParameters,
+    ElasticParameters,
+    GelParameters,
+)
+from hydrofold.solver.settings import BlendControl, ContinuationSettings, StepControl
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 
@@ -81,8 +88,6 @@ class EigenstretchLoading(StepControl):
         """``stretch_end``, or the equilibrium swelling stretch of Table 1."""
         if self.stretch_end is not None:
             return self.stretch_end
-        from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
-
         return float(swelling_stretch(TABLE1.C0, TABLE1))
 
     def continuation(self) -> ContinuationSettings:
@@ -92,26 +97,16 @@ class EigenstretchLoading(StepControl):
 
 
 @dataclass(frozen=True, kw_only=True)
-class WaterLoading(StepControl):
+class WaterLoading(BlendControl):
     """``[loading] kind = "water"``: the plate put into water at t = 0 through its
-    ``wet_faces``; water diffuses into the PEGDA (Table 1's D, C0, Ω) and at each of the
-    ``times`` (s, increasing) the plate's equilibrium under the PEGDA's λs(x, t) is found,
-    the λs field blended from the last time's in steps of the blend s ∈ (0, 1] (step
-    control here: first step 1/8, doubled after ≤ 6 Newton iterations, secant predictor,
-    no stability checks)."""
+    ``wet_faces``; water diffuses into the PEGDA (Table 1's D, C0, Ω; ``diffusion_steps``
+    implicit Euler steps between two times) and at each of the ``times`` (s, increasing) the
+    plate's equilibrium under the PEGDA's λs(x, t) is found, the λs field blended from the
+    last time's (step control: :class:`~hydrofold.solver.settings.BlendControl`)."""
 
     times: list[float]
     wet_faces: list[str] = field(default_factory=lambda: ["top", "bottom"])
-    diffusion_steps: int = positive(40)  # implicit Euler steps between two times
-    step: float = 0.125
-    min_step: float = 0.5**8
-    max_step: float = 1.0
-    grow: float = 2.0
-    easy_iterations: int = 6
-    predictor: str = "secant"
-    check_stability: bool = False
-    switch_branch: bool = False
-    load_tolerance: float | None = None
+    diffusion_steps: int = positive(40)
 
     def __post_init__(self) -> None:
         if not self.times:
@@ -119,15 +114,7 @@ class WaterLoading(StepControl):
         if any(not t > 0 for t in self.times) or any(
                 b <= a for a, b in zip(self.times, self.times[1:])):
             raise ValueError(f"times must be > 0 s and increasing, got {self.times}")
-        if self.max_step > 1.0:
-            raise ValueError(f"max_step is a step of the blend s ∈ [0, 1]: at most 1, got "
-                             f"{self.max_step}")
         super().__post_init__()
-
-    def continuation(self) -> ContinuationSettings:
-        """The blend's path 0 → 1 between two times."""
-        return ContinuationSettings(load_start=0.0, load_end=1.0, load_name="blend",
-                                    **self.control())
 
 
 #: ``[loading] kind`` → its table.
@@ -266,29 +253,49 @@ class Scene:
     sha256: str
     settings: SceneFile
     geometry: PlateGeometry
-    materials: dict[str, GelParameters | ElasticParameters]
+    materials: dict[str, GelParameters | ElasticParameters | EigenstrainParameters]
 
     @property
     def name(self) -> str:
         return self.settings.name
 
 
+#: Material kinds of a ``[materials.NAME]`` table and their parameters.
+MATERIAL_KINDS = {"gel": GelParameters, "elastic": ElasticParameters,
+                  "eigenstrain": EigenstrainParameters}
+
+
+def default_materials() -> dict[str, GelParameters | ElasticParameters | EigenstrainParameters]:
+    """Materials a scene may use without defining them: the first paper's gel, film and rim,
+    and the second paper's PEGDA (swelling, an eigenstrain material) and PPGDMA (Table 1's
+    E1, E2 with ν = 0.49)."""
+    return {**DEFAULT_MATERIALS, **LayerMaterials.of().by_name()}
+
+
+def material_kind(material) -> str:
+    """The ``kind`` of a material's parameters (a key of :data:`MATERIAL_KINDS`)."""
+    return next(k for k, cls in MATERIAL_KINDS.items() if isinstance(material, cls))
+
+
 def _resolve_materials(table: dict[str, dict], where: str, needed: set[str]):
-    """[materials.NAME] tables over the defaults (gel, film, rim); ``kind`` = gel | elastic."""
+    """[materials.NAME] tables over the defaults (:func:`default_materials`); ``kind`` = gel |
+    elastic | eigenstrain."""
+    defaults = default_materials()
     materials = {}
     for name in sorted(needed | set(table)):
         values = dict(table.get(name, {}))
-        default = DEFAULT_MATERIALS.get(name)
+        default = defaults.get(name)
         kind = values.pop("kind", None)
         if kind is None:
             if default is None:
-                raise ConfigError(f"{where}.{name}: unknown material; give kind = \"gel\" or "
-                                  f"\"elastic\" and its parameters (defaults exist for "
-                                  f"{', '.join(DEFAULT_MATERIALS)})")
-            kind = "gel" if isinstance(default, GelParameters) else "elastic"
-        if kind not in ("gel", "elastic"):
-            raise ConfigError(f"{where}.{name}.kind: {kind!r} is not one of gel, elastic")
-        cls = GelParameters if kind == "gel" else ElasticParameters
+                raise ConfigError(f"{where}.{name}: unknown material; give kind = "
+                                  f"{' | '.join(MATERIAL_KINDS)} and its parameters "
+                                  f"(defaults exist for {', '.join(defaults)})")
+            kind = material_kind(default)
+        if kind not in MATERIAL_KINDS:
+            raise ConfigError(f"{where}.{name}.kind: {kind!r} is not one of "
+                              f"{', '.join(MATERIAL_KINDS)}")
+        cls = MATERIAL_KINDS[kind]
         base = dataclasses.asdict(default) if isinstance(default, cls) else {}
         materials[name] = from_table(cls, {**base, **values}, f"{where}.{name}")
     return materials
@@ -344,10 +351,34 @@ def load_scene(name_or_path: str) -> Scene:
         raise ConfigError(f"{geometry_path}: {err}") from None
     needed = {layer.material for layer in geometry.layers} | {r.material for r in geometry.rims}
     materials = _resolve_materials(settings.materials, f"{path}: [materials]", needed)
-    if not any(isinstance(m, GelParameters) for n, m in materials.items() if n in needed):
-        raise ConfigError(f"{path}: no layer or rim is made of a gel, so mu drives nothing")
+    _check_loading(settings.loading, {n: m for n, m in materials.items() if n in needed},
+                   geometry, path)
     _check_names(settings, geometry, path)
     return Scene(path, hashlib.sha256(raw).hexdigest(), settings, geometry, materials)
+
+
+def _check_loading(loading: Loading, used: dict, geometry: PlateGeometry, path: Path) -> None:
+    """The loading must drive something: a gel (mu), a uniformly swelling eigenstrain
+    material and no gel (eigenstretch), the PEGDA and wet faces that exist (water)."""
+    gels = [n for n, m in used.items() if isinstance(m, GelParameters)]
+    swelling = [n for n, m in used.items() if isinstance(m, EigenstrainParameters)]
+    if isinstance(loading, GelLoading) and not gels:
+        raise ConfigError(f"{path}: no layer or rim is made of a gel, so mu drives nothing")
+    if not isinstance(loading, GelLoading) and gels:
+        raise ConfigError(f"{path}: [loading] kind = eigenstretch/water drives eigenstrain "
+                          f"materials; gels {gels} need kind = \"mu\"")
+    if isinstance(loading, EigenstretchLoading) and not swelling:
+        raise ConfigError(f"{path}: [loading] kind = \"eigenstretch\": no layer is made of "
+                          f"an eigenstrain material (e.g. pegda), so λs drives nothing")
+    if isinstance(loading, WaterLoading):
+        if ACTIVE not in used:
+            raise ConfigError(f"{path}: [loading] kind = \"water\": no layer is made of "
+                              f"{ACTIVE!r}, the material that takes up water")
+        faces = geometry.face_names()
+        bad = [f for f in loading.wet_faces if f not in faces]
+        if bad:
+            raise ConfigError(f"{path}: [loading].wet_faces: no face named {bad}; faces are "
+                              f"{', '.join(faces)}")
 
 
 def _check_names(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:

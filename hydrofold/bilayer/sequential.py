@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,10 +28,11 @@ from hydrofold.bilayer.measure import Part
 from hydrofold.io import atomic
 from hydrofold.loads import StretchBlend
 from hydrofold.mesh import PlateMesh
-from hydrofold.model import SwellingSolid, rigid_support
+from hydrofold.model import Material
+from hydrofold.problem import build_problem
+from hydrofold.scene import Support
 from hydrofold.solver.continuation import Continuation, ContinuationError
-from hydrofold.solver.settings import ContinuationSettings
-from hydrofold.solver.snes import EnergyMinimiser
+from hydrofold.solver.settings import BlendControl
 
 
 @dataclass
@@ -45,49 +46,56 @@ class ActuationRecord:
 class SequentialActuation:
     """Water uptake and the quasi-static shape of ``plate`` through time.
 
-    ``parts`` maps a name to a reference segment (start, end, half width; points in mm)
-    along which the curvature is reported; the rigid motions are removed by the 3-2-1
-    support at ``centre`` (mm)."""
+    ``parts`` maps a name to a reference band (:class:`~hydrofold.bilayer.measure.Part`)
+    along which the curvature is reported. The problem comes from
+    :func:`hydrofold.problem.build_problem`: ``materials`` (default: PEGDA and PPGDMA of
+    ``material``'s E1, E2 with ``nu``), ``support`` (default: the 3-2-1 support at
+    ``centre`` (mm) on the middle layer interface). Water enters through ``wet_faces``; the
+    λs field moves between two times along a blend stepped by ``control``; ``options``:
+    PETSc options of the Newton solver."""
 
     def __init__(self, plate: PlateMesh, parts: Mapping[str, Part],
                  material: BilayerMaterial = TABLE1, nu: float = PAPER_NU,
-                 centre: tuple[float, float] = (0.0, 0.0), prefix: str = "hydrofold_seq_"
+                 centre: tuple[float, float] = (0.0, 0.0), prefix: str = "hydrofold_seq_",
+                 *, materials: Mapping[str, Material] | None = None,
+                 support: Support | None = None, wet_faces: Sequence[str] = ("top", "bottom"),
+                 control: BlendControl = BlendControl(),  # noqa: B008 (frozen)
+                 diffusion_steps: int = 40, options: Mapping[str, object] | None = None
                  ) -> None:
         self.plate = plate
         self.parts = dict(parts)
-        self.water = WaterUptake(plate, material, wet_faces=("top", "bottom"),
+        self.diffusion_steps = diffusion_steps
+        self.water = WaterUptake(plate, material, wet_faces=tuple(wet_faces),
                                  prefix=prefix + "water_")
         self.stretch = self.water.swelling_stretch()
         self._target = dolfinx.fem.Function(self.water.V)
-        materials = LayerMaterials.of(material, nu).by_name()
-        self.solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
-                                   {k: materials[k] for k in plate.materials},
-                                   stretch_fields={ACTIVE: self.stretch})
-        z = plate.geometry.interfaces()
-        bcs = rigid_support(self.solid.V, (*centre, z[len(z) // 2]), 1.0)
-        self.newton = EnergyMinimiser(self.solid.energy, self.solid.u, bcs, prefix=prefix)
+        if support is None:
+            z = plate.geometry.interfaces()
+            support = Support(kind="rigid", centre=centre, z=z[len(z) // 2])
+        self.problem = build_problem(
+            plate, materials or LayerMaterials.of(material, nu).by_name(), support, prefix,
+            options=options, stretch_fields={ACTIVE: self.stretch})
+        self.solid, self.newton = self.problem.solid, self.problem.minimiser
         #: The load between two times: the PEGDA's λs blended from the last time's field to
         #: the current one.
         self.blend = StretchBlend(self.solid, [ACTIVE])
-        self.path = Continuation(self.solid, self.newton, _blend_path(0.125, 8),
+        self.path = Continuation(self.solid, self.newton, control.continuation(),
                                  length_scale=plate.geometry.thickness, load=self.blend)
         self.records: list[ActuationRecord] = []
 
     def curvature(self, part: str) -> float:
         return self.parts[part].curvature(self.solid.u)
 
-    def advance_to(self, time: float, first_increment: float = 0.125,
-                   max_halvings: int = 8) -> ActuationRecord:
+    def advance_to(self, time: float) -> ActuationRecord:
         """Diffuse to ``time`` (s), then move λs there from its last value along the blend
         s ∈ (0, 1] (:class:`~hydrofold.loads.StretchBlend`) with
-        :class:`~hydrofold.solver.continuation.Continuation`: steps from
-        ``first_increment``, doubled after an easy Newton solve, halved after a failed one,
-        a secant predictor from the last two states; raises
+        :class:`~hydrofold.solver.continuation.Continuation` (step control: the ``control``
+        given, by default first 1/8, doubled after an easy Newton solve, halved after a
+        failed one, a secant predictor); raises
         :class:`~hydrofold.solver.continuation.ContinuationError` (the last equilibrium
-        kept) when a step below 2^-max_halvings fails."""
-        self.water.advance_to(time)
+        kept) when the step falls below its minimum."""
+        self.water.advance_to(time, steps=self.diffusion_steps)
         self.blend.retarget({ACTIVE: self.water.swelling_stretch(self._target).x.array})
-        self.path.settings = _blend_path(first_increment, max_halvings)
         result = self.path.run(start_converged=True)
         if not result.converged:
             raise ContinuationError(dataclasses.replace(
@@ -131,16 +139,8 @@ class SequentialActuation:
 
     def destroy(self) -> None:
         self.path.destroy()
-        self.newton.destroy()
+        self.problem.destroy()
         self.water.destroy()
-
-
-def _blend_path(first: float, max_halvings: int) -> ContinuationSettings:
-    """The blend's path 0 → 1 between two times for :meth:`SequentialActuation.advance_to`."""
-    return ContinuationSettings(
-        load_start=0.0, load_end=1.0, load_name="blend", step=first, max_step=1.0,
-        min_step=0.5**max_halvings, grow=2.0, easy_iterations=6, predictor="secant",
-        check_stability=False, switch_branch=False, load_tolerance=None)
 
 
 def write_actuation(out: Path, records: list[ActuationRecord],

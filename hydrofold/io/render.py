@@ -69,8 +69,9 @@ def render_snapshot(path: Path, grid_data, title: str) -> None:
 
 
 def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
-                 critical_mu: list[float], title: str) -> None:
-    """FIG. 2(c): tracked out-of-plane displacements against mu, critical points marked."""
+                 critical_mu: list[float], title: str, xlabel: str = "mu") -> None:
+    """FIG. 2(c): tracked out-of-plane displacements against the load (``mu``, or the load
+    named ``xlabel``), critical points marked."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -84,7 +85,9 @@ def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
             ax.plot([mu_c], [uz[k]], "o", mfc="none", mec="red", ms=12)
     for mu_c in critical_mu:
         ax.axvline(mu_c, color="red", lw=0.8, ls=":")
-    ax.set_xlabel("chemical potential μ / kT")
+    labels = {"mu": "chemical potential μ / kT", "stretch": "PEGDA eigenstretch λs",
+              "time_s": "time in water (s)"}
+    ax.set_xlabel(labels.get(xlabel, xlabel))
     ax.set_ylabel("out-of-plane displacement (mm)")
     ax.set_title(title)
     if values:

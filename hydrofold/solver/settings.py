@@ -78,6 +78,34 @@ class ContinuationSettings(StepControl):
         super().__post_init__()
 
 
+@dataclass(frozen=True, kw_only=True)
+class BlendControl(StepControl):
+    """Step control of a blend s: 0 → 1 from one eigenstretch field to the next (the water
+    uptake between two times): first step 1/8, doubled after ≤ 6 Newton iterations, halved
+    on failure down to 2⁻⁸, a secant predictor, no stability checks, SNES's own atol."""
+
+    step: float = 0.125
+    min_step: float = 0.5**8
+    max_step: float = 1.0
+    grow: float = 2.0
+    easy_iterations: int = 6
+    predictor: str = "secant"
+    check_stability: bool = False
+    switch_branch: bool = False
+    load_tolerance: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.max_step > 1.0:
+            raise ValueError(f"max_step is a step of the blend s ∈ [0, 1]: at most 1, got "
+                             f"{self.max_step}")
+        super().__post_init__()
+
+    def continuation(self) -> ContinuationSettings:
+        """The blend's path 0 → 1."""
+        return ContinuationSettings(load_start=0.0, load_end=1.0, load_name="blend",
+                                    **self.control())
+
+
 @dataclass
 class StepRecord:
     """One converged state on the path (a row of path.csv)."""
