@@ -349,7 +349,8 @@ def load_scene(name_or_path: str) -> Scene:
         check_holes(geometry)
     except ValueError as err:
         raise ConfigError(f"{geometry_path}: {err}") from None
-    needed = {layer.material for layer in geometry.layers} | {r.material for r in geometry.rims}
+    needed = ({layer.material for layer in geometry.layers} | {r.material for r in geometry.rims}
+              | {m for region in geometry.regions for m in region.materials.values()})
     materials = _resolve_materials(settings.materials, f"{path}: [materials]", needed)
     _check_loading(settings.loading, {n: m for n, m in materials.items() if n in needed},
                    geometry, path)
