@@ -284,9 +284,9 @@ def _check(args: argparse.Namespace) -> int:
 
 def _material_table(material) -> dict:
     """A resolved material as its scene table: ``kind`` and every parameter."""
-    kinds = {"GelParameters": "gel", "ElasticParameters": "elastic"}
-    kind = kinds.get(type(material).__name__, type(material).__name__)
-    return {"kind": kind, **dataclasses.asdict(material)}
+    from hydrofold.scene import material_kind
+
+    return {"kind": material_kind(material), **dataclasses.asdict(material)}
 
 
 def _geometry_path(scene) -> Path:
@@ -296,7 +296,10 @@ def _geometry_path(scene) -> Path:
 def _resolved(scene) -> dict:
     """Everything ``check`` reports, as plain data: scene file, settings after defaults (the
     materials resolved), the geometry as read."""
+    from hydrofold.scene import loading_kind
+
     settings = dataclasses.asdict(scene.settings)
+    settings["loading"] = {"kind": loading_kind(scene.settings.loading), **settings["loading"]}
     settings["materials"] = {name: _material_table(m) for name, m in scene.materials.items()}
     return {"scene": {"name": scene.name, "path": str(scene.path), "sha256": scene.sha256},
             "settings": settings,

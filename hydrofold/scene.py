@@ -122,6 +122,11 @@ LOADINGS = {"mu": GelLoading, "eigenstretch": EigenstretchLoading, "water": Wate
 Loading = GelLoading | EigenstretchLoading | WaterLoading
 
 
+def loading_kind(loading: Loading) -> str:
+    """The ``[loading] kind`` of a loading (a key of :data:`LOADINGS`)."""
+    return next(k for k, cls in LOADINGS.items() if type(loading) is cls)
+
+
 @dataclass(frozen=True)
 class Measure:
     """``[[measure]]``: what a run measures on every state, written to measures.csv.
@@ -301,6 +306,14 @@ def _resolve_materials(table: dict[str, dict], where: str, needed: set[str]):
     return materials
 
 
+def scene_file(table: dict, where: str) -> SceneFile:
+    """A scene file's tables as a :class:`SceneFile` (``[loading]`` by its ``kind``); ``where``
+    (the file) prefixes every message."""
+    if isinstance(table.get("loading"), dict):
+        table = {**table, "loading": _loading(table["loading"], f"{where}.loading")}
+    return from_table(SceneFile, table, where)
+
+
 def _loading(table: dict, where: str) -> Loading:
     """The ``[loading]`` table as the dataclass of its ``kind`` (default ``mu``)."""
     values = dict(table)
@@ -332,10 +345,7 @@ def load_scene(name_or_path: str) -> Scene:
     """Read and check a scene and its geometry; every problem is a ConfigError."""
     path = find_scene(name_or_path)
     raw = path.read_bytes()
-    table = load_toml(path)
-    if isinstance(table.get("loading"), dict):
-        table = {**table, "loading": _loading(table["loading"], f"{path}.loading")}
-    settings = from_table(SceneFile, table, str(path))
+    settings = scene_file(load_toml(path), str(path))
     geometry_path = (path.parent / settings.geometry).resolve()
     geometry = load_geometry(geometry_path)
     if settings.mesh.size or settings.mesh.rim_size:

@@ -207,8 +207,7 @@ def test_list_reads_toml_only():
 
 
 def test_check_prints_the_scene_with_every_default(capsys, monkeypatch, tmp_path):
-    from hydrofold.config import from_table
-    from hydrofold.scene import SceneFile, load_scene
+    from hydrofold.scene import load_scene, scene_file
 
     monkeypatch.chdir(tmp_path)  # the source tree's scenes/
     assert main(["check", "square"]) == 0
@@ -223,7 +222,7 @@ def test_check_prints_the_scene_with_every_default(capsys, monkeypatch, tmp_path
     assert parsed["materials"]["gel"] == {"kind": "gel", "Nv": 0.001, "chi": 0.1,
                                           "mu0": -0.01, "kT": 4e-21, "v": 1e-28}
     scene = load_scene("square")
-    settings = from_table(SceneFile, {**parsed, "materials": {}}, "check output")
+    settings = scene_file({**parsed, "materials": {}}, "check output")
     assert settings == dataclasses.replace(scene.settings, materials={})
     assert sorted(parsed["materials"]) == sorted(scene.materials)
 
@@ -326,3 +325,19 @@ materials = { gel = "film", film = "gel" }
                                 "petsc": {"snes_rtol": 1e-9}}
     assert parsed["materials"]["gel"]["chi"] == 0.2 and parsed["materials"]["gel"]["Nv"] == 0.001
     assert "imperfection" not in parsed and "# imperfection: not set" in out
+
+
+@pytest.mark.parametrize("name", ["s-strip", "plate-pentagon"])
+def test_check_round_trips_gel_free_scenes(name, capsys, monkeypatch, tmp_path):
+    """The report of a water or eigenstretch scene names its loading kind and reads back
+    to the same settings."""
+    from hydrofold.scene import load_scene, scene_file
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", name]) == 0
+    parsed = tomllib.loads(capsys.readouterr().out)
+    scene = load_scene(name)
+    assert parsed["loading"]["kind"] in ("water", "eigenstretch")
+    settings = scene_file({**parsed, "materials": {}}, "check output")
+    assert settings == dataclasses.replace(scene.settings, materials={})
+    assert parsed["materials"]["pegda"]["kind"] == "eigenstrain"
