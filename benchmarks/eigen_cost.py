@@ -14,10 +14,8 @@ from __future__ import annotations
 import time
 
 from hydrofold.mesh import mesh_plate
-from hydrofold.model import SwellingSolid
-from hydrofold.run import _support
+from hydrofold.problem import build_problem
 from hydrofold.scene import load_scene
-from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.solver.stability import TangentAnalysis
 
 
@@ -30,11 +28,9 @@ def seconds(call, repeats: int = 3) -> tuple[float, object]:
 
 def main() -> None:
     scene = load_scene("square-ci")
-    plate = mesh_plate(scene.geometry)
-    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
-                          {k: scene.materials[k] for k in plate.materials})
-    minimiser = EnergyMinimiser(solid.energy, solid.u, _support(scene, plate, solid),
-                                prefix="eigen_cost_")
+    problem = build_problem(mesh_plate(scene.geometry), scene.materials,
+                            scene.settings.support, prefix="eigen_cost_")
+    solid, minimiser = problem.solid, problem.minimiser
     analysis = TangentAnalysis(minimiser, solid.load_derivative_energy())
     for mu in (-0.0101, -0.0102, -0.0103, -0.0104):
         solid.mu = mu

@@ -22,10 +22,9 @@ from mpi4py import MPI
 
 from hydrofold.io import atomic
 from hydrofold.mesh import mesh_plate
-from hydrofold.model import SwellingSolid, rigid_support
+from hydrofold.problem import build_problem
 from hydrofold.scene import load_scene
 from hydrofold.solver.continuation import Continuation
-from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.timing import TIMINGS
 
 
@@ -39,11 +38,9 @@ def threshold(size: float, cells: int, mu_end: float) -> dict:
     )
     TIMINGS.seconds.clear()
     start = time.perf_counter()
-    plate = mesh_plate(geometry)
-    solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
-                          {k: scene.materials[k] for k in plate.materials})
-    bcs = rigid_support(solid.V, (0.0, 0.0, geometry.interfaces()[1]), 1.0)
-    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=f"ref{size}x{cells}_")
+    problem = build_problem(mesh_plate(geometry), scene.materials, scene.settings.support,
+                            prefix=f"ref{size}x{cells}_")
+    solid, minimiser = problem.solid, problem.minimiser
     settings = dataclasses.replace(scene.settings.loading.continuation(), load_end=mu_end,
                                    switch_branch=False, bisection_tol=1e-7)
     path = Continuation(solid, minimiser, settings, length_scale=geometry.thickness)

@@ -15,6 +15,7 @@ import numpy as np
 import ufl
 from mpi4py import MPI
 
+from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.energy import (
     EigenstrainConstants,
     ElasticConstants,
@@ -175,8 +176,7 @@ class SwellingSolid:
 def nearest_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]) -> np.ndarray:
     """Coordinates of the displacement node nearest to ``point``, identical on every rank."""
     comm = V.mesh.comm
-    n_owned = V.dofmap.index_map.size_local
-    coords = V.tabulate_dof_coordinates()[:n_owned]
+    coords, _ = owned_nodes(V)
     if len(coords):
         distances = np.linalg.norm(coords - np.asarray(point, dtype=float), axis=1)
         k = int(np.argmin(distances))

@@ -39,6 +39,7 @@ import numpy as np
 from mpi4py import MPI
 
 import hydrofold
+from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.io import atomic
@@ -65,8 +66,7 @@ class PointTracker:
     def __init__(self, solid: SwellingSolid, point) -> None:
         V = solid.V
         self.node = nearest_node(V, point)
-        n_owned = V.dofmap.index_map.size_local
-        coords = V.tabulate_dof_coordinates()[:n_owned]
+        coords, _ = owned_nodes(V)
         hits = np.flatnonzero(np.linalg.norm(coords - self.node, axis=1) < 1e-10)
         self.local = int(hits[0]) if len(hits) else None
         self.u = solid.u

@@ -8,6 +8,7 @@ hexahedron per layer, 25k dofs):
 Both run serially and under mpirun -n 2 and must give the same mu_c.
 """
 
+import csv
 import json
 
 import numpy as np
@@ -44,13 +45,13 @@ def test_inertia_finds_a_bifurcation_at_the_converged_threshold(ci_run):
     critical = json.loads((out / "critical.json").read_text())
     first = critical[0]
     assert first["found_by"] == "inertia change" and first["kind"] == "bifurcation"
-    assert first["bracket"][0] - first["bracket"][1] <= 1e-6 + 1e-12
+    assert abs(first["bracket"][0] - first["bracket"][1]) <= 1e-6 + 1e-12
     assert abs(first["mu_c"] - MU_C_CONVERGED) <= MU_C_TOLERANCE
     assert abs(first["mu_c"] - MU_C_CI) <= MU_C_CI_TOLERANCE  # same serially and on 2 ranks
     # After the switch the path is stable again and has left the symmetric shape.
-    rows = (out / "path.csv").read_text().splitlines()[1:]
-    last = rows[-1].split(",")
-    assert last[1] in ("switch", "step") and int(last[-2]) == 0
+    with open(out / "path.csv") as f:
+        last = list(csv.DictReader(f))[-1]
+    assert last["kind"] in ("switch", "step") and int(last["negative_eigenvalues"]) == 0
     assert first["switched"]
 
 
