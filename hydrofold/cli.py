@@ -420,7 +420,7 @@ def _toml_lines(table: dict, prefix: str = "") -> list[str]:
 
 
 def _bilayer_material(args: argparse.Namespace):
-    from hydrofold.bilayer import TABLE1, BilayerInputError
+    from hydrofold.bilayer.analytic import TABLE1, BilayerInputError
 
     changes = {k: getattr(args, k) for k in ("D", "C0", "Omega", "E1", "E2")
                if getattr(args, k, None) is not None}
@@ -431,7 +431,12 @@ def _bilayer_material(args: argparse.Namespace):
 
 
 def _bilayer_curvature(args: argparse.Namespace) -> int:
-    from hydrofold.bilayer import BilayerInputError, actuation_time, curvature, final_curvature
+    from hydrofold.bilayer.analytic import (
+        BilayerInputError,
+        actuation_time,
+        curvature,
+        final_curvature,
+    )
 
     material = _bilayer_material(args)
     try:

@@ -6,36 +6,5 @@ plate runs' records (:mod:`.plate_records`) and the plate study's report
 (:mod:`.plate_study`). For the FE models: the layers' names and parameters
 (:mod:`.layers`), the measurements of a deformed body (:mod:`.measure`, on dolfinx
 Functions), the 3D strip (:mod:`.strip_fem`), the free-swelling plates (:mod:`.plates`),
-water uptake (:mod:`.diffusion`) and sequential actuation (:mod:`.sequential`). The names
-below are the analytic model's, for the command line.
+water uptake (:mod:`.diffusion`) and sequential actuation (:mod:`.sequential`).
 """
-
-from hydrofold.bilayer.analytic import (
-    TABLE1,
-    BilayerInputError,
-    BilayerMaterial,
-    actuation_time,
-    blocked_force,
-    blocked_moment,
-    concentration,
-    curvature,
-    final_curvature,
-    mean_swelling_stretch,
-    swelling_stretch,
-    swelling_stretch_profile,
-)
-
-__all__ = [
-    "TABLE1",
-    "BilayerInputError",
-    "BilayerMaterial",
-    "actuation_time",
-    "blocked_force",
-    "blocked_moment",
-    "concentration",
-    "curvature",
-    "final_curvature",
-    "mean_swelling_stretch",
-    "swelling_stretch",
-    "swelling_stretch_profile",
-]
