@@ -176,9 +176,8 @@ class Shape:
                              [cx + w, cy + h], [cx - w, cy + h]])
         if self.kind == "regular_polygon":
             rotation = 90.0 if self.rotation is None else self.rotation
-            t = np.radians(rotation + 360.0 * np.arange(self.sides) / self.sides)
-            return np.column_stack([cx + self.circumradius * np.cos(t),
-                                    cy + self.circumradius * np.sin(t)])
+            return _turn(_mirrored_corners(self.sides, self.circumradius), rotation,
+                         (0.0, 0.0)) + np.array([cx, cy])
         points = np.asarray(self.points, dtype=float).reshape(-1, 2)
         repeat = self.repeat or 1
         return np.concatenate([_turn(points, 360.0 * k / repeat, self.center)
@@ -253,12 +252,31 @@ def _check_regular_polygon(shape: Shape, label: str) -> None:
                          "(points, radius, width, height and repeat are not used)")
 
 
+def _mirrored_corners(sides: int, radius: float) -> np.ndarray:
+    """Corners (sides × 2, mm) of a regular polygon about the origin, the first on +x, in
+    counter-clockwise order, exactly mirror-symmetric about the x axis (corner k and corner
+    sides − k are computed from the same angle, ±), so that a symmetric mesh stays exactly
+    symmetric and a symmetric state is not seeded off its symmetry by round-off."""
+    k = np.arange(sides)
+    turns = np.where(k <= sides / 2, k, k - sides) / sides  # in (−1/2, 1/2]
+    angle = 2 * np.pi * np.abs(turns)
+    return radius * np.column_stack([np.cos(angle), np.sign(turns) * np.sin(angle)])
+
+
+def _cos_sin(degrees: float) -> tuple[float, float]:
+    """cos and sin of an angle in degrees, exact for multiples of 90°."""
+    quarter = degrees / 90.0
+    if quarter == round(quarter):
+        return ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))[int(round(quarter)) % 4]
+    a = math.radians(degrees)
+    return math.cos(a), math.sin(a)
+
+
 def _turn(points: np.ndarray, degrees: float, center: tuple[float, float]) -> np.ndarray:
     """Points (n, 2) turned by ``degrees`` counter-clockwise about ``center`` (mm)."""
     if degrees % 360 == 0:
         return points
-    a = math.radians(degrees)
-    c, s = math.cos(a), math.sin(a)
+    c, s = _cos_sin(degrees)
     d = points - np.asarray(center)
     return np.asarray(center) + d @ np.array([[c, s], [-s, c]])
 

@@ -467,3 +467,17 @@ def test_structured_mesh_refuses_a_non_convex_polygon():
     with pytest.raises(ValueError, match="mesh.structured needs a convex polygon"):
         PlateGeometry(name="arrow", outline=arrow, layers=[Layer("a", "film", 0.2)],
                       mesh=MeshSize(size=0.5, structured=True))
+
+
+@pytest.mark.parametrize("sides", [5, 6, 7, 8])
+def test_regular_polygon_corners_are_exactly_mirror_symmetric(sides):
+    """The default orientation (a corner on +y) is mirror-symmetric about the y axis to the
+    last bit: round-off there seeds the nearly neutral orientation mode of a swelling plate
+    (tests/bilayer/test_plates.py turned 4.5e-3° off its axis with cos/sin-computed
+    corners)."""
+    from hydrofold.geometry import Shape
+
+    corners = Shape(kind="regular_polygon", sides=sides, circumradius=6.0).polyline()
+    mirrored = corners * [-1.0, 1.0]
+    assert corners[0, 0] == 0.0
+    assert sorted(map(tuple, mirrored)) == sorted(map(tuple, corners))
