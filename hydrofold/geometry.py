@@ -257,10 +257,12 @@ def _mirrored_corners(sides: int, radius: float) -> np.ndarray:
     counter-clockwise order, exactly mirror-symmetric about the x axis (corner k and corner
     sides − k are computed from the same angle, ±), so that a symmetric mesh stays exactly
     symmetric and a symmetric state is not seeded off its symmetry by round-off."""
-    k = np.arange(sides)
-    turns = np.where(k <= sides / 2, k, k - sides) / sides  # in (−1/2, 1/2]
-    angle = 2 * np.pi * np.abs(turns)
-    return radius * np.column_stack([np.cos(angle), np.sign(turns) * np.sin(angle)])
+    corners = []
+    for k in range(sides):
+        turns = (k if k <= sides / 2 else k - sides) / sides  # in (−1/2, 1/2]
+        c, s = _cos_sin(360.0 * abs(turns))
+        corners.append((radius * c, radius * math.copysign(s, turns) if s else 0.0))
+    return np.array(corners)
 
 
 def _cos_sin(degrees: float) -> tuple[float, float]:
