@@ -1,27 +1,47 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+# ---
+
 # # Helix ribbon (second paper, Fig. 6B)
 #
-# A PPGDMA ribbon carries PEGDA stripes on its top face at 45° to its axis
-# (`geometries/helix-ribbon.toml`, which documents every choice). Each swelling stripe bends
-# the ribbon about the stripe's own width direction, which, seen from the ribbon's axis, is
-# bending and twist at once: the ribbon coils into a helix. Water diffuses in dolfinx into the
-# PEGDA cells (one-way coupling), its concentration sets the eigenstretch
-# λs = (1 + ΩC)^(1/3), and the elastic ribbon (ν = 0.49, large rotations) is solved at each
-# output time.
+# A 25.5 × 3 mm PPGDMA ribbon, 0.3 mm thick, carries 1 mm wide PEGDA stripes (51 µm) on its
+# top face at 45° to its axis (`geometries/helix-ribbon.toml`, which documents every
+# choice). Each swelling stripe bends the ribbon about the stripe's own width direction,
+# which, seen from the ribbon's axis, is bending and twist at once: the ribbon coils into a
+# helix.
 #
-# The fibre-rotation curvature of a part (`Part.curvature`) only sees the rotation in the
-# plane of the axis and the thickness; a coiling ribbon also turns about its axis. So the
-# ribbon's frame is followed section by section (`Part.rates`: twist, bending, in-plane
-# curvature per unit length) and turned into the helix they describe (`Part.helix`: radius,
-# pitch, angle between the axis of the ribbon and that of the helix).
+# The model is that of `demos/s_strip.py`: water diffuses in dolfinx into the PEGDA cells
+# (one-way coupling), its concentration C (mol/L) sets the eigenstretch
+# λs = (1 + ΩC)^(1/3), and the elastic ribbon (ν = 0.49, large rotations) is brought to
+# equilibrium at each output time. Units: mm, MPa, s, mol/L, degrees.
 #
-# Run with `env/run python3 demos/helix_ribbon.py [--size MM] [--out DIR]` (`--size 1` for a
-# quick look). Writes `helix.csv` (time, twist, bending, in-plane curvature, axial stretch,
-# helix radius, pitch and angle), `actuation.csv` and `curvature.png` (the fibre-rotation
-# curvature of the ribbon) and snapshots.
+# What is new here is the measure. The fibre-rotation curvature of a part
+# (`Part.curvature`) only sees the rotation in the plane of the axis and the thickness; a
+# coiling ribbon also turns about its axis. So the ribbon's frame is followed section by
+# section (`Part.rates`: twist, bending and in-plane curvature per unit length) and turned
+# into the helix they describe (`Part.helix`: radius, pitch, and the angle between the
+# ribbon's axis and the helix's).
+#
+# ## Running it
+#
+# `env/run python3 demos/helix_ribbon.py`, on two ranks `env/run mpirun -n 2 python3
+# demos/helix_ribbon.py`, or as a notebook (jupytext). Options are environment variables:
+#
+# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default 0.5 (the geometry file's);
+#   `1` for a quick look, `2` is a smoke run;
+# - `HYDROFOLD_DEMO_UNTIL`: last time in water (s), default 600;
+# - `HYDROFOLD_DEMO_OUT`: output folder, default `results/helix-ribbon`.
+#
+# It writes `helix.csv` (time, twist, bending, in-plane curvature, axial stretch, helix
+# radius, pitch and angle), `actuation.csv` and `curvature.png` (the fibre-rotation
+# curvature of the ribbon) and `snapshot_t<time>s.png` pictures of the deformed ribbon.
 
 # +
-import argparse
-import dataclasses
+import os
 import time
 from pathlib import Path
 
@@ -30,39 +50,56 @@ from mpi4py import MPI
 from hydrofold.bilayer.measure import Part
 from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
 from hydrofold.geometry import load_geometry
-from hydrofold.io import atomic
 from hydrofold.io.render import gather_deformed_grid, render_snapshot
+from hydrofold.io.tables import write_csv
 from hydrofold.mesh import mesh_plate
 
 # -
 
-parser = argparse.ArgumentParser(description=__doc__)
-parser.add_argument("--size", type=float, default=0.5, help="in-plane element size, mm")
-parser.add_argument("--out", default="results/helix-ribbon")
-args = parser.parse_args()
-out = Path(args.out)
+SIZE = float(os.environ.get("HYDROFOLD_DEMO_SIZE", "0.5"))  # mm
+UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
+OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/helix-ribbon"))
 rank0 = MPI.COMM_WORLD.rank == 0
 
-# The geometry file is the whole description; only the element size is overridden here.
+# ## The ribbon
+#
+# Eleven stripes, one region repeated along a row, turn the 51 µm top layer into PEGDA on a
+# 250 µm PPGDMA support; the mesh follows the stripes' oblique boundaries
+# (`mesh.conform_regions`). `load_geometry("helix-ribbon", size=SIZE)` reads the file from
+# `geometries/` with the element size replaced; `mesh_plate` meshes and distributes it.
 
-geometry = load_geometry(Path(__file__).parents[1] / "geometries" / "helix-ribbon.toml")
-geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(geometry.mesh, size=args.size))
+geometry = load_geometry("helix-ribbon", size=SIZE)
 plate = mesh_plate(geometry)
 
-# One part: the ribbon's axis, 2 mm short of each end (four stripe periods either side of the
-# centre), over the middle 2 mm of its 3 mm width.
+# ## What is measured
+#
+# One part: the ribbon's axis, 2 mm short of each end (four stripe periods either side of
+# the centre), over the middle 2 mm of its 3 mm width. Sections are 0.5 mm apart, or half
+# an element on grids coarser than 1 mm (each must hold two rows of nodes).
 
-half = geometry.outline.width / 2 - 2.0
-parts = {"ribbon": Part((-half, 0.0), (half, 0.0), half_width=1.0)}
+half = geometry.outline.width / 2 - 2.0  # mm
+parts = {"ribbon": Part((-half, 0.0), (half, 0.0), half_width=1.0,
+                        spacing=max(0.5, SIZE / 2))}
+
+# ## Water uptake and the ribbon through time
+#
+# `SequentialActuation` wets the top and bottom faces at t = 0, holds the rigid motions by
+# a 3-2-1 support at the centre, and `advance_to(t)` diffuses to t, updates λs and finds the
+# new equilibrium from the last one; it returns a record (mean concentration, Newton
+# iterations, the parts' fibre-rotation curvatures). After each time the loop below also
+# measures the frame's rates and the helix, and draws the ribbon at the snapshot times and
+# at the last one: `gather_deformed_grid` is collective (every rank sends its cells to
+# rank 0), `render_snapshot` draws on rank 0 only.
+
+times = [t for t in [5.0, 10.0, 20.0, 40.0, 60.0, 120.0, 240.0] if t < UNTIL] + [UNTIL]  # s
+snapshot_times = {20.0, 60.0, times[-1]}
 ribbon = SequentialActuation(plate, parts)
-times = [5.0, 10.0, 20.0, 40.0, 60.0, 120.0, 240.0, 600.0]
-snapshot_times = {20.0, 60.0, 600.0}
 rows = []
 
 for t in times:
     start = time.perf_counter()
     record = ribbon.advance_to(t)
-    twist, bending, in_plane = parts["ribbon"].rates(ribbon.solid.u)
+    twist, bending, in_plane = parts["ribbon"].rates(ribbon.solid.u)  # 1/mm
     helix = parts["ribbon"].helix(ribbon.solid.u)
     rows.append([t, twist, bending, in_plane, helix.stretch, helix.radius, helix.pitch,
                  helix.angle])
@@ -75,17 +112,19 @@ for t in times:
     if t in snapshot_times:
         grid = gather_deformed_grid(ribbon.solid.u)
         if rank0:
-            render_snapshot(out / f"snapshot_t{t:05.0f}s.png", grid, f"helix ribbon, t = {t:g} s")
+            render_snapshot(OUT / f"snapshot_t{t:05.0f}s.png", grid, f"helix ribbon, t = {t:g} s")
 
-# Results: the helix through time, and the fibre-rotation curvature as for the other scenes.
+# ## Results
+#
+# The helix through time (`write_csv`: every rank holds the same rows, rank 0 of the
+# communicator writes), and the fibre-rotation curvature as for the other sequential demos
+# (`write_actuation`, without a 1D model: the stripes are oblique).
 
-header = ("time_s,twist_per_mm,bending_per_mm,in_plane_curvature_per_mm,axial_stretch,"
-          "helix_radius_mm,helix_pitch_mm,helix_angle_deg")
+header = ["time_s", "twist_per_mm", "bending_per_mm", "in_plane_curvature_per_mm",
+          "axial_stretch", "helix_radius_mm", "helix_pitch_mm", "helix_angle_deg"]
+write_csv(OUT / "helix.csv", header, rows, comm=MPI.COMM_WORLD)
+write_actuation(OUT, ribbon.records, title="Helix ribbon: fibre-rotation curvature")
 if rank0:
-    atomic.write_text(out / "helix.csv", "\n".join(
-        [header, *(",".join(f"{v:.8g}" for v in row) for row in rows)]) + "\n")
-write_actuation(out, ribbon.records, title="Helix ribbon: fibre-rotation curvature")
-if rank0:
-    print(f"wrote {out / 'helix.csv'}, {out / 'actuation.csv'}, {out / 'curvature.png'} "
+    print(f"wrote {OUT / 'helix.csv'}, {OUT / 'actuation.csv'}, {OUT / 'curvature.png'} "
           "and snapshots")
 ribbon.destroy()

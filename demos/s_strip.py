@@ -1,20 +1,48 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+# ---
+
 # # Sequential "S" strip (second paper, Fig. 7A)
 #
-# A PPGDMA strip carries PEGDA on the bottom of its left half (51 µm) and on the top of its
-# right half (102 µm) (`geometries/s-strip.toml`, which documents every choice). In water the
-# thin half curls one way within about a minute, the thick half the other way over several
-# minutes: an S that forms in sequence. Water diffuses in dolfinx into the PEGDA cells
-# (one-way coupling), its concentration sets the eigenstretch λs = (1 + ΩC)^(1/3), and the
-# elastic strip (ν = 0.49, large rotations) is solved at each output time.
+# A 20 × 2 mm PPGDMA strip, 0.635 mm thick, carries PEGDA on the bottom of its left half
+# (51 µm) and on the top of its right half (102 µm) (`geometries/s-strip.toml`, which
+# documents every choice). PEGDA takes up water and swells; PPGDMA does not. Put into water,
+# each half curls away from its PEGDA: the thin half one way within about a minute, the
+# thick half the other way over several minutes, so the strip forms an S in sequence.
 #
-# Run with `env/run python3 demos/s_strip.py [--size MM] [--out DIR]` (about 10 min at the
-# default 0.5 mm grid on 2 cores; `--size 1` for a quick look). Writes `actuation.csv`
-# (time, curvature of each half, PEGDA mean concentration), `curvature.png` (FEM against the
-# 1D model of Eq. 9 for each half) and snapshots.
+# This demo shows how hydrofold models that in three steps, each a class you can use on
+# its own:
+#
+# - water diffuses into the PEGDA cells (dolfinx, implicit Euler; the concentration C in
+#   mol/L does not depend on the deformation: one-way coupling);
+# - C sets the PEGDA's swelling eigenstretch λs = (1 + ΩC)^(1/3) (Table 1: Ω = 0.18 L/mol);
+# - the elastic strip (neo-Hookean PEGDA, E1 = 27 MPa, and PPGDMA, E2 = 10 MPa, both
+#   ν = 0.49; large rotations) is brought to equilibrium at each output time.
+#
+# Units throughout: mm, MPa, s, mol/L.
+#
+# ## Running it
+#
+# `env/run python3 demos/s_strip.py`, on two ranks `env/run mpirun -n 2 python3
+# demos/s_strip.py`, or as a notebook (jupytext). About 10 min at the default 0.5 mm grid on
+# 2 cores. Options are environment variables, so the script also runs unchanged in a
+# notebook or under `mpirun`:
+#
+# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.5;
+#   `1` gives the same curvatures to 1 % (benchmarks/RESULTS.md), `2` is a smoke run;
+# - `HYDROFOLD_DEMO_UNTIL`: last time in water (s), default 600;
+# - `HYDROFOLD_DEMO_OUT`: output folder, default `results/s-strip`.
+#
+# It writes `actuation.csv` (time, curvature of each half, PEGDA mean concentration),
+# `curvature.png` (FEM against the 1D model of Eq. 9 for each half) and
+# `snapshot_t<time>s.png` pictures of the deformed strip.
 
 # +
-import argparse
-import dataclasses
+import os
 from pathlib import Path
 
 from mpi4py import MPI
@@ -27,36 +55,68 @@ from hydrofold.mesh import mesh_plate
 
 # -
 
-parser = argparse.ArgumentParser(description=__doc__)
-parser.add_argument("--size", type=float, default=0.5, help="in-plane element size, mm")
-parser.add_argument("--out", default="results/s-strip")
-args = parser.parse_args()
-out = Path(args.out)
+SIZE = float(os.environ.get("HYDROFOLD_DEMO_SIZE", "0.5"))  # mm
+UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
+OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/s-strip"))
 rank0 = MPI.COMM_WORLD.rank == 0
 
-# The geometry file is the whole description; only the element size is overridden here.
+# ## The strip
+#
+# The geometry file is the whole description: outline, the three layers of the stack
+# (bottom 51 µm, middle 482 µm, top 102 µm, all PPGDMA) and two regions that turn the bottom
+# layer of the left half and the top layer of the right half into PEGDA.
+# `load_geometry("s-strip", size=SIZE)` finds the file by name in `geometries/` and
+# replaces only its in-plane element size. `mesh_plate` meshes it with gmsh on rank 0 and
+# distributes it: a dolfinx mesh of hexahedra (a structured grid here), cell tags per layer
+# and region, and `plate.materials`, which maps each material name to its cell tags.
 
-geometry = load_geometry(Path(__file__).parents[1] / "geometries" / "s-strip.toml")
-geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(geometry.mesh, size=args.size))
+geometry = load_geometry("s-strip", size=SIZE)
 plate = mesh_plate(geometry)
 
-# Each half's curvature: the change of the thickness fibres' rotation along its centre line,
-# away from the 1 mm next to the middle where the two stacks meet and 0.5 mm from the ends.
+# ## What is measured
+#
+# A `Part` is a straight band of the reference plate (points in mm). Its curvature is the
+# change of the thickness fibres' rotation from one end to the other per unit reference
+# length (1/mm), each fibre fitted on the nodes of a section ±`spacing` mm wide
+# (`hydrofold.bilayer.measure`). Each half is measured along its centre line, away from the
+# 1 mm next to the middle where the two stacks meet and 0.5 mm from the ends. The sections
+# are 0.5 mm apart; on a grid coarser than 1 mm they are made half an element apart, so that
+# each still holds two rows of nodes.
 
-parts = {"thin half": Part((-9.5, 0.0), (-1.0, 0.0), half_width=1.0),
-         "thick half": Part((1.0, 0.0), (9.5, 0.0), half_width=1.0)}
-analytic = {"thin half": (0.051, 0.584), "thick half": (0.102, 0.533)}  # h1, h2 (mm)
+spacing = max(0.5, SIZE / 2)  # mm
+parts = {"thin half": Part((-9.5, 0.0), (-1.0, 0.0), half_width=1.0, spacing=spacing),
+         "thick half": Part((1.0, 0.0), (9.5, 0.0), half_width=1.0, spacing=spacing)}
+
+# ## Water uptake and the strip through time
+#
+# `SequentialActuation` puts the plate into water at t = 0: both the top and the bottom face
+# are wet (C = C0 = 4.2 mol/L on the PEGDA facets there; no flux elsewhere, and the PPGDMA
+# takes no water), and the rigid motions are removed by a 3-2-1 support at the centre. Its
+# `advance_to(t)` diffuses to time t, then moves λs from its last field to the new one by
+# continuation (Newton from the previous equilibrium: the strip has no inertia, it is
+# quasi-static in t) and records each part's curvature. `run_with_snapshots` does that for
+# every output time, prints a line per time and draws the deformed strip at the snapshot
+# times (pyvista, off-screen).
+#
+# The output times are graded, since the uptake is fast at first; the run stops at `UNTIL`.
+# The last state is always drawn.
+
+times = [t for t in [2.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0]
+         if t < UNTIL] + [UNTIL]  # s
+snapshot_times = {20.0, 60.0, 240.0, times[-1]}
 strip = SequentialActuation(plate, parts)
-times = [2.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0, 600.0]
-snapshot_times = {20.0, 60.0, 240.0, 600.0}
+strip.run_with_snapshots(times, OUT, "S strip", snapshot_times)
 
-strip.run_with_snapshots(times, out, "S strip", snapshot_times)
+# ## Results
+#
+# `write_actuation` writes the CSV and plots each half's curvature against time, each
+# normalised by its last value, next to the 1D model of Eq. 9 for a strip with that half's
+# stack (`curvature(t, h1, h2)`: PEGDA h1 on PPGDMA h2, in mm). The signs differ in the
+# CSV: the halves bend to opposite sides. `destroy` frees the PETSc solvers.
 
-# Results: a CSV and the curvature of each half against time next to the 1D model (Eq. 9)
-# of a strip with that half's stack. The signs differ: the halves bend to opposite sides.
-
+analytic = {"thin half": (0.051, 0.584), "thick half": (0.102, 0.533)}  # h1, h2 (mm)
 models = {name: (lambda t, h=h: curvature(t, *h)) for name, h in analytic.items()}
-write_actuation(out, strip.records, models, "S strip: the thin half first")
+write_actuation(OUT, strip.records, models, "S strip: the thin half first")
 if rank0:
-    print(f"wrote {out / 'actuation.csv'}, {out / 'curvature.png'} and snapshots")
+    print(f"wrote {OUT / 'actuation.csv'}, {OUT / 'curvature.png'} and snapshots")
 strip.destroy()

@@ -1,13 +1,42 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+# ---
+
 # # Square hydrogel bilayer with rolled edges (first paper, FIG. 2)
 #
-# A 10 × 10 × 0.2 mm bilayer (gel below, inert film above) with a stiff rim along its
-# outline. Lowering the solvent chemical potential mu deswells the gel; the rims keep the
-# plate nearly flat until it buckles and folds along a diagonal.
+# A 10 × 10 × 0.2 mm bilayer, a swelling gel below and an inert film above, with a stiff
+# rim (the rolled edge) along its outline. The solvent's chemical potential μ (divided by
+# kT) sets how much the gel swells: lowering it from μ0 = −0.01, the stress-free swollen
+# state, deswells the gel, and the film above resists, so the bilayer wants to bend. The
+# rims keep the plate nearly flat until it buckles, at a simple bifurcation, and folds
+# along a diagonal.
 #
-# Run with `env/run python3 demos/square.py` (or `env/run mpirun -n 2 python3 demos/square.py`).
-# Everything here is also `hydrofold run square`; the script shows the Python API.
+# Everything here is also `hydrofold run square`; the script shows the Python API. Units:
+# mm, MPa, mJ, μ in kT.
+#
+# ## Running it
+#
+# `env/run python3 demos/square.py`, on two ranks `env/run mpirun -n 2 python3
+# demos/square.py`, or as a notebook (jupytext). About 90 s at the scene's 0.5 mm grid.
+# Options are environment variables:
+#
+# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.5;
+#   1 is the coarsest that still resolves the 0.5 mm rims;
+# - `HYDROFOLD_DEMO_MU_END`: where the path stops, default the scene's −0.0112 (past the
+#   first bifurcation at about −0.0104); −0.0102 is a smoke run before it;
+# - `HYDROFOLD_DEMO_OUT`: output folder, default `results/demo-square`.
+#
+# It writes what `hydrofold run` writes: `path.csv`, `critical.json`, `tracked.png`
+# (FIG. 2(c)), `run.json`, `status.json`, VTX series for ParaView and snapshots.
 
 # +
+import dataclasses
+import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -18,29 +47,59 @@ from hydrofold.scene import load_scene
 
 # -
 
-# The scene file holds geometry, materials, loading path, support and outputs
-# (see docs/scenes.md); the defaults are the paper's parameters.
+size = os.environ.get("HYDROFOLD_DEMO_SIZE")
+SIZE = float(size) if size else None  # mm; None: the geometry file's
+mu_end = os.environ.get("HYDROFOLD_DEMO_MU_END")
+MU_END = float(mu_end) if mu_end else None  # kT; None: the scene's
+OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/demo-square"))
+
+# ## The scene
+#
+# A scene file holds the geometry, the materials, the loading path, the support and the
+# outputs (docs/scenes.md); `load_scene("square")` finds `scenes/square.toml`, reads its
+# geometry file and checks both. The materials default to the first paper's parameters.
+# A `Scene` is a frozen dataclass, so a variant is a `dataclasses.replace` of it: here the
+# element size of its geometry and the end of its path in μ.
 
 scene = load_scene("square")
-print(f"{scene.name}: mu {scene.settings.loading.mu_start} -> {scene.settings.loading.mu_end}")
+if SIZE is not None:
+    mesh = dataclasses.replace(scene.geometry.mesh, size=SIZE)
+    scene = dataclasses.replace(scene, geometry=dataclasses.replace(scene.geometry, mesh=mesh))
+if MU_END is not None:
+    loading = dataclasses.replace(scene.settings.loading, mu_end=MU_END)
+    scene = dataclasses.replace(scene, settings=dataclasses.replace(scene.settings,
+                                                                    loading=loading))
+loading = scene.settings.loading
+if MPI.COMM_WORLD.rank == 0:
+    print(f"{scene.name}: mu {loading.mu_start} -> {loading.mu_end}, "
+          f"{scene.geometry.mesh.size} mm grid")
 
-# Run the continuation: the inertia of the tangent is checked at every state; when it
-# changes, mu_c is bisected, the critical mode is computed and the solution is switched
-# onto the stable branch.
+# ## The continuation
+#
+# `run_scene` meshes the plate, sets up the total energy (gel, film and rims) and a 3-2-1
+# support at the centre, and follows the equilibrium path in μ with adaptive steps. At
+# every state it checks the inertia of the tangent stiffness (how many negative
+# eigenvalues); when the count changes, μ_c is bisected, the critical mode is computed and
+# the solution is switched onto the stable branch (a descent along the mode). It writes
+# into `OUT` atomically (a `.partial` folder renamed when done) and returns the status.
 
-out = Path("results/demo-square")
-status = run_scene(scene, out)
+status = run_scene(scene, OUT)
 
-# The path and the critical points are plain files.
+# ## Results
+#
+# The path and the critical points are plain files: `critical.json` lists each critical
+# point (μ_c, kind, multiplicity, whether the switch succeeded), `path.csv` has one row per
+# state with the tracked corner's displacement (mm).
 
 if MPI.COMM_WORLD.rank == 0:
-    import json
-
     print("status:", status["state"])
-    for point in json.loads((out / "critical.json").read_text()):
+    critical = json.loads((OUT / "critical.json").read_text())
+    for point in critical:
         print(f"critical point at mu = {point['mu_c']:.7f}: {point['kind']}, "
               f"multiplicity {point['multiplicity']}, switched: {point['switched']}")
-    data = np.genfromtxt(out / "path.csv", delimiter=",", names=True, dtype=None,
+    if not critical:
+        print("no critical point on this path")
+    data = np.genfromtxt(OUT / "path.csv", delimiter=",", names=True, dtype=None,
                          encoding="utf-8")
     print("corner u_z (mm) at the last state:", data["corner_uz_mm"][-1])
-    print(f"plot of FIG. 2(c): {out / 'tracked.png'}; ParaView: {out / 'displacement.bp'}")
+    print(f"plot of FIG. 2(c): {OUT / 'tracked.png'}; ParaView: {OUT / 'displacement.bp'}")

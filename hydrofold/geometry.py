@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrofold.config import choice, from_table, load_toml, positive
+from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
 
 RIM_TAG = 100
 REGION_TAG = 1000
@@ -547,6 +547,26 @@ def side_distances(geometry: PlateGeometry) -> dict[str, Callable[[np.ndarray], 
     return faces
 
 
-def load_geometry(path: str | Path) -> PlateGeometry:
-    """Read a ``geometries/*.toml`` file (keys: the fields of :class:`PlateGeometry`)."""
-    return from_table(PlateGeometry, load_toml(path), str(path))
+#: The source tree's geometry files, where :func:`load_geometry` looks a name up.
+GEOMETRIES = Path(__file__).resolve().parent.parent / "geometries"
+
+
+def load_geometry(name_or_path: str | Path, size: float | None = None) -> PlateGeometry:
+    """Read a geometry file (keys: the fields of :class:`PlateGeometry`): a path, or a name
+    such as ``"s-strip"`` (no ``.toml``, no folder), looked up in the source tree's
+    ``geometries/`` (:data:`GEOMETRIES`). ``size`` (mm), if given, replaces the file's
+    in-plane element size ``mesh.size`` (everything else stays; an unset ``rim_size``
+    follows it)."""
+    path = Path(name_or_path)
+    if path.suffix != ".toml" and len(path.parts) == 1:
+        path = GEOMETRIES / f"{path.name}.toml"
+        if not path.is_file():
+            available = ", ".join(sorted(p.stem for p in GEOMETRIES.glob("*.toml")))
+            raise ConfigError(f"no geometry named {str(name_or_path)!r} in {GEOMETRIES}; "
+                              f"available: {available}")
+    geometry = from_table(PlateGeometry, load_toml(path), str(path))
+    if size is None:
+        return geometry
+    if not size > 0:
+        raise ValueError(f"size must be > 0 (mm), got {size}")
+    return replace(geometry, mesh=replace(geometry.mesh, size=size))

@@ -7,8 +7,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -24,6 +22,8 @@ from hydrofold.bilayer.analytic import (
     final_curvature,
 )
 from hydrofold.io import atomic
+from hydrofold.io.plots import figure, save_figure
+from hydrofold.io.tables import write_csv
 
 #: The strips of Fig. 3A/3B: PEGDA thicknesses (mm) on a 0.635 mm total, 20 × 5 mm.
 FIG3_PEGDA = (0.025, 0.038, 0.051, 0.076, 0.102)
@@ -38,13 +38,8 @@ HYDROGEL = TABLE1.replace(E1=0.2)
 
 
 def _figure(width: float = 8.0, height: float = 3.4, ncols: int = 2):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, ncols, figsize=(width, height), layout="constrained")
-    return plt, fig, axes
+    """A figure of ``ncols`` axes side by side, ``width`` × ``height`` inches."""
+    return figure(ncols=ncols, size=(width, height))
 
 
 def _curvature_map(fig, ax, X, Y, K) -> None:
@@ -59,21 +54,16 @@ def _curvature_map(fig, ax, X, Y, K) -> None:
     ax.clabel(lines, fmt="%g", fontsize=7)
 
 
-def _save(out: Path, name: str, fig, plt, header: list[str], rows) -> dict[str, Path]:
-    buffer = io.StringIO()
-    writer = csv.writer(buffer)
-    writer.writerow(header)
-    writer.writerows([[f"{v:.8g}" if isinstance(v, float) else v for v in row] for row in rows])
-    png, table = out / f"fig{name}.png", out / f"fig{name}.csv"
-    atomic.write_with(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
-    atomic.write_text(table, buffer.getvalue())
-    plt.close(fig)
+def _save(out: Path, name: str, fig, header: list[str], rows) -> dict[str, Path]:
+    """``fig<name>.png`` and ``fig<name>.csv`` (the plotted numbers) in ``out``."""
+    png = save_figure(out / f"fig{name}.png", fig)
+    table = write_csv(out / f"fig{name}.csv", header, rows)
     return {"png": png, "csv": table}
 
 
 def fig3ab(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     """3A: κ(t) for the five PEGDA thicknesses; 3B: t85 and final κ against h1."""
-    plt, fig, (ax_a, ax_b) = _figure()
+    fig, (ax_a, ax_b) = _figure()
     t = np.linspace(0.0, 300.0, 301)
     rows, summary = [], {}
     for h1 in FIG3_PEGDA:
@@ -99,13 +89,13 @@ def fig3ab(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     twin.plot(h * 1e3, final, "C3--")
     twin.set_ylabel("final curvature (1/mm)", color="C3")
     ax_b.set_title("Fig. 3B")
-    files = _save(out, "3ab", fig, plt, ["h1_mm", "t_s", "curvature_per_mm"], rows)
+    files = _save(out, "3ab", fig, ["h1_mm", "t_s", "curvature_per_mm"], rows)
     return {"files": files, "strips": summary}
 
 
 def fig3c(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     """3C: actuation (blocked) force of the 51 µm / 0.635 mm strip and of a hydrogel one."""
-    plt, fig, (ax, ax_ratio) = _figure()
+    fig, (ax, ax_ratio) = _figure()
     h1 = 0.051
     t = np.linspace(0.0, 300.0, 301)
     force = blocked_force(t, h1, TOTAL - h1, STRIP_LENGTH, STRIP_WIDTH, material)
@@ -121,7 +111,7 @@ def fig3c(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     ax_ratio.plot(t[1:], ratio)
     ax_ratio.set_xlabel("time (s)")
     ax_ratio.set_ylabel("PEGDA / hydrogel force")
-    files = _save(out, "3c", fig, plt, ["t_s", "pegda_force_N", "hydrogel_force_N"],
+    files = _save(out, "3c", fig, ["t_s", "pegda_force_N", "hydrogel_force_N"],
                   [[a, b, c] for a, b, c in zip(t, force, gel)])
     return {"files": files, "final_force_N": float(force[-1]),
             "final_hydrogel_force_N": float(gel[-1]), "final_ratio": float(ratio[-1])}
@@ -129,7 +119,7 @@ def fig3c(out: Path, material: BilayerMaterial = TABLE1) -> dict:
 
 def fig3d(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     """3D: 51 µm PEGDA on three PPGDMA thicknesses; relative curvature and t85."""
-    plt, fig, (ax, ax_rel) = _figure()
+    fig, (ax, ax_rel) = _figure()
     h1 = 0.051
     t = np.linspace(0.0, 300.0, 301)
     rows, t85 = [], {}
@@ -152,14 +142,14 @@ def fig3d(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     values = list(t85.values())
     spread = (max(values) - min(values)) / min(values)
     ax_rel.set_title(f"t85 {min(values):.1f}–{max(values):.1f} s ({spread:.1%} apart)")
-    files = _save(out, "3d", fig, plt, ["h2_mm", "t_s", "curvature_per_mm", "relative"], rows)
+    files = _save(out, "3d", fig, ["h2_mm", "t_s", "curvature_per_mm", "relative"], rows)
     return {"files": files, "t85_s": t85, "relative_spread": spread}
 
 
 def fig4(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     """4: t85 against h1 (any support; drawn for h2 = 0.635 − h1 and for h2 = 10 h1) and
     the final curvature over (h1, h2)."""
-    plt, fig, (ax_t, ax_k) = _figure(9.0, 3.6)
+    fig, (ax_t, ax_k) = _figure(9.0, 3.6)
     h1 = np.geomspace(0.01, 0.2, 40)
     for label, support in (("h2 = 0.635 mm − h1", lambda x: TOTAL - x),
                            ("h2 = 10 h1", lambda x: 10 * x)):
@@ -176,13 +166,13 @@ def fig4(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     ax_k.set_xlabel("PPGDMA thickness (mm)")
     ax_k.legend(loc="upper right", fontsize=7)
     rows = [[a, b, c] for a, b, c in zip(H1.ravel(), H2.ravel(), K.ravel())]
-    files = _save(out, "4", fig, plt, ["h1_mm", "h2_mm", "final_curvature_per_mm"], rows)
+    files = _save(out, "4", fig, ["h1_mm", "h2_mm", "final_curvature_per_mm"], rows)
     return {"files": files}
 
 
 def fig5(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     """5: total 0.635 mm: t85 against h1 and the final curvature over (h1, E2)."""
-    plt, fig, (ax_t, ax_k) = _figure(9.0, 3.6)
+    fig, (ax_t, ax_k) = _figure(9.0, 3.6)
     h1 = np.linspace(0.01, 0.2, 40)
     for E2 in (2.0, 10.0, 30.0):
         designed = material.replace(E2=E2)
@@ -198,7 +188,7 @@ def fig5(out: Path, material: BilayerMaterial = TABLE1) -> dict:
     ax_k.set_xscale("log")
     ax_k.set_xlabel("PPGDMA modulus E2 (MPa)")
     rows = [[a, b, c] for a, b, c in zip(H1.ravel(), E2.ravel(), K.ravel())]
-    files = _save(out, "5", fig, plt, ["h1_mm", "E2_MPa", "final_curvature_per_mm"], rows)
+    files = _save(out, "5", fig, ["h1_mm", "E2_MPa", "final_curvature_per_mm"], rows)
     return {"files": files}
 
 

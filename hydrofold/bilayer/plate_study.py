@@ -24,6 +24,7 @@ import numpy as np
 
 from hydrofold.bilayer.plate_records import BendingResult, PlateState
 from hydrofold.io import atomic
+from hydrofold.io.plots import figure, save_figure
 from hydrofold.scene import EigenstretchLoading
 from hydrofold.solver.settings import CriticalPoint
 
@@ -324,16 +325,12 @@ def _lower(energies: dict[str, float | None]) -> str:
 
 # -- figures ----------------------------------------------------------------------------------
 def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
 
     runs = comparison.runs()
     threshold = comparison.edge_threshold
     vmax = max(float(np.percentile(d, 99)) for _, d in maps.values())
-    fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs), 4.2), layout="constrained")
+    fig, axes = figure(ncols=len(runs), size=(4.2 * len(runs), 4.2))
     for ax, (run, result) in zip(axes, runs.items()):
         shapes, density = maps[run]
         collection = PolyCollection(shapes, array=density, cmap="viridis", clim=(0, vmax),
@@ -357,17 +354,11 @@ def _plot_maps(path, comparison: AxisComparison, maps: dict, polygon: np.ndarray
                  f"{100 * comparison.imposed_saving:.3f} %, released cylinders: "
                  f"{comparison.released_axis:g}° lower by {100 * comparison.released_saving:.4f} %"
                  " (x: edge effect)")
-    atomic.write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
-    plt.close(fig)
+    save_figure(path, fig)
 
 
 def _plot_curvatures(path, comparison: AxisComparison) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    fig, ax = figure()
     states = comparison.free.states
     s = np.array([st.stretch for st in states])
     k = np.array([st.curvatures for st in states])
@@ -379,5 +370,4 @@ def _plot_curvatures(path, comparison: AxisComparison) -> None:
     ax.set_ylabel("principal curvature at the centre (1/mm)")
     ax.set_title(f"{comparison.name}: sphere → cylinder (dotted: critical points)")
     ax.legend(fontsize=8)
-    atomic.write_with(path, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
-    plt.close(fig)
+    save_figure(path, fig)

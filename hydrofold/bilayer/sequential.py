@@ -25,7 +25,8 @@ from hydrofold.bilayer.analytic import TABLE1, BilayerMaterial
 from hydrofold.bilayer.diffusion import WaterUptake
 from hydrofold.bilayer.layers import ACTIVE, PAPER_NU, LayerMaterials
 from hydrofold.bilayer.measure import Part
-from hydrofold.io import atomic
+from hydrofold.io.plots import figure, save_figure
+from hydrofold.io.tables import write_csv
 from hydrofold.loads import StretchBlend
 from hydrofold.mesh import PlateMesh
 from hydrofold.model import SwellingSolid, rigid_support
@@ -148,22 +149,16 @@ def write_actuation(out: Path, records: list[ActuationRecord],
                     title: str = "") -> None:
     """``actuation.csv`` (time, each part's curvature, PEGDA mean concentration) and
     ``curvature.png`` (each part's |κ| over its last value against time; dashed, the given
-    1D models κ(t) of a part's stack, e.g. Eq. 9); rank 0 writes."""
+    1D models κ(t) of a part's stack, e.g. Eq. 9); rank 0 writes (call on every rank)."""
     if MPI.COMM_WORLD.rank != 0 or not records:
         return
     names = list(records[0].curvatures)
-    header = ",".join(["time_s", *(f"{n.replace(' ', '_')}_curvature_per_mm" for n in names),
-                       "mean_concentration_mol_per_L"])
+    header = ["time_s", *(f"{n.replace(' ', '_')}_curvature_per_mm" for n in names),
+              "mean_concentration_mol_per_L"]
     rows = [[r.time, *r.curvatures.values(), r.mean_concentration] for r in records]
-    atomic.write_text(out / "actuation.csv", "\n".join(
-        [header, *(",".join(f"{v:.8g}" for v in row) for row in rows)]) + "\n")
+    write_csv(out / "actuation.csv", header, rows)
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    fig, ax = figure()
     data = np.array(rows)
     t_fine = np.linspace(0.0, data[-1, 0], 300)
     for k, name in enumerate(names):
@@ -177,5 +172,4 @@ def write_actuation(out: Path, records: list[ActuationRecord],
     ax.set_ylabel("|κ| / |κ(last time)|")
     ax.set_title(title)
     ax.legend(fontsize=7)
-    atomic.write_with(out / "curvature.png", lambda tmp: fig.savefig(tmp, format="png", dpi=150))
-    plt.close(fig)
+    save_figure(out / "curvature.png", fig)
