@@ -24,9 +24,7 @@ only ever holds a finished run (complete, or failed with its status and converge
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
 import json
 import platform
 import shutil
@@ -45,6 +43,7 @@ from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import gather_deformed_grid, plot_tracked, render_snapshot
+from hydrofold.io.tables import write_csv
 from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, nearest_node
@@ -217,7 +216,7 @@ class _Outputs:
         if self.measured:
             header = [self.load_name, *measure_columns(self.measures), *self.extra]
             rows = [[r.load, *values] for r, values in zip(self.records, self.measured)]
-            _write_csv(self.partial / "measures.csv", header, rows)
+            write_csv(self.partial / "measures.csv", header, rows, float_format=".10g")
 
     def write_critical(self) -> None:
         rows = []
@@ -390,17 +389,7 @@ def _write_path(path: Path, records: list[StepRecord], tracked: dict, load_name:
              f"{r.energy:.12g}", *(f"{v:.9g}" for n in names for v in tracked[n][i]),
              r.negative_eigenvalues, f"{r.lowest_eigenvalue:.6g}"]
             for i, r in enumerate(records)]
-    _write_csv(path, header, rows)
-
-
-def _write_csv(path: Path, header: list[str], rows: list[list]) -> None:
-    """A CSV file of ``rows`` under ``header``, atomically (numbers in full precision)."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer)
-    writer.writerow(header)
-    for row in rows:
-        writer.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row])
-    atomic.write_text(path, buffer.getvalue())
+    write_csv(path, header, rows, float_format=".10g")
 
 
 def _write_json(path: Path, data, comm) -> None:
