@@ -40,6 +40,38 @@ def _graded_strip(step: float = 4.0) -> PlateGeometry:
                          layers=slabs, regions=regions, mesh=MeshSize(size=1.0, structured=True))
 
 
+# Mesh study of the next test's run (2026-12-16): the same strip, parts and times with the
+# in-plane size, the hexahedra through every slab (Layer cells) and the diffusion steps
+# varied, `env/run python3 .scratch/s5/study/mesh_study.py leaf SIZE CELLS [STEPS]` (a
+# throwaway copy of the test, not in the repository). Progress κ(10 s)/κ(3000 s),
+# wall time on one rank unless said, on the 2-core machine shared with other jobs:
+#   size (mm) × hexahedra per slab, diffusion steps    25 µm   51 µm   102 µm   wall
+#   1.0 × 1, 40 (this test)                             0.7168  0.4208  0.2734    25 s
+#   1.0 × 2, 40                                         0.7220  0.4215  0.2755    56 s
+#   1.0 × 4, 40                                         0.7226  0.4208  0.2753   102 s
+#   1.0 × 4, 160                                        0.7264  0.4222  0.2762   112 s
+#   0.5 × 1, 40                                         0.7158  0.4162  0.2674   100 s
+#   0.5 × 2, 40                                         0.7207  0.4178  0.2701   217 s
+#   0.25 × 1, 40                                        0.7146  0.4131  0.2648   675 s
+#   converged (below)                                   0.7246  0.4121  0.2656
+#     its uncertainty U                                 0.0086  0.0094  0.0070
+#   Eq. 9                                               0.7716  0.4233  0.2382
+# Converged: the 0.5 × 2 run plus what each refinement has left, by Richardson with order
+# 1 (the observed in-plane orders are -0.3 to 1.2: not yet asymptotic): in-plane from the
+# 0.5/0.25 pair at one hexahedron (the 1 → 0.5 change is the same within 0.001 at two),
+# through the thickness from 2 → 4 hexahedra, in time from 40 → 160 implicit Euler steps;
+# the corrections are taken to add, U is the sum of their sizes. The tolerances, rounded
+# up to 0.005:
+#   discretisation of this mesh, |coarse − converged| + U:  0.020   0.020   0.015
+#   modelling gap, |converged − Eq. 9| + U:                  0.060   0.025   0.035
+# The gap is what the 1D model leaves out (the strip's free ends and width with ν = 0.49,
+# finite strain); not separated further. A change of the material (TABLE1) or of the
+# diffusion/elasticity redoes the study.
+MESH_STUDY = {  # PEGDA thickness: (converged progress, discretisation, modelling gap)
+    0.025: (0.7246, 0.020, 0.060), 0.051: (0.4121, 0.020, 0.025),
+    0.102: (0.2656, 0.015, 0.035)}
+
+
 def test_thin_end_curls_first_and_the_thick_end_furthest():
     plate = mesh_plate(_graded_strip())
     parts = {h: Part((4.0 * k - 5.5, 0.0), (4.0 * k - 2.5, 0.0), 0.5)
@@ -56,12 +88,14 @@ def test_thin_end_curls_first_and_the_thick_end_furthest():
     assert bending[0] < bending[1] < bending[2]
     # At 10 s the thin end also leads in curvature itself: it curls first.
     assert early[STEPS[0]] > early[STEPS[1]] > early[STEPS[2]]
-    # Each step follows the 1D model (Eq. 9) of its own stack: 0.772, 0.423, 0.238 of the
-    # final curvature at 10 s. Measured on this coarse mesh (1 mm grid, one hexahedron per
-    # slab): 0.717, 0.421, 0.273 (2026-12-14); the S strip's criterion, 0.06.
+    # Each step against the converged FEM of this run, to this mesh's discretisation error,
+    # and the converged FEM against the 1D model (Eq. 9) of the step's own stack, to the
+    # modelling gap (see MESH_STUDY).
     for h, measured in zip(STEPS, progress):
+        converged, discretisation, gap = MESH_STUDY[h]
+        assert measured == pytest.approx(converged, abs=discretisation)
         model = curvature(10.0, h, TOTAL - h) / curvature(3000.0, h, TOTAL - h)
-        assert measured == pytest.approx(model, abs=0.06)
+        assert model == pytest.approx(converged, abs=gap)
     strip.destroy()
 
 

@@ -47,6 +47,40 @@ def test_section_rotation_of_a_rigid_rotation():
     strip.destroy()
 
 
+# Mesh study of the next test's run (2026-12-16): the same strip, parts and times with the
+# in-plane size, the hexahedra through every layer (Layer cells) and the diffusion steps
+# varied, `env/run python3 .scratch/s5/study/mesh_study.py seq SIZE CELLS [STEPS]` (a
+# throwaway copy of the test, not in the repository). Progress κ(30 s)/κ(3000 s),
+# wall time on one rank unless said, on the 2-core machine shared with other jobs:
+#   size (mm) × hexahedra per layer, diffusion steps    thin    thick    wall
+#   1.0 × 1, 40 (this test)                             0.6515  0.4366     9 s
+#   1.0 × 2, 40                                         0.6479  0.4295    17 s
+#   1.0 × 4, 40                                         0.6492  0.4268    29 s
+#   1.0 × 4, 160                                        0.6516  0.4281    69 s
+#   0.5 × 1, 40                                         0.6416  0.4350    39 s
+#   0.5 × 2, 40                                         0.6460  0.4125   100 s
+#   0.5 × 4, 40                                         0.6489  0.4115   338 s (2 ranks)
+#   0.25 × 1, 40                                        0.6402  0.4337   134 s
+#   0.25 × 2, 40                                        0.6451  0.4094   339 s
+#   converged (below)                                   0.6534  0.4061
+#     its uncertainty U                                 0.0100  0.0068
+#   Eq. 9                                               0.6880  0.3936
+# One hexahedron through the 102 µm PEGDA hides the in-plane error of the thick half
+# (1 → 0.25 mm: -0.003 at one hexahedron, -0.020 at two). Converged: the 0.25 × 2 run
+# plus what each refinement has left, by Richardson with order 1 (the observed in-plane
+# orders at two hexahedra are 1.1 and 2.5): in-plane from the 0.5/0.25 pair, through the
+# thickness from 2 → 4 hexahedra at 0.5, in time from 40 → 160 implicit Euler steps; the
+# corrections are taken to add, U is the sum of their sizes. The tolerances, rounded up
+# to 0.005:
+#   discretisation of this mesh, |coarse − converged| + U:  0.015   0.040
+#   modelling gap, |converged − Eq. 9| + U:                  0.045   0.020
+# The gap is what the 1D model leaves out (free ends, the halves' junction, the strip's
+# width with ν = 0.49, finite strain); not separated further. A change of the material
+# (TABLE1) or of the diffusion/elasticity redoes the study.
+MESH_STUDY = {"thin": (0.6534, 0.015, 0.045),  # (converged progress, discretisation, gap)
+              "thick": (0.4061, 0.040, 0.020)}
+
+
 def test_thin_half_bends_first_and_the_halves_bend_apart():
     plate = mesh_plate(_two_halves(), MPI.COMM_WORLD)
     strip = SequentialActuation(plate, {"thin": Part((-3.5, 0.0), (-0.5, 0.0), 0.5),
@@ -57,13 +91,15 @@ def test_thin_half_bends_first_and_the_halves_bend_apart():
     assert early["thin"] * early["thick"] < 0 and final["thin"] * final["thick"] < 0
     progress = {k: early[k] / final[k] for k in early}
     assert 0 < progress["thick"] < progress["thin"] < 1
-    # Against the 1D model (Eq. 9) of each half's stack: 0.688 and 0.394 of the final
-    # curvature at 30 s. Measured on this coarse mesh (1 mm grid, 1 hexahedron per layer):
-    # 0.650 and 0.435 (2026-12-14).
+    # Each half against the converged FEM of this run, to this mesh's discretisation error,
+    # and the converged FEM against the 1D model (Eq. 9) of the half's stack, to the
+    # modelling gap (see MESH_STUDY).
     model = {"thin": curvature(30.0, 0.051, 0.584) / curvature(3000.0, 0.051, 0.584),
              "thick": curvature(30.0, 0.102, 0.533) / curvature(3000.0, 0.102, 0.533)}
     for half in ("thin", "thick"):
-        assert progress[half] == pytest.approx(model[half], abs=0.06)
+        converged, discretisation, gap = MESH_STUDY[half]
+        assert progress[half] == pytest.approx(converged, abs=discretisation)
+        assert model[half] == pytest.approx(converged, abs=gap)
     strip.destroy()
 
 
