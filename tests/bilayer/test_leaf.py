@@ -42,8 +42,8 @@ def _graded_strip(step: float = 4.0) -> PlateGeometry:
 
 # Mesh study of the next test's run (2026-12-16): the same strip, parts and times with the
 # in-plane size, the hexahedra through every slab (Layer cells) and the diffusion steps
-# varied, `env/run python3 benchmarks/sequential_mesh_study.py leaf SIZE CELLS [STEPS]` (a
-# throwaway copy of the test, not in the repository). Progress κ(10 s)/κ(3000 s),
+# varied, `env/run python3 benchmarks/sequential_mesh_study.py leaf SIZE CELLS [STEPS]`;
+# results in benchmarks/results/sequential_mesh_study.jsonl. Progress κ(10 s)/κ(3000 s),
 # wall time on one rank unless said, on the 2-core machine shared with other jobs:
 #   size (mm) × hexahedra per slab, diffusion steps    25 µm   51 µm   102 µm   wall
 #   1.0 × 1, 40 (this test)                             0.7168  0.4208  0.2734    25 s

@@ -49,8 +49,8 @@ def test_section_rotation_of_a_rigid_rotation():
 
 # Mesh study of the next test's run (2026-12-16): the same strip, parts and times with the
 # in-plane size, the hexahedra through every layer (Layer cells) and the diffusion steps
-# varied, `env/run python3 benchmarks/sequential_mesh_study.py seq SIZE CELLS [STEPS]` (a
-# throwaway copy of the test, not in the repository). Progress κ(30 s)/κ(3000 s),
+# varied, `env/run python3 benchmarks/sequential_mesh_study.py seq SIZE CELLS [STEPS]`;
+# results in benchmarks/results/sequential_mesh_study.jsonl. Progress κ(30 s)/κ(3000 s),
 # wall time on one rank unless said, on the 2-core machine shared with other jobs:
 #   size (mm) × hexahedra per layer, diffusion steps    thin    thick    wall
 #   1.0 × 1, 40 (this test)                             0.6515  0.4366     9 s
