@@ -205,9 +205,7 @@ class Continuation:
         again (Newton from a converged state sits at the round-off floor of its residual,
         where a relative tolerance cannot be met)."""
         self.result = PathResult()
-        if self._previous is not None:
-            self._previous[1].destroy()
-            self._previous = None
+        self._forget_previous()
         try:
             self._follow(start_converged)
         except _StepFailed as failed:
@@ -261,7 +259,7 @@ class Continuation:
             if s.check_stability and new_inertia.negative != inertia.negative:
                 load, inertia = self._critical_point(step, load, x_old, direction, load_try,
                                                      inertia, new_inertia)
-                self._previous = None  # no secant across a critical point
+                self._forget_previous()  # no secant across a critical point
             else:
                 self._remember_from(load, x_old)
                 self._accept(self._record(step, load_try, load_try - load, result,
@@ -277,9 +275,14 @@ class Continuation:
         """The secant's earlier state becomes (load, x), the state a step started from."""
         if self.settings.predictor != "secant":
             return
+        self._forget_previous()
+        self._previous = (load, x.copy())
+
+    def _forget_previous(self) -> None:
+        """Drop the secant's earlier state."""
         if self._previous is not None:
             self._previous[1].destroy()
-        self._previous = (load, x.copy())
+            self._previous = None
 
     def _accept(self, record: StepRecord) -> None:
         self.records.append(record)
@@ -427,7 +430,5 @@ class Continuation:
         return outcome
 
     def destroy(self) -> None:
-        if self._previous is not None:
-            self._previous[1].destroy()
-            self._previous = None
+        self._forget_previous()
         self.analysis.destroy()
