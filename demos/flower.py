@@ -24,10 +24,16 @@
 # `env/run python3 demos/flower.py`, on two ranks `env/run mpirun -n 2 python3
 # demos/flower.py`, or as a notebook (jupytext). Options are environment variables:
 #
-# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.8;
-#   `1.5` is a smoke run;
+# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.8
+#   (27 min on one rank, docs/bilayer.md); `1.5` gives the coarsest mesh gmsh makes of
+#   the petals (580 hexahedra), a smoke run of about 2.5 min to 1 s;
 # - `HYDROFOLD_DEMO_UNTIL`: last time in water (s), default 600;
 # - `HYDROFOLD_DEMO_OUT`: output folder, default `results/flower`.
+#
+# **On more than one rank the water uptake is wrong for now**: `WaterUptake`
+# (`hydrofold/bilayer/diffusion.py`) picks the dry dofs rank by rank, so some dofs on
+# the partition boundary are held at C = 0 by one rank and left free by the other
+# (tests/test_demos.py marks the 2-rank runs). Run it serially until that is fixed.
 #
 # It writes `actuation.csv` (time, curvature of one petal of each set, PEGDA mean
 # concentration), `curvature.png` (each set's curvature against time, with the 1D model of

@@ -32,9 +32,17 @@
 # demos/helix_ribbon.py`, or as a notebook (jupytext). Options are environment variables:
 #
 # - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default 0.5 (the geometry file's);
-#   `1` for a quick look, `2` is a smoke run;
+#   `1` is the coarsest the helix measure holds. Coarser is not faster: the first output
+#   time, the jump from the dry ribbon, costs hundreds of Newton iterations on any grid
+#   (about 20 min at 1 mm to 5 s on the 2-core machine, 2026-12-16; 41 min for the whole
+#   run at 0.5 mm, docs/bilayer.md);
 # - `HYDROFOLD_DEMO_UNTIL`: last time in water (s), default 600;
 # - `HYDROFOLD_DEMO_OUT`: output folder, default `results/helix-ribbon`.
+#
+# **On more than one rank the water uptake is wrong for now**: `WaterUptake`
+# (`hydrofold/bilayer/diffusion.py`) picks the dry dofs rank by rank, so some dofs on
+# the partition boundary are held at C = 0 by one rank and left free by the other
+# (tests/test_demos.py marks the 2-rank runs). Run it serially until that is fixed.
 #
 # It writes `helix.csv` (time, twist, bending, in-plane curvature, axial stretch, helix
 # radius, pitch and angle), `actuation.csv` and `curvature.png` (the fibre-rotation

@@ -1,0 +1,191 @@
+"""The demos run at their smallest sizes, serially and on two MPI ranks.
+
+As dolfinx's own demo test does, each demo runs as a subprocess of this (serial) pytest:
+``sys.executable demos/NAME.py``, then ``mpirun -n 2 sys.executable demos/NAME.py``, in a
+fresh temporary folder, with the environment variables of its smallest run (each demo's
+"Running it" section). A run passes when it exits with 0 and every file it promises exists
+and is not empty (a CSV: a header and at least one row); the 2-rank run must also give the
+serial run's numbers (:attr:`SmallestRun.same`), when both ran in this session.
+
+These tests are marked ``dolfinx`` but not ``mpi``: the MPI variant starts ``mpirun``
+itself, so the suite's own ``mpirun -n 2 pytest -m mpi`` must not collect it (every rank
+would start two more); under an MPI launcher they skip. Demos whose smallest run takes
+minutes (:attr:`SmallestRun.slow`) run only with ``HYDROFOLD_TEST_SLOW_DEMOS=1``.
+"""
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+DEMOS = Path(__file__).resolve().parents[1] / "demos"
+#: Longest a smallest run may take (s) before it counts as hung.
+TIMEOUT = 1800
+#: Serial against 2-rank numbers: the same equilibria, solved to Newton's rtol 1e-10, on
+#: another partition (round-off), as written (8 to 12 significant digits).
+RTOL, ATOL = 1e-5, 1e-9
+#: The 2-rank water uptake is wrong (measured 2026-12-16 on the S strip, 2 mm grid: C from
+#: −7.5 to 4.6 mol/L at 2 s, C0 = 4.2; serially −0.026 to 4.2): WaterUptake._dofs_outside
+#: picks the dry dofs (held at C = 0) from each rank's own cells, so 30 dofs at the
+#: partition boundary are held on one rank and free on the other. Strict: an unexpected
+#: pass says the bug is fixed and this mark must go.
+WATER_ON_TWO_RANKS = pytest.mark.xfail(
+    strict=True, reason="WaterUptake on 2 ranks: dry dofs chosen per rank (diffusion.py)")
+
+
+@dataclass(frozen=True)
+class SmallestRun:
+    """A demo's smallest run: its environment variables and the files it must write into
+    ``HYDROFOLD_DEMO_OUT`` (paths relative to it)."""
+
+    options: dict[str, str]
+    files: list[str]
+    #: CSV file → the columns the 2-rank run must reproduce (RTOL, ATOL).
+    same: dict[str, list[str]]
+    #: JSON files whose ``state`` must be ``complete`` (a run may fail and still exit 0).
+    complete: list[str] = field(default_factory=list)
+    #: Why even the smallest run is too slow for every test run (measured), or None.
+    slow: str | None = None
+    #: Marks of the 2-rank run (a known bug).
+    mpi_marks: tuple = ()
+
+
+SEQUENTIAL = ["time_s", "mean_concentration_mol_per_L"]
+SMALLEST = {
+    "square": SmallestRun(
+        {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_MU_END": "-0.0102"},
+        ["path.csv", "critical.json", "tracked.png", "run.json", "status.json"],
+        {"path.csv": ["mu", "energy_mJ", "corner_uz_mm"]},
+        complete=["status.json"]),
+    "s_strip": SmallestRun(
+        {"HYDROFOLD_DEMO_SIZE": "2", "HYDROFOLD_DEMO_UNTIL": "2"},
+        ["actuation.csv", "curvature.png", "snapshot_t00002s.png"],
+        {"actuation.csv": [*SEQUENTIAL, "thin_half_curvature_per_mm",
+                           "thick_half_curvature_per_mm"]},
+        mpi_marks=(WATER_ON_TWO_RANKS,)),
+    "leaf": SmallestRun(
+        {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "0.5"},
+        ["actuation.csv", "curvature.png", "snapshot_t00000s.png"],
+        {"actuation.csv": [*SEQUENTIAL, "25_um_(tip)_curvature_per_mm"]},
+        mpi_marks=(WATER_ON_TWO_RANKS,)),
+    "flower": SmallestRun(
+        {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1"},
+        ["actuation.csv", "curvature.png", "snapshot_t00001s.png"],
+        {"actuation.csv": [*SEQUENTIAL, "thin_petal_curvature_per_mm"]},
+        slow="150 s serially, 190 s on 2 ranks (1.5 mm, the coarsest mesh gmsh makes of the "
+             "petals: 580 hexahedra; one output time: 65 Newton iterations), 2026-12-16",
+        mpi_marks=(WATER_ON_TWO_RANKS,)),
+    "helix_ribbon": SmallestRun(
+        {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_UNTIL": "5"},
+        ["helix.csv", "actuation.csv", "curvature.png", "snapshot_t00005s.png"],
+        {"helix.csv": ["time_s", "twist_per_mm", "bending_per_mm"]},
+        slow="20 min serially (1 mm, one output time at 5 s: 518 Newton iterations, many in "
+             "solves whose line search stalls; 2 mm is no faster), 2026-12-16",
+        mpi_marks=(WATER_ON_TWO_RANKS,)),
+    "polygon_plates": SmallestRun(
+        {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_SHAPES": "rectangle",
+         "HYDROFOLD_DEMO_STRETCH_END": "1.004"},
+        ["table.md", "summary.json", *(f"rectangle/{name}" for name in (
+            "path_free.csv", "path_axis90.csv", "path_axis0.csv", "curvatures.png",
+            "energy_density.png", "summary.json"))],
+        # Not the principal curvatures: on the nearly round cap their order may swap.
+        {f"rectangle/path_{run}.csv": ["stretch", "energy_mJ"]
+         for run in ("free", "axis90", "axis0")}),
+}
+
+#: The header every demo starts with (jupytext's light format).
+JUPYTEXT_HEADER = ("# ---\n# jupyter:\n#   jupytext:\n#     text_representation:\n"
+                   "#       extension: .py\n#       format_name: light\n# ---\n")
+
+
+def _demo_names() -> list[str]:
+    return sorted(path.stem for path in DEMOS.glob("*.py"))
+
+
+def _under_mpi() -> bool:
+    return any(int(os.environ.get(var, "1")) > 1 for var in ("OMPI_COMM_WORLD_SIZE",
+                                                             "PMI_SIZE"))
+
+
+def test_every_demo_has_a_smallest_run():
+    assert _demo_names() == sorted(SMALLEST)
+
+
+@pytest.mark.parametrize("name", _demo_names())
+def test_demo_is_a_notebook_safe_tutorial(name):
+    """Jupytext header, a title and sections, and no command-line parsing (which exits
+    under a notebook kernel: its argv holds the kernel's own options)."""
+    text = (DEMOS / f"{name}.py").read_text(encoding="utf-8")
+    assert text.startswith(JUPYTEXT_HEADER)
+    assert "\n# # " in text and "\n# ## " in text
+    assert "argparse" not in text and "sys.argv" not in text
+
+
+#: Output folders of this session's serial runs, by demo, for the 2-rank comparison.
+_SERIAL_OUT: dict[str, Path] = {}
+
+
+def _run(name: str, tmp_path: Path, launcher: list[str]) -> Path:
+    """Run demo ``name`` at its smallest size under ``launcher`` in ``tmp_path``; check the
+    exit code and the promised files; returns the output folder."""
+    if _under_mpi():
+        pytest.skip("starts its own processes; run it from a serial pytest")
+    run = SMALLEST[name]
+    if run.slow and os.environ.get("HYDROFOLD_TEST_SLOW_DEMOS") != "1":
+        pytest.skip(f"smallest run takes minutes: {run.slow}; HYDROFOLD_TEST_SLOW_DEMOS=1 "
+                    "runs it")
+    out = tmp_path / "out"
+    env = {**os.environ, **run.options, "HYDROFOLD_DEMO_OUT": str(out)}
+    start = time.perf_counter()
+    result = subprocess.run([*launcher, sys.executable, str(DEMOS / f"{name}.py")],
+                            cwd=tmp_path, env=env, capture_output=True, text=True,
+                            timeout=TIMEOUT)
+    print(f"{' '.join(launcher) or 'serial'} {name}: {time.perf_counter() - start:.1f} s")
+    assert result.returncode == 0, (f"{name} exited with {result.returncode}:\n"
+                                    f"{result.stdout[-2000:]}\n{result.stderr[-4000:]}")
+    for relative in run.files:
+        path = out / relative
+        assert path.is_file() and path.stat().st_size > 0, f"{name}: no {relative}"
+        if path.suffix == ".csv":
+            assert len(path.read_text().splitlines()) >= 2, f"{name}: {relative} has no rows"
+    for relative in run.complete:
+        assert json.loads((out / relative).read_text())["state"] == "complete"
+    return out
+
+
+def _columns(path: Path, names: list[str]) -> np.ndarray:
+    """The named columns of a CSV file as floats (rows × names)."""
+    with open(path, newline="") as f:
+        return np.array([[float(row[n]) for n in names] for row in csv.DictReader(f)])
+
+
+@pytest.mark.dolfinx
+@pytest.mark.parametrize("name", sorted(SMALLEST))
+def test_demo_runs_serially(name, tmp_path):
+    _SERIAL_OUT[name] = _run(name, tmp_path, [])
+
+
+@pytest.mark.dolfinx
+@pytest.mark.parametrize("name", [pytest.param(name, marks=run.mpi_marks)
+                                  for name, run in sorted(SMALLEST.items())])
+def test_demo_runs_on_two_ranks(name, tmp_path):
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        pytest.skip("no mpirun on PATH")
+    out = _run(name, tmp_path, [mpirun, "-n", "2"])
+    if name not in _SERIAL_OUT:
+        return  # the serial run did not run in this session: nothing to compare with
+    for relative, names in SMALLEST[name].same.items():
+        serial = _columns(_SERIAL_OUT[name] / relative, names)
+        parallel = _columns(out / relative, names)
+        assert parallel.shape == serial.shape, f"{name}: {relative} has other rows"
+        np.testing.assert_allclose(parallel, serial, rtol=RTOL, atol=ATOL,
+                                   err_msg=f"{name}: {relative} {names}")
