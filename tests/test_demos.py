@@ -34,9 +34,11 @@ TIMEOUT = 1800
 RTOL, ATOL = 1e-5, 1e-9
 #: The 2-rank water uptake is wrong (measured 2026-12-16 on the S strip, 2 mm grid: C from
 #: −7.5 to 4.6 mol/L at 2 s, C0 = 4.2; serially −0.026 to 4.2): WaterUptake._dofs_outside
-#: picks the dry dofs (held at C = 0) from each rank's own cells, so 30 dofs at the
-#: partition boundary are held on one rank and free on the other. Strict: an unexpected
-#: pass says the bug is fixed and this mark must go.
+#: picks the dry dofs (held at C = 0) from each rank's own cells, so dofs at the partition
+#: boundary are held by one rank and free on the other (S strip 2 mm: 30, flower 1.5 mm: 8,
+#: leaf 1.5 mm: 18, helix ribbon 1 mm: none); of the smallest runs only the S strip's
+#: reaches them with water (it fails: λs = (1 + ΩC)^(1/3) of C < −1/Ω is NaN). Strict: an
+#: unexpected pass says the bug is fixed (or this run stopped seeing it) and the mark must go.
 WATER_ON_TWO_RANKS = pytest.mark.xfail(
     strict=True, reason="WaterUptake on 2 ranks: dry dofs chosen per rank (diffusion.py)")
 
@@ -74,22 +76,23 @@ SMALLEST = {
     "leaf": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "0.5"},
         ["actuation.csv", "curvature.png", "snapshot_t00000s.png"],
-        {"actuation.csv": [*SEQUENTIAL, "25_um_(tip)_curvature_per_mm"]},
-        mpi_marks=(WATER_ON_TWO_RANKS,)),
+        # 18 dofs are held dry by one rank only here too, but deep in the PEGDA, where the
+        # water has not arrived by 0.5 s: this run does not see the bug.
+        {"actuation.csv": [*SEQUENTIAL, "25_um_(tip)_curvature_per_mm"]}),
     "flower": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1"},
         ["actuation.csv", "curvature.png", "snapshot_t00001s.png"],
         {"actuation.csv": [*SEQUENTIAL, "thin_petal_curvature_per_mm"]},
-        slow="150 s serially, 190 s on 2 ranks (1.5 mm, the coarsest mesh gmsh makes of the "
-             "petals: 580 hexahedra; one output time: 65 Newton iterations), 2026-12-16",
-        mpi_marks=(WATER_ON_TWO_RANKS,)),
+        # 8 dofs held dry by one rank only, where the water has not arrived by 1 s.
+        slow="110-150 s serially, 190-200 s on 2 ranks (1.5 mm, the coarsest mesh gmsh makes "
+             "of the petals: 580 hexahedra; one output time: 65 Newton iterations), "
+             "2026-12-16"),
     "helix_ribbon": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_UNTIL": "5"},
         ["helix.csv", "actuation.csv", "curvature.png", "snapshot_t00005s.png"],
         {"helix.csv": ["time_s", "twist_per_mm", "bending_per_mm"]},
         slow="20 min serially (1 mm, one output time at 5 s: 518 Newton iterations, many in "
-             "solves whose line search stalls; 2 mm is no faster), 2026-12-16",
-        mpi_marks=(WATER_ON_TWO_RANKS,)),
+             "solves whose line search stalls; 2 mm is no faster), 2026-12-16"),
     "polygon_plates": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_SHAPES": "rectangle",
          "HYDROFOLD_DEMO_STRETCH_END": "1.004"},
