@@ -39,11 +39,6 @@
 # - `HYDROFOLD_DEMO_UNTIL`: last time in water (s), default 600;
 # - `HYDROFOLD_DEMO_OUT`: output folder, default `results/helix-ribbon`.
 #
-# **On more than one rank the water uptake is wrong for now**: `WaterUptake`
-# (`hydrofold/bilayer/diffusion.py`) picks the dry dofs rank by rank, so some dofs on
-# the partition boundary are held at C = 0 by one rank and left free by the other
-# (tests/test_demos.py marks the 2-rank runs). Run it serially until that is fixed.
-#
 # It writes `helix.csv` (time, twist, bending, in-plane curvature, axial stretch, helix
 # radius, pitch and angle), `actuation.csv` and `curvature.png` (the fibre-rotation
 # curvature of the ribbon) and `snapshot_t<time>s.png` pictures of the deformed ribbon.

@@ -38,11 +38,6 @@
 # - `HYDROFOLD_DEMO_UNTIL`: last time in water (s), default 600;
 # - `HYDROFOLD_DEMO_OUT`: output folder, default `results/s-strip`.
 #
-# **On more than one rank the water uptake is wrong for now**: `WaterUptake`
-# (`hydrofold/bilayer/diffusion.py`) picks the dry dofs rank by rank, so some dofs on
-# the partition boundary are held at C = 0 by one rank and left free by the other
-# (tests/test_demos.py marks the 2-rank runs). Run it serially until that is fixed.
-#
 # It writes `actuation.csv` (time, curvature of each half, PEGDA mean concentration),
 # `curvature.png` (FEM against the 1D model of Eq. 9 for each half) and
 # `snapshot_t<time>s.png` pictures of the deformed strip.

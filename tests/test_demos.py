@@ -32,15 +32,6 @@ TIMEOUT = 1800
 #: Serial against 2-rank numbers: the same equilibria, solved to Newton's rtol 1e-10, on
 #: another partition (round-off), as written (8 to 12 significant digits).
 RTOL, ATOL = 1e-5, 1e-9
-#: The 2-rank water uptake is wrong (measured 2026-12-16 on the S strip, 2 mm grid: C from
-#: −7.5 to 4.6 mol/L at 2 s, C0 = 4.2; serially −0.026 to 4.2): WaterUptake._dofs_outside
-#: picks the dry dofs (held at C = 0) from each rank's own cells, so dofs at the partition
-#: boundary are held by one rank and free on the other (S strip 2 mm: 30, flower 1.5 mm: 8,
-#: leaf 1.5 mm: 18, helix ribbon 1 mm: none); of the smallest runs only the S strip's
-#: reaches them with water (it fails: λs = (1 + ΩC)^(1/3) of C < −1/Ω is NaN). Strict: an
-#: unexpected pass says the bug is fixed (or this run stopped seeing it) and the mark must go.
-WATER_ON_TWO_RANKS = pytest.mark.xfail(
-    strict=True, reason="WaterUptake on 2 ranks: dry dofs chosen per rank (diffusion.py)")
 
 
 @dataclass(frozen=True)
@@ -56,8 +47,6 @@ class SmallestRun:
     complete: list[str] = field(default_factory=list)
     #: Why even the smallest run is too slow for every test run (measured), or None.
     slow: str | None = None
-    #: Marks of the 2-rank run (a known bug).
-    mpi_marks: tuple = ()
 
 
 SEQUENTIAL = ["time_s", "mean_concentration_mol_per_L"]
@@ -71,19 +60,15 @@ SMALLEST = {
         {"HYDROFOLD_DEMO_SIZE": "2", "HYDROFOLD_DEMO_UNTIL": "2"},
         ["actuation.csv", "curvature.png", "snapshot_t00002s.png"],
         {"actuation.csv": [*SEQUENTIAL, "thin_half_curvature_per_mm",
-                           "thick_half_curvature_per_mm"]},
-        mpi_marks=(WATER_ON_TWO_RANKS,)),
+                           "thick_half_curvature_per_mm"]}),
     "leaf": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "0.5"},
         ["actuation.csv", "curvature.png", "snapshot_t00000s.png"],
-        # 18 dofs are held dry by one rank only here too, but deep in the PEGDA, where the
-        # water has not arrived by 0.5 s: this run does not see the bug.
         {"actuation.csv": [*SEQUENTIAL, "25_um_(tip)_curvature_per_mm"]}),
     "flower": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1"},
         ["actuation.csv", "curvature.png", "snapshot_t00001s.png"],
         {"actuation.csv": [*SEQUENTIAL, "thin_petal_curvature_per_mm"]},
-        # 8 dofs held dry by one rank only, where the water has not arrived by 1 s.
         slow="110-150 s serially, 190-200 s on 2 ranks (1.5 mm, the coarsest mesh gmsh makes "
              "of the petals: 580 hexahedra; one output time: 65 Newton iterations), "
              "2026-12-16"),
@@ -177,8 +162,7 @@ def test_demo_runs_serially(name, tmp_path):
 
 
 @pytest.mark.dolfinx
-@pytest.mark.parametrize("name", [pytest.param(name, marks=run.mpi_marks)
-                                  for name, run in sorted(SMALLEST.items())])
+@pytest.mark.parametrize("name", sorted(SMALLEST))
 def test_demo_runs_on_two_ranks(name, tmp_path):
     mpirun = shutil.which("mpirun")
     if mpirun is None:

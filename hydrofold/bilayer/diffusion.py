@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 import dolfinx
 import dolfinx.fem.petsc
+import dolfinx.la
 import numpy as np
 import ufl
 from petsc4py import PETSc
@@ -74,12 +75,19 @@ class WaterUptake:
         self._mean_form = dolfinx.fem.form(self.C * dx(active_tags))
 
     def _dofs_outside(self, plate: PlateMesh, active_tags) -> np.ndarray:
-        """Dofs of no active cell (local indices, ghosts included)."""
+        """Dofs of no active cell on any rank (local indices, ghosts included).
+
+        A dof on a partition boundary may touch active cells on one rank only, so the
+        "touches an active cell" mark is summed over the ranks sharing the dof before the
+        dry ones are chosen: every rank then holds the same dofs dry."""
         cell_dofs = self.V.dofmap.list
         active = np.isin(plate.cell_tags.values, active_tags)
-        inside = np.unique(cell_dofs[plate.cell_tags.indices[active]])
-        everything = np.unique(cell_dofs[plate.cell_tags.indices])
-        return np.setdiff1d(everything, inside).astype(np.int32)
+        touches_active = dolfinx.fem.Function(self.V)
+        touches_active.x.array[np.unique(cell_dofs[plate.cell_tags.indices[active]])] = 1.0
+        touches_active.x.scatter_reverse(dolfinx.la.InsertMode.add)
+        touches_active.x.scatter_forward()
+        tagged = np.unique(cell_dofs[plate.cell_tags.indices])
+        return tagged[touches_active.x.array[tagged] == 0.0].astype(np.int32)
 
     def _wet_dofs(self, plate: PlateMesh, active_tags, wet_faces) -> np.ndarray:
         mesh = plate.mesh

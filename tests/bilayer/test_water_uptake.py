@@ -9,7 +9,7 @@ from mpi4py import MPI
 from hydrofold.bilayer.analytic import TABLE1, relative_concentration
 from hydrofold.bilayer.diffusion import WaterUptake
 from hydrofold.bilayer.measure import owned_nodes
-from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape
+from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Region, Shape, load_geometry
 from hydrofold.mesh import mesh_plate
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
@@ -73,4 +73,22 @@ def test_thin_pegda_region_saturates_first():
     assert thick_bottom / TABLE1.C0 == pytest.approx(
         float(relative_concentration(0, tau_thick)), abs=0.02)
     assert thin_bottom > 2 * thick_bottom
+    uptake.destroy()
+
+
+def test_every_rank_holds_the_same_dofs_dry():
+    """The dofs held at C = 0 (no PEGDA cell on any rank) agree across a partition: a
+    shared dof the owner holds dry is held dry by every rank that has it, and only those."""
+    # The S strip's PEGDA changes sides at x = 0: at 2 mm, 30 dofs there touched PEGDA
+    # cells on one rank only (2 ranks, before the marks were shared).
+    uptake = WaterUptake(mesh_plate(load_geometry("s-strip", size=2.0), MPI.COMM_WORLD))
+    held = uptake.bcs[1].dof_indices()[0]
+    marker = uptake.C.copy()
+    marker.x.array[:] = 0.0
+    marker.x.array[held] = 1.0
+    local = marker.x.array.copy()
+    marker.x.scatter_forward()  # the owners' marks over the ghosts
+    disagree = MPI.COMM_WORLD.allreduce(int(np.sum(marker.x.array != local)))
+    assert disagree == 0
+    assert MPI.COMM_WORLD.allreduce(held.size) > 0
     uptake.destroy()
