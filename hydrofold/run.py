@@ -6,9 +6,10 @@ the solvent's chemical potential with stability checks and branch switching), ``
 diffuses into the PEGDA; one equilibrium per output time). The load column is ``mu``,
 ``stretch`` or ``time_s``. Files (all written atomically, by rank 0 unless collective):
 
-* ``path.csv`` — one row per state on the path: step, kind, the load and its change, Newton
+* ``path.csv`` — one row per state on the path: step, kind (step, bisection, switch, jump,
+  unstable: :class:`~hydrofold.solver.settings.StepRecord`), the load and its change, Newton
   iterations, energy (MPa·mm³), tracked displacements (mm), negative eigenvalues, lowest
-  eigenvalue (MPa/mm²);
+  eigenvalue (MPa/mm²), and for a switch or jump the energy of its start at the same load;
 * ``measures.csv`` — the load and the scene's ``[[measure]]`` columns per state (with the
   PEGDA's mean water concentration for ``water`` scenes), if the scene has measures;
 * ``critical.json`` — critical points (``mu_c``/``stretch_c``, bracket, how found, type,
@@ -384,10 +385,12 @@ def _write_path(path: Path, records: list[StepRecord], tracked: dict, load_name:
     names = list(tracked)
     header = (["step", "kind", load_name, f"d{load_name}", "newton_iterations", "energy_mJ"]
               + [f"{n}_u{c}_mm" for n in names for c in "xyz"]
-              + ["negative_eigenvalues", "lowest_eigenvalue_MPa_per_mm2"])
+              + ["negative_eigenvalues", "lowest_eigenvalue_MPa_per_mm2",
+                 "energy_before_mJ"])
     rows = [[r.step, r.kind, f"{r.load:.10g}", f"{r.dload:.6g}", r.iterations,
              f"{r.energy:.12g}", *(f"{v:.9g}" for n in names for v in tracked[n][i]),
-             r.negative_eigenvalues, f"{r.lowest_eigenvalue:.6g}"]
+             r.negative_eigenvalues, f"{r.lowest_eigenvalue:.6g}",
+             "" if np.isnan(r.energy_before) else f"{r.energy_before:.12g}"]
             for i, r in enumerate(records)]
     write_csv(path, header, rows, float_format=".10g")
 

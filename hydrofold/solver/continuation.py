@@ -27,6 +27,7 @@ import ufl
 from petsc4py import PETSc
 
 from hydrofold.model import SwellingSolid
+from hydrofold.solver.descent import DescentSettings, descend
 from hydrofold.solver.settings import (
     ContinuationSettings,
     CriticalPoint,
@@ -132,11 +133,32 @@ class Continuation:
 
     def _solve_at(self, load: float, start: PETSc.Vec, direction: PETSc.Vec | None,
                   load_from: float) -> SolveResult:
-        """Predict from (load_from, start) along ``direction`` and correct at ``load``."""
+        """Predict from (load_from, start) along ``direction`` and correct at ``load``: by
+        Newton-chord on the last factorised tangent when the settings ask for it and there
+        is one (a tangent prediction), by Newton if that does not converge."""
+        s = self.settings
         self._predict(load, start, direction, load_from)
+        chord = None
+        if s.corrector == "chord" and s.predictor == "tangent" and direction is not None:
+            chord = self.minimiser.solve_chord(s.chord_iterations)
+            self.result.iterations += chord.iterations
+            self.result.chord_iterations += chord.iterations
+            if chord.converged:
+                return chord
         result = self.minimiser.solve()
         self.result.iterations += result.iterations
+        self.result.newton_iterations += result.iterations
+        if chord is not None:
+            result.iterations += chord.iterations
+            result.reason = f"{chord.reason}, then {result.reason}"
         return result
+
+    def _easy(self, result: SolveResult) -> bool:
+        """Whether the step's solve was easy enough to grow the step: within
+        ``easy_iterations`` Newton iterations, or three times as many chord iterations."""
+        if result.reason.startswith("chord CONVERGED"):
+            return result.iterations <= 3 * self.settings.easy_iterations
+        return result.iterations <= self.settings.easy_iterations
 
     def _direction(self, load: float) -> PETSc.Vec | None:
         """The predictor's du/dload at the current state (at ``load``): the tangent from the
@@ -179,14 +201,22 @@ class Continuation:
         return float(values.min()) * self.solid.stress_scale
 
     def _record(self, step: int, load: float, dload: float, result: SolveResult,
-                inertia: Inertia, kind: str) -> StepRecord:
+                inertia: Inertia, kind: str, energy_before: float = float("nan")
+                ) -> StepRecord:
+        """The current state as a row; a ``step`` with negative eigenvalues is ``unstable``."""
         lowest = (self._lowest_eigenvalue(inertia.negative) if self.settings.check_stability
                   else float("nan"))
+        if kind == "step" and inertia.negative > 0:
+            kind = "unstable"
         return StepRecord(
             step=step, load=load, dload=dload, iterations=result.iterations,
-            energy=self.minimiser.assemble_energy() * self.solid.stress_scale,
-            negative_eigenvalues=inertia.negative, lowest_eigenvalue=lowest, kind=kind,
+            energy=self._energy(), negative_eigenvalues=inertia.negative,
+            lowest_eigenvalue=lowest, kind=kind, energy_before=energy_before,
         )
+
+    def _energy(self) -> float:
+        """Π of the current state (MPa·mm³)."""
+        return self.minimiser.assemble_energy() * self.solid.stress_scale
 
     def _inertia(self) -> Inertia:
         """Factorise the tangent at the current state when the tangent predictor or the
@@ -244,15 +274,22 @@ class Continuation:
                 h *= 0.5
                 self._set_state(load, x_old)
                 self._inertia()
-                x_old.destroy()
                 if direction is not None:
                     direction.destroy()
                 if h < s.min_step:
-                    raise _StepFailed(
-                        f"step {step}: Newton failed at {s.load_name} = {load_try:.8g} "
-                        f"({result.reason}, {result.iterations} iterations) and the step fell "
-                        f"below min_step = "
-                        f"{s.min_step:g}; last converged state at {s.load_name} = {load:.8g}", step)
+                    failure = (f"step {step}: Newton failed at {s.load_name} = {load_try:.8g} "
+                               f"({result.reason}, {result.iterations} iterations) and the "
+                               f"step fell below min_step = {s.min_step:g}")
+                    jumped = self._jump_past_fold(step, load, x_old, sign, failure)
+                    x_old.destroy()
+                    if jumped is None:
+                        raise _StepFailed(f"{failure}; last converged state at "
+                                          f"{s.load_name} = {load:.8g}", step)
+                    load, inertia = jumped
+                    h = s.step
+                    self._forget_previous()
+                    continue
+                x_old.destroy()
                 step -= 1
                 continue
             new_inertia = self._inertia()
@@ -265,7 +302,7 @@ class Continuation:
                 self._accept(self._record(step, load_try, load_try - load, result,
                                           new_inertia, "step"))
                 load, inertia = load_try, new_inertia
-            if result.iterations <= s.easy_iterations:
+            if self._easy(result):
                 h = min(h * s.grow, s.max_step)
             x_old.destroy()
             if direction is not None:
@@ -345,35 +382,128 @@ class Continuation:
             eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues[:change]],
             load_alignment=alignment,
         )
-        bracket_end = SolveResult(True, "bisection", 0)
         self.critical_points.append(point)
         self.on_critical(point, critical)
-        self._accept(self._record(step, load_hi, load_hi - load_lo, bracket_end, inertia_hi,
-                                  "bisection"))
+        self._set_state(load_lo, x_lo)  # the bracket's end on the path's side
+        self._inertia()
+        self._accept(self._record(step, load_lo, load_lo - load_start,
+                                  SolveResult(True, "bisection", 0), inertia_lo, "bisection"))
         inertia, load_next = inertia_end, load_end
-        kind, iterations = "step", 0
-        if s.switch_branch and inertia_end.negative > inertia_lo.negative:
-            load_s, x_s, _ = self._switching_state(point.load_c, load_start, x_start,
-                                                   direction_start, load_end, x_end,
-                                                   inertia_end)
-            outcome = self._switch(load_s, x_s, critical, inertia_lo)
-            point.switched = outcome.switched
-            point.switch_note = f"at {s.load_name} = {load_s:.8g}: {outcome.note}"
-            if outcome.switched:
-                inertia, kind, iterations = outcome.inertia, "switch", outcome.iterations
+        kind, iterations, before = "step", 0, float("nan")
+        try:
+            if s.switch_branch and inertia_end.negative > inertia_lo.negative:
+                load_s, x_s, _ = self._switching_state(point.load_c, load_start, x_start,
+                                                       direction_start, load_end, x_end,
+                                                       inertia_end)
+                self._set_state(load_s, x_s)
+                before = self._energy()
+                outcome, kind_s = self._switch(load_s, x_s, critical, inertia_lo), "switch"
+                if not outcome.switched and s.jump:
+                    # No stable branch next to the unstable one (a subcritical bifurcation):
+                    # descend further, from the largest push, to where the plate snaps to.
+                    largest = s.perturbation * 2.0 ** (s.max_switch_attempts - 1)
+                    outcome = self._switch(load_s, x_s, critical, inertia_lo, largest, 1,
+                                           s.jump_iterations)
+                    kind_s = "jump"
+                point.switched = outcome.switched
+                point.switch_note = f"at {s.load_name} = {load_s:.8g}: {outcome.note}"
+                if x_s is not x_end:
+                    x_s.destroy()
+                if not outcome.switched:
+                    raise _StepFailed(
+                        f"step {step}: no stable state found past the {point.kind} at "
+                        f"{s.load_name} = {point.load_c:.8g} ({point.switch_note}); last "
+                        f"stable state at {s.load_name} = {load_lo:.8g}", step)
+                if kind_s == "switch" and self._snapped(point.load_c, load_s, x_lo):
+                    kind_s = "jump"
+                    point.switch_note += "; the new branch exists before the critical point: a jump"
+                inertia, kind, iterations = outcome.inertia, kind_s, outcome.iterations
                 load_next = load_s
-            if x_s is not x_end:
-                x_s.destroy()
-        if kind == "step":  # stay on the path through the critical point
-            self._set_state(load_end, x_end)
-            self.analysis.update()
-        self._accept(self._record(step, load_next, load_next - load_hi,
-                                  SolveResult(True, kind, iterations), inertia, kind))
+            if kind == "step":  # stay on the path through the critical point
+                self._set_state(load_end, x_end)
+                self.analysis.update()
+            self._accept(self._record(step, load_next, load_next - load_lo,
+                                      SolveResult(True, kind, iterations), inertia, kind,
+                                      before))
+        finally:
+            for v in modes.vectors:
+                v.destroy()
+            for v in (x_lo, x_hi, x_end, direction):
+                v.destroy()
+        return load_next, inertia
+
+    def _snapped(self, load_c: float, load_s: float, x_path: PETSc.Vec) -> bool:
+        """Whether the stable state the switch found at ``load_s`` lies on a branch that also
+        exists as far before the critical point ``load_c`` (a subcritical bifurcation: the
+        plate snaps, with hysteresis) rather than one born there (supercritical): Newton at
+        load_c − (load_s − load_c) from it stays at least half as far from ``x_path`` (the
+        path's state at the critical point). The state is restored afterwards."""
+        found = self.u.copy()
+        load_back = load_c - (load_s - load_c)
+        self._set_state(load_back, found)
+        result = self.minimiser.solve()
+        self.result.iterations += result.iterations
+        self.result.newton_iterations += result.iterations
+        snapped = False
+        if result.converged:
+            away = self.u.copy()
+            away.axpy(-1.0, x_path)
+            new = found.copy()
+            new.axpy(-1.0, x_path)
+            snapped = (away.norm(PETSc.NormType.INFINITY)
+                       > 0.5 * new.norm(PETSc.NormType.INFINITY))
+            away.destroy()
+            new.destroy()
+        self._set_state(load_s, found)
+        self.analysis.update()
+        found.destroy()
+        return snapped
+
+    def _jump_past_fold(self, step: int, load: float, x: PETSc.Vec, sign: float,
+                        failure: str) -> tuple[float, Inertia] | None:
+        """Newton found no state past ``load`` (state ``x``): a limit point, or a path too
+        steep for the smallest step. Descend at ``jump_offset`` past it to the stable state
+        the plate snaps to, record it as a ``jump`` row and the critical point (its type from
+        the lowest mode at ``x``: a limit point's is aligned with the load). Returns the new
+        (load, inertia), or None (the state left at (load, x)) when stepping may not jump
+        or the descent does not reach a state as stable as ``x``."""
+        s = self.settings
+        if not (s.jump and s.check_stability):
+            return None
+        target = self.records[-1].negative_eigenvalues
+        self.analysis.update()
+        modes = self.analysis.modes_nearest_zero(1)
+        alignment = [self.analysis.load_alignment(v) for v in modes.vectors]
+        offset = s.jump_offset if s.jump_offset is not None else s.step
+        load_to = load + sign * min(offset, abs(s.load_end - load))
+        self._set_state(load_to, x)
+        before = self._energy()
+        result = descend(self.minimiser, self.analysis,
+                         settings=DescentSettings(max_iterations=s.jump_iterations))
+        self.result.iterations += result.iterations
+        inertia = self._inertia() if result.converged else None
+        point = CriticalPoint(
+            load_c=load, bracket=(load, load_to), found_by="step failure",
+            kind="limit point" if max(alignment, default=0.0) >= 1e-3 else "bifurcation",
+            multiplicity=1,
+            eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues],
+            load_alignment=alignment, switched=inertia is not None and
+            inertia.negative == target,
+            switch_note=(f"{failure}; jump at {s.load_name} = {load_to:.8g}: descent "
+                         f"{result.reason} after {result.iterations} iterations"
+                         + (f", {inertia.negative} negative" if inertia is not None else "")))
+        self.critical_points.append(point)
+        self.on_critical(point, modes.vectors)
         for v in modes.vectors:
             v.destroy()
-        for v in (x_lo, x_hi, x_end, direction):
-            v.destroy()
-        return load_next, inertia
+        if not point.switched:
+            self._set_state(load, x)
+            self._inertia()
+            return None
+        self._accept(self._record(step, load_to, load_to - load,
+                                  SolveResult(True, "jump", result.iterations), inertia,
+                                  "jump", before))
+        return load_to, inertia
 
     def _trial_point(self, load_lo: float, f_lo: float, load_hi: float, f_hi: float) -> float:
         """Next trial load inside the bracket: where the eigenvalue nearest zero, linear
@@ -410,20 +540,25 @@ class Continuation:
         return load_s, self.u.copy(), self._inertia()
 
     def _switch(self, load: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
-                target: Inertia):
+                target: Inertia, perturbation: float | None = None,
+                attempts: int | None = None, iterations: int | None = None):
         """Switch from the unstable state at ``load`` onto a branch with ``target``'s
         inertia (:func:`~hydrofold.solver.switching.switch_branch`): pushes from
         ``switch_directions`` (called with the unstable state set), the descent's first
-        shift twice the most negative eigenvalue there."""
+        shift twice the most negative eigenvalue there. The push size (a fraction of
+        ``length_scale``), the attempts and the descent iterations default to the
+        settings'."""
         s = self.settings
         self._set_state(load, x_unstable)
         directions = self.switch_directions(modes)
         self.analysis.update()
         lowest = self._eigenvalues_nearest_zero(target.negative + 1)
         shift = 2.0 * abs(min(float(lowest.min()), 0.0))
-        outcome = switch_branch(self.minimiser, self.analysis, x_unstable, directions,
-                                s.perturbation * self.length_scale, s.max_switch_attempts,
-                                target, shift, s.switch_iterations)
+        outcome = switch_branch(
+            self.minimiser, self.analysis, x_unstable, directions,
+            (perturbation or s.perturbation) * self.length_scale,
+            attempts or s.max_switch_attempts, target, shift,
+            iterations or s.switch_iterations)
         self.result.iterations += outcome.total_iterations
         for d in directions:
             d.destroy()

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 PREDICTORS = ("tangent", "secant")
+CORRECTORS = ("chord", "newton")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -27,6 +28,11 @@ class StepControl:
     #: when the inertia is checked); ``secant``: the last two states' difference, no
     #: factorisation (paths without stability checks, e.g. the water-driven plates).
     predictor: str = "tangent"
+    #: ``chord``: first Newton-chord iterations on the tangent factorised at the last state
+    #: (with the tangent predictor; a residual and two triangular solves each), full Newton
+    #: if they do not contract; ``newton``: full Newton only.
+    corrector: str = "chord"
+    chord_iterations: int = 12
     check_stability: bool = True
     bisection_tol: float = 1e-6  # width of the final load bracket of a critical point
     switch_branch: bool = True
@@ -36,6 +42,14 @@ class StepControl:
     #: Switch at load_c + switch_offset·(load_c − load_start): far enough past the critical
     #: point for the new branch to be distinct, close enough for the mode to point along it.
     switch_offset: float = 0.1
+    #: Where the path cannot go on by steps (Newton fails below ``min_step``: a limit point,
+    #: the path folds back) or a switch finds no stable branch, jump: descend at a fixed load
+    #: ``jump_offset`` (default: ``step``) past the last stable state, up to
+    #: ``jump_iterations`` iterations, to the stable state the plate snaps to (a ``jump``
+    #: row). Needs ``check_stability``.
+    jump: bool = True
+    jump_offset: float | None = None
+    jump_iterations: int = 400
     #: Newton's absolute tolerance, as a change of the load: converged when |R| is below the
     #: residual a load change of this size causes (|∂R/∂load| · load_tolerance), or on rtol.
     #: An absolute number would sit below the round-off floor of the gel's large, cancelling
@@ -43,7 +57,8 @@ class StepControl:
     load_tolerance: float | None = 1e-12
 
     def __post_init__(self) -> None:
-        for name in ("step", "min_step", "max_step", "bisection_tol", "grow", "perturbation"):
+        for name in ("step", "min_step", "max_step", "bisection_tol", "grow", "perturbation",
+                     *(("jump_offset",) if self.jump_offset is not None else ())):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         if self.load_tolerance is not None and not self.load_tolerance > 0:
@@ -54,6 +69,9 @@ class StepControl:
         if self.predictor not in PREDICTORS:
             raise ValueError(f"predictor must be one of {', '.join(PREDICTORS)}, got "
                              f"{self.predictor!r}")
+        if self.corrector not in CORRECTORS:
+            raise ValueError(f"corrector must be one of {', '.join(CORRECTORS)}, got "
+                             f"{self.corrector!r}")
         if self.predictor == "secant" and self.check_stability:
             raise ValueError("predictor = 'secant' needs check_stability = false (critical "
                              "points are bracketed along the tangent)")
@@ -117,7 +135,11 @@ class StepRecord:
     energy: float  # MPa·mm³
     negative_eigenvalues: int
     lowest_eigenvalue: float = float("nan")  # MPa/mm², nearest zero of K φ = λ M φ
-    kind: str = "step"  # step | bisection | switch
+    #: step (stable), unstable (a path followed without switching), bisection (the stable
+    #: end of a critical point's bracket), switch (onto the stable branch past a
+    #: bifurcation), jump (a snap at a fixed load to a distant stable state)
+    kind: str = "step"
+    energy_before: float = float("nan")  # MPa·mm³, a jump's start state at the jump's load
 
 
 @dataclass
@@ -146,12 +168,15 @@ class PathFailure:
 @dataclass
 class PathResult:
     """What one path did: its accepted states, critical points and, if it stopped short,
-    why. ``iterations`` counts every Newton/descent iteration, failed attempts included."""
+    why. ``iterations`` counts every Newton, chord and descent iteration, failed attempts
+    included."""
 
     records: list[StepRecord] = field(default_factory=list)
     critical_points: list[CriticalPoint] = field(default_factory=list)
     failure: PathFailure | None = None
     iterations: int = 0
+    newton_iterations: int = 0  # of these, full Newton (an assembly and factorisation each)
+    chord_iterations: int = 0  # and chord (a residual and triangular solves each)
 
     @property
     def converged(self) -> bool:

@@ -172,6 +172,45 @@ class EnergyMinimiser:
             residual_norms=[float(r) for r in np.asarray(norms)],
         )
 
+    def solve_chord(self, max_iterations: int = 12, contraction: float = 0.5) -> SolveResult:
+        """Newton-chord from the current ``u``: every iteration solves with the tangent
+        factorised last (by a Newton solve, a stability check or a predictor; near the
+        solution any nearby tangent will do), so an iteration costs one residual and one
+        pair of triangular solves instead of an assembly and a factorisation. Converged on
+        SNES's own tolerances (atol, or rtol relative to the first residual), so its states
+        are as converged as Newton's; it gives up, ``u`` left at the start, when |R| shrinks
+        by less than ``contraction`` in an iteration or after ``max_iterations``."""
+        rtol, atol, _, _ = self.snes.getTolerances()
+        ksp = self.snes.getKSP()
+        start = self.u.x.petsc_vec.copy()
+        x = start.copy()
+        residual, step = x.duplicate(), x.duplicate()
+        norms: list[float] = []
+        reason = "DIVERGED_MAX_IT"
+        with TIMINGS.measure("chord"):
+            for _ in range(max_iterations + 1):
+                self.residual(x, residual)
+                norms.append(residual.norm())
+                if not np.isfinite(norms[-1]):
+                    reason = "DIVERGED_FNORM_NAN"
+                    break
+                if norms[-1] <= max(atol, rtol * norms[0]):
+                    reason = ("CONVERGED_FNORM_ABS" if norms[-1] <= atol
+                              else "CONVERGED_FNORM_RELATIVE")
+                    break
+                if len(norms) > 1 and norms[-1] > contraction * norms[-2]:
+                    reason = "DIVERGED_SLOW_CONTRACTION"
+                    break
+                if len(norms) > max_iterations:
+                    break
+                ksp.solve(residual, step)
+                x.axpy(-1.0, step)
+        converged = reason.startswith("CONVERGED")
+        self.set_u(x if converged else start)
+        for v in (start, x, residual, step):
+            v.destroy()
+        return SolveResult(converged, f"chord {reason}", len(norms) - 1, norms)
+
     def describe(self) -> dict[str, str]:
         """The solver PETSc actually set up (to catch options that did not apply); petsc4py
         cannot query the line search, so that one is the requested option."""
