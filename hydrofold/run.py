@@ -16,6 +16,8 @@ diffuses into the PEGDA; one equilibrium per output time). The load column is ``
   multiplicity, switch);
 * ``displacement.bp``, ``cells.bp`` — VTX series for ParaView (time = the load);
 * ``snapshot_<load>*.png``, ``tracked.png`` — deformed shapes and the FIG. 2(c) plot;
+* ``sequence.png`` — the deformed shapes at the ``[output] sequence`` loads side by side
+  (FIG. 2(b)), if the scene asks for them;
 * ``run.json`` — scene file and hash, parameters after defaults, versions, sizes, timings;
 * ``status.json`` — ``complete`` or ``failed`` with the reason and the last converged load.
 
@@ -43,7 +45,12 @@ from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
-from hydrofold.io.render import gather_deformed_grid, plot_tracked, render_snapshot
+from hydrofold.io.render import (
+    gather_deformed_grid,
+    plot_tracked,
+    render_sequence,
+    render_snapshot,
+)
 from hydrofold.io.tables import write_csv
 from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
@@ -179,6 +186,8 @@ class _Outputs:
         self.measured: list[list[float]] = []
         self.critical: list[CriticalPoint] = []
         self.snapshots = list(settings.output.snapshots)
+        self.sequence = list(settings.output.sequence)
+        self.sequence_grids: list[tuple[float, object]] = []  # (load, grid) on rank 0
         self.fields = FieldWriter(solid, partial) if settings.output.fields else None
 
     def on_state(self, record: StepRecord, solid: SwellingSolid) -> None:
@@ -193,6 +202,9 @@ class _Outputs:
             if self.fields is not None and (
                     (len(self.records) - 1) % settings.output.fields_every == 0):
                 self.fields.write(record.load)
+            for m in [m for m in self.sequence if self.direction * (record.load - m) >= 0]:
+                self.sequence.remove(m)
+                self.sequence_grids.append((record.load, gather_deformed_grid(solid.u)))
             for m in [m for m in self.snapshots if self.direction * (record.load - m) >= 0]:
                 self.snapshots.remove(m)
                 grid = gather_deformed_grid(solid.u)
@@ -411,6 +423,10 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
                          {n: np.array(v)[:, 2] for n, v in outputs.tracked.items()},
                          [p.load_c for p in outputs.critical], f"{scene.name}: tracked points",
                          xlabel=outputs.load_name)
+        if comm.rank == 0 and outputs.sequence_grids:
+            render_sequence(partial / "sequence.png", [g for _, g in outputs.sequence_grids],
+                            [f"{outputs.load_name} = {load:.4g}"
+                             for load, _ in outputs.sequence_grids])
     run = {
         "scene": str(scene.path),
         "scene_sha256": scene.sha256,

@@ -213,6 +213,8 @@ class Output:
     track: list[str] = field(default_factory=list)  # geometry point names, tracked at z
     track_z: float | None = None  # height of tracked nodes (default: first interface)
     snapshots: list[float] = field(default_factory=list)  # loads (mu, λs, t) of PNG snapshots
+    #: loads of the deformed shapes drawn side by side in sequence.png (FIG. 2(b))
+    sequence: list[float] = field(default_factory=list)
     fields: bool = True  # VTX time series of displacement, J and stress
     fields_every: int = positive(1)  # write every n-th path state
 

@@ -42,8 +42,8 @@ def gather_deformed_grid(u: dolfinx.fem.Function):
             np.concatenate(values))
 
 
-def render_snapshot(path: Path, grid_data, title: str) -> None:
-    """Deformed shape coloured by the out-of-plane displacement (mm); rank 0 only."""
+def _start_offscreen() -> None:
+    """Off-screen drawing (Xvfb once per process, unless a display is there)."""
     global _XVFB_STARTED
     import pyvista
 
@@ -54,16 +54,46 @@ def render_snapshot(path: Path, grid_data, title: str) -> None:
         except OSError:
             pass  # a display or an off-screen VTK build is already there
         _XVFB_STARTED = True
+
+
+def _add_deformed(plotter, grid_data, title: str, clim=None) -> None:
+    """The deformed shape coloured by u_z (mm) into the plotter's current view."""
+    import pyvista
+
     cells, types, points, u = grid_data
     grid = pyvista.UnstructuredGrid(cells, types, points)
     grid.point_data["u_z (mm)"] = u[:, 2]
     grid.point_data["u"] = u
-    warped = grid.warp_by_vector("u", factor=1.0)
-    plotter = pyvista.Plotter(off_screen=True, window_size=(900, 700))
-    plotter.add_mesh(warped, scalars="u_z (mm)", cmap="viridis", show_edges=False)
+    plotter.add_mesh(grid.warp_by_vector("u", factor=1.0), scalars="u_z (mm)",
+                     cmap="viridis", show_edges=False, clim=clim)
     plotter.add_text(title, font_size=12)
     plotter.view_isometric()
     plotter.camera.zoom(1.2)
+
+
+def render_snapshot(path: Path, grid_data, title: str) -> None:
+    """Deformed shape coloured by the out-of-plane displacement (mm); rank 0 only."""
+    import pyvista
+
+    _start_offscreen()
+    plotter = pyvista.Plotter(off_screen=True, window_size=(900, 700))
+    _add_deformed(plotter, grid_data, title)
+    atomic.write_with(path, lambda tmp: plotter.screenshot(str(tmp)))
+    plotter.close()
+
+
+def render_sequence(path: Path, grids: list, titles: list[str]) -> None:
+    """FIG. 2(b): deformed shapes side by side (one colour scale for u_z); rank 0 only."""
+    import pyvista
+
+    _start_offscreen()
+    uz = np.concatenate([g[3][:, 2] for g in grids])
+    clim = (float(uz.min()), float(uz.max()))
+    plotter = pyvista.Plotter(off_screen=True, shape=(1, len(grids)),
+                              window_size=(450 * len(grids), 450))
+    for k, (grid_data, title) in enumerate(zip(grids, titles)):
+        plotter.subplot(0, k)
+        _add_deformed(plotter, grid_data, title, clim)
     atomic.write_with(path, lambda tmp: plotter.screenshot(str(tmp)))
     plotter.close()
 
