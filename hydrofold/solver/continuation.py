@@ -101,6 +101,7 @@ class Continuation:
         self.result = PathResult()
         self._last_eigenvalues = np.array([])  # solver units, set by _lowest_eigenvalue
         self._previous: tuple[float, PETSc.Vec] | None = None  # the secant's earlier state
+        self._jump_tried_at: float | None = None  # load of the last state a jump started from
 
     # -- helpers ---------------------------------------------------------------------------
     @property
@@ -276,19 +277,25 @@ class Continuation:
                 self._inertia()
                 if direction is not None:
                     direction.destroy()
-                if h < s.min_step:
+                near_fold = self._near_fold(load)
+                if h < s.min_step or near_fold:
                     failure = (f"step {step}: Newton failed at {s.load_name} = {load_try:.8g} "
-                               f"({result.reason}, {result.iterations} iterations) and the "
-                               f"step fell below min_step = {s.min_step:g}")
-                    jumped = self._jump_past_fold(step, load, x_old, sign, failure)
-                    x_old.destroy()
-                    if jumped is None:
+                               f"({result.reason}, {result.iterations} iterations) " + (
+                                   f"and the step fell below min_step = {s.min_step:g}"
+                                   if h < s.min_step else "next to a fold (lowest "
+                                   "eigenvalue below 5 % of the branch's largest)"))
+                    jumped = self._jump_past_fold(step, load, x_old, sign, failure,
+                                                  fold_only=h >= s.min_step)
+                    if jumped is not None:
+                        x_old.destroy()
+                        load, inertia = jumped
+                        h = s.step
+                        self._forget_previous()
+                        continue
+                    if h < s.min_step:
+                        x_old.destroy()
                         raise _StepFailed(f"{failure}; last converged state at "
                                           f"{s.load_name} = {load:.8g}", step)
-                    load, inertia = jumped
-                    h = s.step
-                    self._forget_previous()
-                    continue
                 x_old.destroy()
                 step -= 1
                 continue
@@ -459,21 +466,47 @@ class Continuation:
         found.destroy()
         return snapped
 
+    def _near_fold(self, load: float) -> bool:
+        """Whether the last state (at ``load``) looks like the approach to a fold: its lowest
+        eigenvalue (positive) below 5 % of the largest lowest eigenvalue on its branch (the
+        rows since the last critical point), and no jump tried from this state yet."""
+        if not (self.settings.jump and self.settings.check_stability):
+            return False
+        if self._jump_tried_at == load:
+            return False
+        branch = []
+        for record in reversed(self.records):
+            branch.append(record.lowest_eigenvalue)
+            if record.kind != "step":
+                break
+        lowest = self.records[-1].lowest_eigenvalue
+        largest = max((v for v in branch if np.isfinite(v)), default=float("nan"))
+        return bool(lowest > 0 and np.isfinite(largest) and lowest < 0.05 * largest)
+
     def _jump_past_fold(self, step: int, load: float, x: PETSc.Vec, sign: float,
-                        failure: str) -> tuple[float, Inertia] | None:
+                        failure: str, fold_only: bool = False
+                        ) -> tuple[float, Inertia] | None:
         """Newton found no state past ``load`` (state ``x``): a limit point, or a path too
         steep for the smallest step. Descend at ``jump_offset`` past it to the stable state
         the plate snaps to, record it as a ``jump`` row and the critical point (its type from
         the lowest mode at ``x``: a limit point's is aligned with the load). Returns the new
         (load, inertia), or None (the state left at (load, x)) when stepping may not jump
-        or the descent does not reach a state as stable as ``x``."""
+        or the descent does not reach a state as stable as ``x``; with ``fold_only`` also
+        when the lowest mode is not aligned with the load (not a fold)."""
         s = self.settings
         if not (s.jump and s.check_stability):
             return None
+        self._jump_tried_at = load
         target = self.records[-1].negative_eigenvalues
         self.analysis.update()
         modes = self.analysis.modes_nearest_zero(1)
         alignment = [self.analysis.load_alignment(v) for v in modes.vectors]
+        if fold_only and max(alignment, default=0.0) < 1e-3:  # a soft mode, not a fold
+            for v in modes.vectors:
+                v.destroy()
+            self._set_state(load, x)
+            self._inertia()
+            return None
         offset = s.jump_offset if s.jump_offset is not None else s.step
         load_to = load + sign * min(offset, abs(s.load_end - load))
         self._set_state(load_to, x)

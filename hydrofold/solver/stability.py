@@ -83,6 +83,12 @@ class TangentAnalysis:
             self.ksp.setOperators(self.A)
             self.ksp.setUp()
 
+    def refactorise(self) -> None:
+        """Factorise K again after its matrix was changed in place (a shift added)."""
+        with TIMINGS.measure("stability_factorisation"):
+            self.ksp.setOperators(self.A)
+            self.ksp.setUp()
+
     def inertia(self) -> Inertia:
         """Inertia of K as last updated."""
         negative, zero, positive = self.ksp.getPC().getFactorMatrix().getInertia()
