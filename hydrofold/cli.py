@@ -116,10 +116,12 @@ def _plot_swelling(path: Path, mu, free, confined, args) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from hydrofold.config import ConfigError
+    from hydrofold.overrides import parse_setting
     from hydrofold.scene import load_scene
 
     try:
-        scene = load_scene(args.scene)
+        overrides = [(key, values[0]) for key, values in map(parse_setting, args.set)]
+        scene = load_scene(args.scene, overrides)
     except (ConfigError, ValueError) as err:
         raise CliError(str(err)) from None
     # The FEniCSx stack is imported only for a valid scene: bad files fail on any Python.
@@ -136,6 +138,27 @@ def _run(args: argparse.Namespace) -> int:
             print(f"hydrofold run: {scene.name} failed: {status.get('reason')}; "
                   f"converged states and status.json in {out}", file=sys.stderr)
     return 0 if status["state"] == "complete" else 1
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from hydrofold.config import ConfigError
+    from hydrofold.overrides import parse_setting
+    from hydrofold.sweep import check_points, parse_shard, run_sweep, sweep_points
+
+    try:
+        settings = [parse_setting(text, multiple=True) for text in args.set]
+        if not settings:
+            raise ConfigError("give at least one --set KEY=V1,V2,...")
+        shard = parse_shard(args.shard)
+        name = check_points(args.scene, sweep_points(settings))
+        out = Path(args.out) if args.out else Path("results") / f"{name}-sweep"
+        failed = run_sweep(args.scene, settings, out, jobs=args.jobs, shard=shard,
+                           at=args.at, progress=not args.quiet)
+    except (ConfigError, ValueError) as err:
+        raise CliError(str(err)) from None
+    print(f"hydrofold sweep: {name}: sweep.csv and sweep.png in {out}"
+          + (f"; {failed} point(s) failed (see {out}/logs)" if failed else ""))
+    return 1 if failed else 0
 
 
 def scene_roots() -> list[Path]:
@@ -506,17 +529,31 @@ parameters exit with status 2 and write nothing."""
 RUN_DETAILS = """\
 Meshes the scene's geometry, follows its loading path with stability checks, locates
 critical points and switches branches, and writes into OUT (default results/<scene name>/):
-  path.csv           one row per state: step, kind, mu, dmu, Newton iterations, energy,
-                     tracked displacements, negative eigenvalues, lowest eigenvalue
+  path.csv           one row per state: step, kind (step, bisection, switch, jump),
+                     mu, dmu, Newton iterations, energy, tracked displacements, negative
+                     eigenvalues, lowest eigenvalue, a jump's energy before
   critical.json      critical points: mu_c, bracket, type, multiplicity, branch switch
   displacement.bp, cells.bp   VTX series for ParaView (unless [output] fields = false)
   snapshot_mu*.png   deformed shapes at the [output] snapshots
   tracked.png        displacement of the tracked points against mu
+  sequence.png       deformed shapes at the [output] sequence loads side by side
   run.json           scene file and hash, settings after defaults, versions, sizes, timings
   status.json        complete, or failed with the reason and the last converged mu
 The run writes into OUT.partial/ and moves it onto OUT at the end, so OUT only ever holds a
 finished run. Exit status 0 complete, 1 failed (converged states kept), 2 bad scene
 (nothing written). Runs under mpirun -n N as well."""
+
+SWEEP_DETAILS = """\
+Runs the scene once for every combination of the --set values, each a `hydrofold run SCENE
+--set KEY=V ...` in its own process (--jobs at a time), into OUT/points/<index>/, with its
+log in OUT/logs/. Every variant is checked before anything runs (a key that does not exist,
+a value of the wrong type: exit 2). A finished point is never run again: rerun the same
+command to resume an interrupted sweep. --shard I/N runs every N-th point (a cluster job
+array: N jobs, one folder). After each point OUT/sweep.csv (settings, state, first critical
+load and type, jumps, tracked u_z at the --at loads) and OUT/sweep.png (first critical load
+against the first key) are rewritten from all finished points. Example:
+  hydrofold sweep square --set geometry.rims.0.width=0.25,0.5,1.0 --set loading.mu_end=-0.0106
+Exit status 0 all points complete, 1 some failed, 2 bad input."""
 
 LIST_DETAILS = """\
 Writes nothing. Prints every scene found in ./scenes, $HYDROFOLD_SCENES and the source
@@ -602,7 +639,25 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scene", help="scene name (e.g. square) or path/to/scene.toml")
     run.add_argument("--out", default=None, help="results directory (default results/<scene>)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="change a setting of the scene (loading.mu_end=-0.02) or its "
+                          "geometry (geometry.layers.film.thickness=0.05); repeatable")
     run.set_defaults(func=_run)
+
+    sweep = _add_parser(sub, "sweep", "run a scene for every combination of settings",
+                        SWEEP_DETAILS)
+    sweep.add_argument("scene", help="scene name (e.g. square) or path/to/scene.toml")
+    sweep.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2,...",
+                       help="a setting and its values (keys as for run --set); repeatable")
+    sweep.add_argument("--out", default=None,
+                       help="sweep directory (default results/<scene>-sweep)")
+    sweep.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1)")
+    sweep.add_argument("--shard", default=None, metavar="I/N",
+                       help="run only the points with index = I-1 mod N (a job array)")
+    sweep.add_argument("--at", type=float, action="append", default=[], metavar="LOAD",
+                       help="also report tracked displacements at this load; repeatable")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=_sweep)
 
     listing = _add_parser(sub, "list", "the scenes and geometries found, with what they use",
                           LIST_DETAILS)

@@ -10,19 +10,22 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
 from hydrofold.bilayer.layers import ACTIVE, LayerMaterials
 from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
-from hydrofold.geometry import PlateGeometry, check_holes, load_geometry
+from hydrofold.geometry import PlateGeometry, check_holes
 from hydrofold.materials import (
     DEFAULT_MATERIALS,
     EigenstrainParameters,
     ElasticParameters,
     GelParameters,
 )
+from hydrofold.overrides import apply, split_overrides
 from hydrofold.solver.settings import BlendControl, ContinuationSettings, StepControl
 
 REPOSITORY = Path(__file__).resolve().parent.parent
@@ -343,13 +346,21 @@ def find_scene(name_or_path: str) -> Path:
     raise ConfigError(f"no scene named {name_or_path!r}; available: {', '.join(available)}")
 
 
-def load_scene(name_or_path: str) -> Scene:
-    """Read and check a scene and its geometry; every problem is a ConfigError."""
+def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> Scene:
+    """Read and check a scene and its geometry; every problem is a ConfigError.
+    ``overrides``: (dotted key, value) changes to the scene file or, for keys starting
+    ``geometry.``, to its geometry file (:mod:`hydrofold.overrides`), made before the
+    checks; the scene's hash covers them."""
     path = find_scene(name_or_path)
     raw = path.read_bytes()
-    settings = scene_file(load_toml(path), str(path))
+    scene_overrides, geometry_overrides = split_overrides(overrides)
+    settings = scene_file(apply(load_toml(path), scene_overrides, str(path)), str(path))
     geometry_path = (path.parent / settings.geometry).resolve()
-    geometry = load_geometry(geometry_path)
+    geometry = from_table(PlateGeometry,
+                          apply(load_toml(geometry_path), geometry_overrides,
+                                str(geometry_path)), str(geometry_path))
+    if overrides:
+        raw += repr(list(overrides)).encode()
     if settings.mesh.size or settings.mesh.rim_size:
         mesh = dataclasses.replace(
             geometry.mesh,

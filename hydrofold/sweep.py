@@ -1,0 +1,241 @@
+"""Design sweeps: one scene run for every combination of a few changed settings.
+
+``hydrofold sweep SCENE --set KEY=V1,V2 [--set ...]`` checks every variant first (a bad key
+or value stops the sweep before anything runs), then runs each as ``hydrofold run SCENE
+--set KEY=V ... --quiet`` in its own process (``--jobs`` at a time), into
+``<out>/points/<index>/``. A finished point (its folder exists: runs move their
+``.partial`` folder into place only at the end) is never run again, so an interrupted sweep
+resumes where it stopped; ``--shard I/N`` runs the points with index ≡ I − 1 (mod N), so a
+cluster job array can spread a sweep over N jobs writing into one folder. After every
+finished point ``sweep.csv`` and ``sweep.png`` are rewritten (atomically) from all finished
+points found: the settings, the state, the first critical load and type, the number of
+jumps, and tracked displacements at the ``--at`` loads. FE-free (the runs are subprocesses).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import subprocess
+import sys
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hydrofold.config import ConfigError
+from hydrofold.io import atomic
+from hydrofold.io.tables import write_csv
+from hydrofold.scene import load_scene
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One variant: its index and its (key, value) settings."""
+
+    index: int
+    settings: tuple[tuple[str, Any], ...]
+
+    @property
+    def folder_name(self) -> str:
+        return f"{self.index:04d}"
+
+    def arguments(self) -> list[str]:
+        """The ``--set KEY=VALUE`` arguments of its run."""
+        return [a for key, value in self.settings for a in ("--set", f"{key}={_toml(value)}")]
+
+
+def _toml(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    return repr(value)
+
+
+def sweep_points(settings: Sequence[tuple[str, list[Any]]]) -> list[SweepPoint]:
+    """Every combination of the values, the first key varying slowest."""
+    keys = [key for key, _ in settings]
+    if len(set(keys)) != len(keys):
+        raise ConfigError(f"--set: a key is given twice: {', '.join(keys)}")
+    combinations = itertools.product(*(values for _, values in settings))
+    return [SweepPoint(i, tuple(zip(keys, combo))) for i, combo in enumerate(combinations)]
+
+
+def parse_shard(text: str | None) -> tuple[int, int]:
+    """``I/N`` (1 ≤ I ≤ N) → (I − 1, N); None → (0, 1)."""
+    if text is None:
+        return 0, 1
+    try:
+        i, n = (int(p) for p in text.split("/"))
+    except ValueError:
+        raise ConfigError(f"--shard {text!r}: expected I/N, e.g. 2/8") from None
+    if not 1 <= i <= n:
+        raise ConfigError(f"--shard {text!r}: need 1 <= I <= N")
+    return i - 1, n
+
+
+def check_points(scene: str, points: list[SweepPoint]) -> str:
+    """Load every variant (no meshing): the first bad one raises; returns the scene name."""
+    name = ""
+    for point in points:
+        name = load_scene(scene, point.settings).name
+    return name
+
+
+def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path, jobs: int = 1,
+              shard: tuple[int, int] = (0, 1), at: Sequence[float] = (),
+              progress: bool = True) -> int:
+    """Run the sweep's (shard of) unfinished points; returns how many of its points failed."""
+    points = sweep_points(settings)
+    check_points(scene, points)
+    out.mkdir(parents=True, exist_ok=True)
+    _check_same_sweep(out, scene, points)
+    mine = [p for p in points if p.index % shard[1] == shard[0]]
+    todo = [p for p in mine if not (out / "points" / p.folder_name).is_dir()]
+    failed = 0
+    with _Bar(progress, len(mine), len(mine) - len(todo)) as bar, \
+            ThreadPoolExecutor(max_workers=max(jobs, 1)) as pool:
+        futures = {pool.submit(_run_point, scene, p, out): p for p in todo}
+        for future in as_completed(futures):
+            failed += future.result() != "complete"
+            write_summary(out, points, settings, at)
+            bar.advance(futures[future])
+    write_summary(out, points, settings, at)
+    return failed
+
+
+def _check_same_sweep(out: Path, scene: str, points: list[SweepPoint]) -> None:
+    """A folder holds one sweep: its points are recorded in sweep.json on first use."""
+    record = {"scene": scene, "points": [[list(kv) for kv in p.settings] for p in points]}
+    path = out / "sweep.json"
+    if path.exists():
+        if json.loads(path.read_text()) != json.loads(json.dumps(record)):
+            raise ConfigError(f"{out}: holds another sweep (sweep.json); give another --out")
+        return
+    atomic.write_text(path, json.dumps(record, indent=1) + "\n")
+
+
+def _run_point(scene: str, point: SweepPoint, out: Path) -> str:
+    """``hydrofold run`` of one point in a subprocess; its state (complete, failed)."""
+    folder = out / "points" / point.folder_name
+    log = out / "logs" / f"{point.folder_name}.log"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with open(log, "w") as f:
+        subprocess.run([sys.executable, "-m", "hydrofold", "run", scene, *point.arguments(),
+                        "--out", str(folder), "--quiet"], stdout=f, stderr=subprocess.STDOUT)
+    status = folder / "status.json"
+    return json.loads(status.read_text())["state"] if status.exists() else "failed"
+
+
+def _path_rows(folder: Path) -> list[dict[str, str]]:
+    with open(folder / "path.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def point_summary(folder: Path, at: Sequence[float]) -> dict[str, Any]:
+    """What sweep.csv says of one finished run."""
+    status = json.loads((folder / "status.json").read_text())
+    critical = json.loads((folder / "critical.json").read_text()) if (
+        folder / "critical.json").exists() else []
+    rows = _path_rows(folder) if (folder / "path.csv").exists() else []
+    load_name = next((k[:-2] for k in (critical[0] if critical else {}) if k.endswith("_c")),
+                     None) or (list(rows[0])[2] if rows else "load")
+    summary: dict[str, Any] = {
+        "state": status["state"],
+        f"first_{load_name}_c": critical[0][f"{load_name}_c"] if critical else "",
+        "first_critical_kind": critical[0]["kind"] if critical else "",
+        "critical_points": len(critical),
+        "jumps": sum(r["kind"] == "jump" for r in rows),
+    }
+    tracked = [k for k in (rows[0] if rows else {}) if k.endswith("_uz_mm")]
+    loads = np.array([float(r[load_name]) for r in rows]) if rows else np.array([])
+    for target in at:
+        for column in tracked:
+            values = np.array([float(r[column]) for r in rows])
+            summary[f"{column}_at_{target:g}"] = _value_at(loads, values, target)
+    return summary
+
+
+def _value_at(loads: np.ndarray, values: np.ndarray, target: float) -> float | str:
+    """``values`` at ``target`` by linear interpolation along the path ('' off the path)."""
+    for k in range(len(loads) - 1):
+        a, b = loads[k], loads[k + 1]
+        if min(a, b) <= target <= max(a, b) and a != b:
+            return float(values[k] + (target - a) / (b - a) * (values[k + 1] - values[k]))
+    hits = np.flatnonzero(loads == target)
+    return float(values[hits[0]]) if len(hits) else ""
+
+
+def write_summary(out: Path, points: list[SweepPoint], settings, at: Sequence[float]) -> None:
+    """sweep.csv and sweep.png from every finished point in ``out``."""
+    keys = [key for key, _ in settings]
+    rows, header = [], ["index", *keys]
+    for point in points:
+        folder = out / "points" / point.folder_name
+        if not (folder / "status.json").exists():
+            continue
+        summary = point_summary(folder, at)
+        for column in summary:
+            if column not in header:
+                header.append(column)
+        rows.append({"index": point.index, **dict(point.settings), **summary})
+    if not rows:
+        return
+    write_csv(out / "sweep.csv", header, [[r.get(c, "") for c in header] for r in rows],
+              float_format=".10g")
+    _plot(out / "sweep.png", rows, keys, header)
+
+
+def _plot(path: Path, rows: list[dict], keys: list[str], header: list[str]) -> None:
+    """The first critical load against the first key, one line per value of the others."""
+    from hydrofold.io.plots import figure, save_figure
+
+    critical = next((c for c in header if c.startswith("first_") and c.endswith("_c")), None)
+    if critical is None:
+        return
+    fig, ax = figure()
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault(tuple(row[k] for k in keys[1:]), []).append(row)
+    for others, members in groups.items():
+        pairs = sorted((r[keys[0]], r[critical]) for r in members if r[critical] != "")
+        if not pairs or not all(isinstance(x, int | float) for x, _ in pairs):
+            continue
+        label = ", ".join(f"{k} = {v}" for k, v in zip(keys[1:], others)) or None
+        ax.plot(*zip(*pairs), "o-", label=label)
+    ax.set_xlabel(keys[0])
+    ax.set_ylabel(critical.removeprefix("first_"))
+    if len(groups) > 1:
+        ax.legend(fontsize=8)
+    save_figure(path, fig)
+
+
+class _Bar:
+    """A progress bar over the shard's points (rich), or nothing."""
+
+    def __init__(self, enabled: bool, total: int, done: int) -> None:
+        self.enabled, self.total, self.done = enabled, total, done
+
+    def __enter__(self) -> _Bar:
+        if self.enabled:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+            self.bar = Progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(),
+                                TextColumn("{task.description}"))
+            self.task = self.bar.add_task("", total=self.total, completed=self.done)
+            self.bar.start()
+        return self
+
+    def advance(self, point: SweepPoint) -> None:
+        if self.enabled:
+            self.bar.update(self.task, advance=1, description=", ".join(
+                f"{k}={v}" for k, v in point.settings))
+
+    def __exit__(self, *exc) -> None:
+        if self.enabled:
+            self.bar.stop()

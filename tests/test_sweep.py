@@ -1,0 +1,84 @@
+"""hydrofold sweep: settings, shards, resuming (the runs are euler-strip variants, 14 s each)."""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from hydrofold.config import ConfigError
+from hydrofold.overrides import parse_setting
+from hydrofold.sweep import check_points, parse_shard, sweep_points
+
+
+def test_settings_parse_as_toml_scalars():
+    assert parse_setting("loading.mu_end=-0.02") == ("loading.mu_end", [-0.02])
+    assert parse_setting("a.b=1,2.5,true,film", multiple=True) == ("a.b", [1, 2.5, True, "film"])
+    with pytest.raises(ConfigError, match="expected KEY=VALUE"):
+        parse_setting("loading.mu_end")
+
+
+def test_points_are_every_combination_first_key_slowest():
+    points = sweep_points([("a", [1, 2]), ("b", ["x", "y", "z"])])
+    assert [p.settings for p in points][:4] == [(("a", 1), ("b", "x")), (("a", 1), ("b", "y")),
+                                               (("a", 1), ("b", "z")), (("a", 2), ("b", "x"))]
+    assert points[-1].arguments() == ["--set", "a=2", "--set", 'b="z"']
+    with pytest.raises(ConfigError, match="given twice"):
+        sweep_points([("a", [1]), ("a", [2])])
+
+
+def test_shards():
+    assert parse_shard(None) == (0, 1) and parse_shard("2/8") == (1, 8)
+    for bad in ("0/4", "5/4", "two/4"):
+        with pytest.raises(ConfigError, match="--shard"):
+            parse_shard(bad)
+
+
+@pytest.mark.parametrize("setting, message", [
+    ("geometry.outline.widht=8.0", r"euler-strip\.toml\.outline: unknown key widht"),
+    ("geometry.outline.width=wide", r"euler-strip\.toml\.outline\.width: expected a number"),
+    ("geometry.layers.film.thickness=0.1", r"layers has no element 'film'; elements are gel"),
+    ("loading.mu_end=true", r"euler-strip\.toml\.loading\.mu_end: expected a number"),
+])
+def test_a_bad_variant_stops_the_sweep_before_it_runs(setting, message):
+    with pytest.raises(ConfigError, match=message):
+        check_points("euler-strip", sweep_points([parse_setting(setting, multiple=True)]))
+
+
+def _sweep(out, *extra):
+    return subprocess.run(
+        [sys.executable, "-m", "hydrofold", "sweep", "euler-strip", "--set",
+         "geometry.outline.width=8.0,10.0", "--out", str(out), "--quiet", "--at", "-0.0099",
+         *extra], capture_output=True, text=True, timeout=900)
+
+
+@pytest.mark.dolfinx
+def test_a_sweep_runs_resumes_and_shards(tmp_path):
+    out = tmp_path / "sweep"
+    first = _sweep(out, "--shard", "2/2")  # the second point only
+    assert first.returncode == 0, first.stderr
+    assert sorted(os.listdir(out / "points")) == ["0001"]
+    log = out / "logs" / "0001.log"
+    stamp = log.stat().st_mtime_ns
+    second = _sweep(out)  # all points: runs the first, skips the finished second
+    assert second.returncode == 0, second.stderr
+    assert sorted(os.listdir(out / "points")) == ["0000", "0001"]
+    assert log.stat().st_mtime_ns == stamp
+    with open(out / "sweep.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["geometry.outline.width"] for r in rows] == ["8", "10"]
+    assert all(r["state"] == "complete" for r in rows)
+    # The 10 mm strip buckles in the range (Euler: mu_c - mu0 = 8.7e-5), the 8 mm one
+    # (1.56 times the threshold) does not.
+    assert rows[0]["first_mu_c"] == "" and float(rows[1]["first_mu_c"]) == pytest.approx(
+        -0.0099136, abs=1e-6)
+    assert float(rows[1]["middle_uz_mm_at_-0.0099"]) > 100 * abs(
+        float(rows[0]["middle_uz_mm_at_-0.0099"]))
+    assert (out / "sweep.png").stat().st_size > 0
+    other = subprocess.run([sys.executable, "-m", "hydrofold", "sweep", "euler-strip", "--set",
+                            "geometry.outline.width=9.0", "--out", str(out), "--quiet"],
+                           capture_output=True, text=True, timeout=300)
+    assert other.returncode == 2 and "holds another sweep" in other.stderr
+    assert json.loads((out / "sweep.json").read_text())["scene"] == "euler-strip"
