@@ -12,8 +12,9 @@
 # rim (the rolled edge) along its outline. The solvent's chemical potential μ (divided by
 # kT) sets how much the gel swells: lowering it from μ0 = −0.01, the stress-free swollen
 # state, deswells the gel, and the film above resists, so the bilayer wants to bend. The
-# rims keep the plate nearly flat until it buckles, at a simple bifurcation, and folds
-# along a diagonal.
+# rims hold it in a shallow dome until it buckles into a saddle (a bifurcation), the saddle
+# gives way to an asymmetric fold (a second bifurcation) whose branch soon ends: the plate
+# snaps (a jump at fixed μ) and rolls up into a tube by μ = −0.03.
 #
 # Everything here is also `hydrofold run square`; the script shows the Python API. Units:
 # mm, MPa, mJ, μ in kT.
@@ -21,20 +22,22 @@
 # ## Running it
 #
 # `env/run python3 demos/square.py`, on two ranks `env/run mpirun -n 2 python3
-# demos/square.py`, or as a notebook (jupytext). About 90 s at the scene's 0.5 mm grid.
+# demos/square.py`, or as a notebook (jupytext). The whole path to −0.03 takes minutes
+# (benchmarks/RESULTS.md); a smoke run stops before the first bifurcation.
 # Options are environment variables:
 #
-# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.5;
-#   1 is the coarsest that still resolves the 0.5 mm rims;
-# - `HYDROFOLD_DEMO_MU_END`: where the path stops, default the scene's −0.0112 (past the
-#   first bifurcation at about −0.0104); −0.0102 is a smoke run before it;
+# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.5,
+#   the coarsest structured grid that still has cells in the 0.5 mm rims (a coarser one is
+#   refused);
+# - `HYDROFOLD_DEMO_MU_END`: where the path stops, default the scene's −0.03 (the paper's);
+#   −0.0102 is a smoke run before the first bifurcation at about −0.0104;
 # - `HYDROFOLD_DEMO_OUT`: output folder, default `results/demo-square`.
 #
 # It writes what `hydrofold run` writes: `path.csv`, `critical.json`, `tracked.png`
-# (FIG. 2(c)), `run.json`, `status.json`, VTX series for ParaView and snapshots.
+# (FIG. 2(c)), `sequence.png` (FIG. 2(b)), `run.json`, `status.json`, VTX series for
+# ParaView and snapshots.
 
 # +
-import dataclasses
 import json
 import os
 from pathlib import Path
@@ -58,17 +61,13 @@ OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/demo-square"))
 # A scene file holds the geometry, the materials, the loading path, the support and the
 # outputs (docs/scenes.md); `load_scene("square")` finds `scenes/square.toml`, reads its
 # geometry file and checks both. The materials default to the first paper's parameters.
-# A `Scene` is a frozen dataclass, so a variant is a `dataclasses.replace` of it: here the
-# element size of its geometry and the end of its path in μ.
+# A variant changes settings by their keys, as `hydrofold run square --set KEY=VALUE` does:
+# here the element size of its geometry and the end of its path in μ (checked like the
+# files: a key that does not exist is an error).
 
-scene = load_scene("square")
-if SIZE is not None:
-    mesh = dataclasses.replace(scene.geometry.mesh, size=SIZE)
-    scene = dataclasses.replace(scene, geometry=dataclasses.replace(scene.geometry, mesh=mesh))
-if MU_END is not None:
-    loading = dataclasses.replace(scene.settings.loading, mu_end=MU_END)
-    scene = dataclasses.replace(scene, settings=dataclasses.replace(scene.settings,
-                                                                    loading=loading))
+overrides = ([("geometry.mesh.size", SIZE)] if SIZE is not None else []) + (
+    [("loading.mu_end", MU_END)] if MU_END is not None else [])
+scene = load_scene("square", overrides)
 loading = scene.settings.loading
 if MPI.COMM_WORLD.rank == 0:
     print(f"{scene.name}: mu {loading.mu_start} -> {loading.mu_end}, "
@@ -80,7 +79,8 @@ if MPI.COMM_WORLD.rank == 0:
 # support at the centre, and follows the equilibrium path in μ with adaptive steps. At
 # every state it checks the inertia of the tangent stiffness (how many negative
 # eigenvalues); when the count changes, μ_c is bisected, the critical mode is computed and
-# the solution is switched onto the stable branch (a descent along the mode). It writes
+# the solution is switched onto the stable branch (a descent along the mode); where the
+# path ends at a fold, the plate jumps to the state it snaps to. It writes
 # into `OUT` atomically (a `.partial` folder renamed when done) and returns the status.
 
 status = run_scene(scene, OUT)
@@ -101,5 +101,7 @@ if MPI.COMM_WORLD.rank == 0:
         print("no critical point on this path")
     data = np.genfromtxt(OUT / "path.csv", delimiter=",", names=True, dtype=None,
                          encoding="utf-8")
-    print("corner u_z (mm) at the last state:", data["corner_uz_mm"][-1])
-    print(f"plot of FIG. 2(c): {OUT / 'tracked.png'}; ParaView: {OUT / 'displacement.bp'}")
+    print("corner u_z (mm) at the last state:", data["corner_uz_mm"][-1],
+          data["corner2_uz_mm"][-1])
+    print("jumps at mu =", list(data["mu"][data["kind"] == "jump"]))
+    print(f"FIG. 2(c): {OUT / 'tracked.png'}; ParaView: {OUT / 'displacement.bp'}")

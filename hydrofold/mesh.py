@@ -290,6 +290,14 @@ def _tag_cells(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh, layer_tags):
     for j, rim in enumerate(geometry.rims):
         distance = np.min([shape.distance(midpoints) for name in rim.curves
                            for shape in geometry.curves(name)], axis=0)
-        values[distance < rim.width] = RIM_TAG + j
+        in_rim = distance < rim.width
+        if mesh.comm.allreduce(int(np.count_nonzero(in_rim[:imap.size_local]))) == 0:
+            raise ValueError(
+                f"{geometry.name}: rims[{j}] (on {', '.join(rim.curves)}, {rim.width} mm wide) "
+                f"gets no cell: no cell midpoint lies within {rim.width} mm of its curves on "
+                f"this mesh (mesh.size = {geometry.mesh.size} mm, rim_size = "
+                f"{geometry.mesh.rim_size}); make the cells next to the rim smaller than its "
+                f"width")
+        values[in_rim] = RIM_TAG + j
         materials.setdefault(rim.material, []).append(RIM_TAG + j)
     return dolfinx.mesh.meshtags(mesh, tdim, cells, values), materials

@@ -52,7 +52,7 @@ class SmallestRun:
 SEQUENTIAL = ["time_s", "mean_concentration_mol_per_L"]
 SMALLEST = {
     "square": SmallestRun(
-        {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_MU_END": "-0.0102"},
+        {"HYDROFOLD_DEMO_MU_END": "-0.0102"},
         ["path.csv", "critical.json", "tracked.png", "run.json", "status.json"],
         {"path.csv": ["mu", "energy_mJ", "corner_uz_mm"]},
         complete=["status.json"]),
