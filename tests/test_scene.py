@@ -110,7 +110,8 @@ def test_first_step_that_cannot_converge_leaves_a_status(tmp_path, capsys):
     """Start far from the reference state with two Newton iterations allowed."""
     scene = SCENE.replace("mu_start = -0.01", "mu_start = -0.3").replace(
         "mu_end = -0.011", "mu_end = -0.31") + "[solver]\npetsc = { snes_max_it = 2 }\n"
-    path = write(tmp_path, scene)
+    # A rim wide enough to get cells of the coarse grid (a rim without cells is refused).
+    path = write(tmp_path, scene, GEOMETRY.replace("width = 0.5", "width = 2.0"))
     out = tmp_path / "results"
     assert main(["run", str(path), "--out", str(out), "--quiet"]) == 1
     assert "step 0: no equilibrium at mu = -0.3" in capsys.readouterr().err
@@ -118,3 +119,15 @@ def test_first_step_that_cannot_converge_leaves_a_status(tmp_path, capsys):
     assert status["state"] == "failed" and "step 0" in status["reason"]
     assert (out / "path.csv").read_text().count("\n") == 1  # header only: nothing converged
     assert not (tmp_path / "results.partial").exists()
+
+
+@pytest.mark.dolfinx
+def test_a_rim_without_cells_is_refused(tmp_path):
+    """The 2.5 mm grid has no cell midpoint within 0.5 mm of the outline."""
+    from mpi4py import MPI
+
+    from hydrofold.mesh import mesh_plate
+
+    scene = load_scene(str(write(tmp_path)))
+    with pytest.raises(ValueError, match=r"rims\[0\] \(on outline, 0.5 mm wide\) gets no cell"):
+        mesh_plate(scene.geometry, MPI.COMM_WORLD)
