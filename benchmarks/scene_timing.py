@@ -23,7 +23,7 @@ def row(name: str, out: Path) -> str:
     t = {k: v["seconds"] for k, v in run["timings"].items()}
     states = (out / "path.csv").read_text().count("\n") - 1
     size = run["size"]
-    its = size.get("newton_iterations", 0)
+    its = size.get("iterations", {}).get("all", size.get("newton_iterations", 0))
     cells = [name, status, size["dofs"], size["ranks"], f"{its} ({its / max(states - 1, 1):.1f})",
              t.get("mesh", 0), t.get("jit", 0), t.get("newton", 0), t.get("newton_assembly", 0),
              t.get("stability_assembly", 0) + t.get("stability_factorisation", 0),

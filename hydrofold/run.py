@@ -310,7 +310,8 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             else:
                 status.update(state="failed", reason=failure.reason,
                               **{f"last_converged_{load_name}": failure.last_load})
-            info["newton_iterations"] = iterations
+            info["iterations"] = (iterations if isinstance(iterations, dict)
+                                  else {"all": iterations})
         finally:
             bar.stop()
             if actuation is not None:
@@ -329,9 +330,10 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
 
 
 def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings, on_state,
-                 on_critical) -> tuple[PathFailure | None, int]:
+                 on_critical) -> tuple[PathFailure | None, dict[str, int]]:
     """A ``mu`` or ``eigenstretch`` path by :class:`Continuation`; the failure (None when
-    it reached its end) and the Newton iterations."""
+    it reached its end) and the iterations: all (Newton, chord and descent), full Newton
+    (an assembly and a factorisation each) and chord (a residual and two solves each)."""
     loading = scene.settings.loading
     solid = problem.solid
     pushes = None
@@ -347,7 +349,8 @@ def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings,
                         switch_directions=pushes)
     try:
         result = path.run()
-        return result.failure, result.iterations
+        return result.failure, {"all": result.iterations, "newton": result.newton_iterations,
+                                "chord": result.chord_iterations}
     finally:
         path.destroy()
 
