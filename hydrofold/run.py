@@ -425,7 +425,8 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
             plot_tracked(partial / "tracked.png", load,
                          {n: np.array(v)[:, 2] for n, v in outputs.tracked.items()},
                          [p.load_c for p in outputs.critical], f"{scene.name}: tracked points",
-                         xlabel=outputs.load_name)
+                         xlabel=outputs.load_name,
+                         jumps=[i for i, r in enumerate(outputs.records) if r.kind == "jump"])
         if comm.rank == 0 and outputs.sequence_grids:
             render_sequence(partial / "sequence.png", [g for _, g in outputs.sequence_grids],
                             [f"{outputs.load_name} = {load:.4g}"

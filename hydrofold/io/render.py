@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import dolfinx
@@ -99,17 +100,25 @@ def render_sequence(path: Path, grids: list, titles: list[str]) -> None:
 
 
 def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
-                 critical_mu: list[float], title: str, xlabel: str = "mu") -> None:
+                 critical_mu: list[float], title: str, xlabel: str = "mu",
+                 jumps: Sequence[int] = ()) -> None:
     """FIG. 2(c): tracked out-of-plane displacements against the load (``mu``, or the load
-    named ``xlabel``), critical points marked."""
+    named ``xlabel``), critical points marked; ``jumps``: indices of states reached by a
+    jump, drawn from the state before them by a dotted line (no path between them)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     fig, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
-    for name, uz in values.items():
-        ax.plot(mu, uz, ".-", label=f"{name} u_z")
+    pieces = np.split(np.arange(len(mu)), list(jumps))
+    for k, (name, uz) in enumerate(values.items()):
+        for j, piece in enumerate(pieces):
+            ax.plot(mu[piece], uz[piece], ".-", color=f"C{k}",
+                    label=f"{name} u_z" if j == 0 else None)
+        for i in jumps:
+            ax.plot(mu[i - 1: i + 1], uz[i - 1: i + 1], ":", color=f"C{k}")
         for mu_c in critical_mu:
             k = int(np.argmin(np.abs(mu - mu_c)))
             ax.plot([mu_c], [uz[k]], "o", mfc="none", mec="red", ms=12)
@@ -117,6 +126,7 @@ def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
         ax.axvline(mu_c, color="red", lw=0.8, ls=":")
     labels = {"mu": "chemical potential μ / kT", "stretch": "PEGDA eigenstretch λs",
               "time_s": "time in water (s)"}
+    ax.xaxis.set_major_locator(MaxNLocator(5))
     ax.set_xlabel(labels.get(xlabel, xlabel))
     ax.set_ylabel("out-of-plane displacement (mm)")
     ax.set_title(title)
