@@ -143,17 +143,16 @@ def _run(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from hydrofold.config import ConfigError
     from hydrofold.overrides import parse_setting
-    from hydrofold.sweep import check_points, parse_shard, run_sweep, sweep_points
+    from hydrofold.sweep import parse_shard, run_sweep
 
     try:
         settings = [parse_setting(text, multiple=True) for text in args.set]
         if not settings:
             raise ConfigError("give at least one --set KEY=V1,V2,...")
-        shard = parse_shard(args.shard)
-        name = check_points(args.scene, sweep_points(settings))
-        out = Path(args.out) if args.out else Path("results") / f"{name}-sweep"
-        failed = run_sweep(args.scene, settings, out, jobs=args.jobs, shard=shard,
-                           at=args.at, progress=not args.quiet)
+        name, out, failed = run_sweep(args.scene, settings,
+                                      Path(args.out) if args.out else None, jobs=args.jobs,
+                                      shard=parse_shard(args.shard), at=args.at,
+                                      progress=not args.quiet)
     except (ConfigError, ValueError) as err:
         raise CliError(str(err)) from None
     print(f"hydrofold sweep: {name}: sweep.csv and sweep.png in {out}"

@@ -87,12 +87,15 @@ def check_points(scene: str, points: list[SweepPoint]) -> str:
     return name
 
 
-def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path, jobs: int = 1,
-              shard: tuple[int, int] = (0, 1), at: Sequence[float] = (),
-              progress: bool = True) -> int:
-    """Run the sweep's (shard of) unfinished points; returns how many of its points failed."""
+def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path | None = None,
+              jobs: int = 1, shard: tuple[int, int] = (0, 1), at: Sequence[float] = (),
+              progress: bool = True) -> tuple[str, Path, int]:
+    """Check every point, then run the sweep's (shard of) unfinished ones into ``out``
+    (default results/<scene name>-sweep); returns the scene name, ``out`` and how many of
+    the shard's points failed."""
     points = sweep_points(settings)
-    check_points(scene, points)
+    name = check_points(scene, points)
+    out = out if out is not None else Path("results") / f"{name}-sweep"
     out.mkdir(parents=True, exist_ok=True)
     _check_same_sweep(out, scene, points)
     mine = [p for p in points if p.index % shard[1] == shard[0]]
@@ -106,7 +109,7 @@ def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path, 
             write_summary(out, points, settings, at)
             bar.advance(futures[future])
     write_summary(out, points, settings, at)
-    return failed
+    return name, out, failed
 
 
 def _check_same_sweep(out: Path, scene: str, points: list[SweepPoint]) -> None:

@@ -87,3 +87,23 @@ def shared_tmp(tmp_path_factory):
         return MPI.COMM_WORLD.bcast(path, root=0)
 
     return make
+
+
+@pytest.fixture(scope="module")
+def finished_run(shared_tmp):
+    """Run a scene by name into a fresh folder (the same on every rank); returns its
+    status, path.csv rows (dicts of strings) and critical.json."""
+    import csv
+    import json
+
+    def run(name: str):
+        from hydrofold.run import run_scene
+        from hydrofold.scene import load_scene
+
+        out = shared_tmp(name) / name
+        status = run_scene(load_scene(name), out, progress=False)
+        with open(out / "path.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        return status, rows, json.loads((out / "critical.json").read_text())
+
+    return run

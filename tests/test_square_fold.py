@@ -3,24 +3,14 @@ the `square` scene stopped just past its jump (serial; 17 min 48 s on the CI mac
 with another solver job running for most of it, 2026-12-16). Values measured on the same
 mesh by `hydrofold run square`."""
 
-import csv
-import json
-
 import pytest
 
 pytestmark = pytest.mark.dolfinx
 
 
 @pytest.fixture(scope="module")
-def folded(tmp_path_factory):
-    from hydrofold.run import run_scene
-    from hydrofold.scene import load_scene
-
-    out = tmp_path_factory.mktemp("fold") / "square-fold-ci"
-    status = run_scene(load_scene("square-fold-ci"), out, progress=False)
-    with open(out / "path.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    return status, rows, json.loads((out / "critical.json").read_text())
+def folded(finished_run):
+    return finished_run("square-fold-ci")
 
 
 def test_every_state_is_stable_to_the_end(folded):

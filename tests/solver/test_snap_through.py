@@ -3,24 +3,14 @@ patch on its middle, buckled into an arch by the swelling and held there by a sm
 force, snaps to the other side when the patch's bending wins (measured 2026-12-16: at
 mu = -0.0083987, from +0.54 mm to -0.99 mm at the middle, 1 min 10 s serially)."""
 
-import csv
-import json
-
 import pytest
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 
 
 @pytest.fixture(scope="module")
-def snapped(shared_tmp):
-    from hydrofold.run import run_scene
-    from hydrofold.scene import load_scene
-
-    out = shared_tmp("snap") / "snap-strip"
-    status = run_scene(load_scene("snap-strip"), out, progress=False)
-    with open(out / "path.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    return status, rows, json.loads((out / "critical.json").read_text())
+def snapped(finished_run):
+    return finished_run("snap-strip")
 
 
 def test_the_path_reaches_its_end_on_stable_states_only(snapped):
