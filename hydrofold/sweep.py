@@ -211,6 +211,11 @@ def _plot(path: Path, rows: list[dict], keys: list[str], header: list[str]) -> N
             continue
         label = ", ".join(f"{k} = {v}" for k, v in zip(keys[1:], others)) or None
         ax.plot(*zip(*pairs), "o-", label=label)
+    missing = [r for r in rows if r[critical] == ""]
+    if missing:  # said on the figure, not left out silently
+        values = ", ".join(sorted({str(r[keys[0]]) for r in missing}))
+        ax.set_title(f"{len(missing)} point(s) without a critical point\n"
+                     f"({keys[0]} = {values})", fontsize=9)
     ax.set_xlabel(keys[0])
     ax.set_ylabel(critical.removeprefix("first_"))
     if len(groups) > 1:
