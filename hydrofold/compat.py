@@ -24,16 +24,21 @@ class GmshMesh(NamedTuple):
     facet_tags: dolfinx.mesh.MeshTags | None
 
 
-def mesh_from_gmsh(model, comm: MPI.Comm, rank: int = 0, gdim: int = 3) -> GmshMesh:
-    """Distribute the gmsh ``model`` held on ``rank`` (0.9 returns a tuple, 0.10 a MeshData)."""
+def mesh_from_gmsh(model, comm: MPI.Comm, rank: int = 0, gdim: int = 3,
+                   ghost_mode: dolfinx.mesh.GhostMode = dolfinx.mesh.GhostMode.none
+                   ) -> GmshMesh:
+    """Distribute the gmsh ``model`` held on ``rank`` (0.9 returns a tuple, 0.10 a MeshData)
+    with ``ghost_mode`` (shared_facet for interior facet integrals)."""
+    partitioner = dolfinx.mesh.create_cell_partitioner(ghost_mode)
     if IS_0_9:
         from dolfinx.io import gmshio
 
-        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
+        mesh, cell_tags, facet_tags = gmshio.model_to_mesh(model, comm, rank, gdim=gdim,
+                                                           partitioner=partitioner)
         return GmshMesh(mesh, cell_tags, facet_tags)
     from dolfinx.io import gmsh as gmshio
 
-    data = gmshio.model_to_mesh(model, comm, rank, gdim=gdim)
+    data = gmshio.model_to_mesh(model, comm, rank, gdim=gdim, partitioner=partitioner)
     return GmshMesh(data.mesh, data.cell_tags, data.facet_tags)
 
 

@@ -86,3 +86,50 @@ def eigenstrain_energy_density(
     λs is ``c.stretch`` unless ``stretch`` (e.g. a ufl.variable of it) is given."""
     stretch = c.stretch if stretch is None else stretch
     return stretch**3 * neo_hookean_energy_density(F / stretch, c.elastic)
+
+
+# -- beams bonded along a face (rims with a section) -----------------------------------------
+class BeamConstants:
+    """A beam's section stiffnesses as fem.Constant: EA and the shear stiffness GAs (N),
+    EI for bending out of the plate's plane and GJ (N mm²), and the height of its centroid
+    ``z`` (mm)."""
+
+    def __init__(self, mesh: dolfinx.mesh.Mesh, EA: float, GAs: float, EI: float, GJ: float,
+                 z: float) -> None:
+        self.EA = dolfinx.fem.Constant(mesh, EA)
+        self.GAs = dolfinx.fem.Constant(mesh, GAs)
+        self.EI = dolfinx.fem.Constant(mesh, EI)
+        self.GJ = dolfinx.fem.Constant(mesh, GJ)
+        self.z = dolfinx.fem.Constant(mesh, z)
+
+
+def beam_energy_density(F: ufl.core.expr.Expr, tangent: ufl.core.expr.Expr,
+                        z: ufl.core.expr.Expr, c: BeamConstants) -> ufl.core.expr.Expr:
+    """Energy per unit length (mJ/mm = N) of a beam bonded along a vertical face, from the
+    solid's deformation at a point of the face at height ``z`` (mm) with the curve's unit
+    tangent ``tangent`` (reference, horizontal):
+
+    a = F t (tangent), d = F e_z (vertical fibre: the section's orientation), g = ∂d/∂s;
+    the tangent at the centroid, plane sections assumed, is a_c = a + (z_c − z) g. Axial
+    strain ε = (|a_c|² − 1)/2, shear γ = a_c·d / |d|, out-of-plane curvature
+    κ = a_c·g / |d|, twist τ = g·(a_c × d) / |d|²: a Timoshenko beam,
+    ψ = EA ε²/2 + GAs γ²/2 + EI κ²/2 + GJ τ²/2 (γ, κ and τ exact for an inextensible
+    centreline, the beam's axial strain being small). d and its derivative along the face
+    are tangential derivatives on the face, so the beam is conforming on a C0 mesh. Bending
+    in the plate's plane is left to the plate (whose in-plane stiffness is far larger).
+    """
+    i, k = ufl.indices(2)
+    e_z = ufl.as_vector((0.0, 0.0, 1.0))
+    a = F * tangent
+    d = F * e_z
+    g = ufl.as_vector(ufl.grad(F)[i, 2, k] * tangent[k], i)
+    a_c = a + (c.z - z) * g
+    strain = 0.5 * (ufl.dot(a_c, a_c) - 1)
+    d2 = ufl.dot(d, d)
+    # |a_c| = 1 and |a_c × d| = |d| to first order in the beam's (small) axial strain: no
+    # square roots, so the tangent form stays small enough to compile quickly.
+    shear_squared = ufl.dot(a_c, d) ** 2 / d2
+    curvature_squared = ufl.dot(a_c, g) ** 2 / d2
+    twist_squared = ufl.dot(g, ufl.cross(a_c, d)) ** 2 / d2**2
+    return 0.5 * (c.EA * strain**2 + c.GAs * shear_squared + c.EI * curvature_squared
+                  + c.GJ * twist_squared)

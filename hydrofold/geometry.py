@@ -44,6 +44,7 @@ from hydrofold.config import ConfigError, choice, from_table, load_toml, positiv
 RIM_TAG = 100
 REGION_TAG = 1000
 FACET_BOTTOM, FACET_TOP, FACET_OUTLINE, FACET_HOLE, FACET_EDGE = 1, 2, 3, 10, 1000
+FACET_PATH = 2000
 #: Side names of a rectangle outline, in the order of Shape.polyline().
 RECTANGLE_SIDES = ("y_min", "x_max", "y_max", "x_min")
 
@@ -188,7 +189,7 @@ class Shape:
         xy = np.atleast_2d(xy)[:, :2]
         if self.kind == "circle":
             return np.abs(np.linalg.norm(xy - np.asarray(self.center), axis=1) - self.radius)
-        return _polyline_distance(self.polyline(1024), xy)
+        return polyline_distance(self.polyline(1024), xy)
 
     def area(self) -> float:
         """Enclosed area (mm²)."""
@@ -293,14 +294,39 @@ def signed_area(p: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
-def _polyline_distance(poly: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    a = poly
-    b = np.roll(poly, -1, axis=0)
+def polyline_distance(poly: np.ndarray, xy: np.ndarray, closed: bool = True) -> np.ndarray:
+    """Distance of points (n, 2) to a closed (or open) polyline (k, 2), mm."""
+    a = poly if closed else poly[:-1]
+    b = np.roll(poly, -1, axis=0) if closed else poly[1:]
     ab = b - a  # (m, 2)
     ap = xy[:, None, :] - a[None, :, :]  # (n, m, 2)
     t = np.clip(np.einsum("nmk,mk->nm", ap, ab) / np.einsum("mk,mk->m", ab, ab), 0.0, 1.0)
     closest = a[None] + t[..., None] * ab[None]
     return np.min(np.linalg.norm(xy[:, None, :] - closest, axis=2), axis=1)
+
+
+def _crosses(path: np.ndarray, ring: np.ndarray, tol: float) -> bool:
+    """Whether a segment of the open polyline ``path`` crosses a side of the closed
+    polyline ``ring`` strictly inside both (by more than ``tol``; a negative ``tol`` counts
+    touching too)."""
+    p, q = path[:-1], path[1:]
+    a, b = ring, np.roll(ring, -1, axis=0)
+
+    def cross(u, v):
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    d = q - p
+    e = b - a
+    denom = cross(d[:, None], e[None])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = cross(a[None] - p[:, None], e[None]) / denom
+        s = cross(a[None] - p[:, None], d[:, None]) / denom
+    length = np.linalg.norm(d, axis=1)[:, None]
+    margin_t = tol / np.where(length > 0, length, 1.0)
+    margin_s = tol / np.maximum(np.linalg.norm(e, axis=1), 1e-300)[None]
+    hit = ((denom != 0) & (t > margin_t) & (t < 1 - margin_t)
+           & (s > margin_s) & (s < 1 - margin_s))
+    return bool(np.any(hit))
 
 
 @dataclass(frozen=True)
@@ -334,12 +360,141 @@ class Layer:
 
 
 @dataclass(frozen=True)
-class Rim:
-    """A stiff band along named curves (see the module docstring)."""
+class Section:
+    """Cross-section of a beam rim (mm): a ``circle`` of ``radius`` or a ``rectangle`` of
+    ``width`` (in the plate's plane, across the curve) and ``height`` (vertical)."""
 
-    curves: list[str]
-    width: float = positive()
+    kind: str = choice(("circle", "rectangle"))
+    radius: float = 0.0
+    width: float = 0.0
+    height: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.kind == "circle" and (not self.radius > 0 or self.width or self.height):
+            raise ValueError(f"section: a circle needs radius > 0 (mm) and no width or height, "
+                             f"got radius = {self.radius}")
+        if self.kind == "rectangle" and (not (self.width > 0 and self.height > 0)
+                                         or self.radius):
+            raise ValueError(f"section: a rectangle needs width > 0 and height > 0 (mm) and no "
+                             f"radius, got width = {self.width}, height = {self.height}")
+
+    @property
+    def area(self) -> float:
+        """A, mm²."""
+        return math.pi * self.radius**2 if self.kind == "circle" else self.width * self.height
+
+    @property
+    def depth(self) -> float:
+        """Vertical extent, mm."""
+        return 2 * self.radius if self.kind == "circle" else self.height
+
+    @property
+    def inertia_out_of_plane(self) -> float:
+        """Second moment (mm⁴) for bending out of the plate's plane (about the axis across
+        the curve in the plane)."""
+        if self.kind == "circle":
+            return math.pi * self.radius**4 / 4
+        return self.width * self.height**3 / 12
+
+    @property
+    def inertia_in_plane(self) -> float:
+        """Second moment (mm⁴) for bending in the plate's plane (about the vertical)."""
+        if self.kind == "circle":
+            return math.pi * self.radius**4 / 4
+        return self.height * self.width**3 / 12
+
+    def shear_coefficient(self, nu: float) -> float:
+        """Timoshenko's shear coefficient k (Cowper 1966): 6(1+ν)/(7+6ν) for a circle,
+        10(1+ν)/(12+11ν) for a rectangle."""
+        if self.kind == "circle":
+            return 6 * (1 + nu) / (7 + 6 * nu)
+        return 10 * (1 + nu) / (12 + 11 * nu)
+
+    @property
+    def torsion_constant(self) -> float:
+        """Saint-Venant J (mm⁴): π r⁴/2 for a circle; for a rectangle of long side a and
+        short side b, a b³ (1/3 − 0.21 (b/a)(1 − b⁴/(12 a⁴))) (Roark, within 4 %)."""
+        if self.kind == "circle":
+            return math.pi * self.radius**4 / 2
+        a, b = max(self.width, self.height), min(self.width, self.height)
+        return a * b**3 * (1 / 3 - 0.21 * (b / a) * (1 - b**4 / (12 * a**4)))
+
+
+#: Where a beam rim's centroid sits across the stack (``Rim.placement``).
+PLACEMENTS = ("middle", "top", "bottom")
+
+
+@dataclass(frozen=True)
+class Rim:
+    """A stiff rim along named curves or an open path (see the module docstring).
+
+    Either a *band* (``width``: the cells within ``width`` of the curves, through the whole
+    stack, become ``material``) or a *beam* (``section``: a 1D beam of that cross-section,
+    of the elastic ``material``, bonded to the plate along the curves or ``path``, with its
+    centroid at mid-thickness, on the top surface or under the bottom one, ``placement``).
+    ``path`` (beams only) is an open polyline of points (mm) inside the plate.
+    """
+
+    curves: list[str] = field(default_factory=list)
+    path: list[tuple[float, float]] | None = None
+    width: float | None = None
+    section: Section | None = None
+    placement: str = choice(PLACEMENTS, "middle")
     material: str = "rim"
+
+    def __post_init__(self) -> None:
+        if bool(self.curves) == (self.path is not None):
+            raise ValueError("give either curves (names) or path (points), not both or "
+                             "neither")
+        if self.path is not None and self.section is None:
+            raise ValueError("a rim on a path is a beam: it needs a section")
+        if (self.width is None) == (self.section is None):
+            raise ValueError("give either width (a band of cells, mm) or section (a beam), "
+                             "not both or neither")
+        if self.width is not None and not self.width > 0:
+            raise ValueError(f"width must be > 0 (mm), got {self.width}")
+        if self.path is not None and len(self.path) < 2:
+            raise ValueError(f"path: needs at least 2 points, got {len(self.path)}")
+        if self.width is not None and self.placement != "middle":
+            raise ValueError("placement is a key of beam rims (with a section); a band goes "
+                             "through the whole stack")
+
+    @property
+    def is_beam(self) -> bool:
+        return self.section is not None
+
+    def centroid_height(self, thickness: float) -> float:
+        """z (mm) of a beam's centroid on a stack of ``thickness`` (mm), bottom at z = 0."""
+        depth = self.section.depth
+        return {"middle": thickness / 2, "top": thickness + depth / 2,
+                "bottom": -depth / 2}[self.placement]
+
+    def bond(self, planes: list[float]) -> tuple[float, float]:
+        """The beam's bond line: the horizontal mesh plane (of ``planes``, z in mm, bottom
+        first) nearest its centroid, and the next plane into the plate from it (the faces
+        between the two carry the beam)."""
+        z = self.centroid_height(planes[-1])
+        k = int(np.argmin([abs(p - z) for p in planes]))
+        return planes[k], planes[k + 1] if k + 1 < len(planes) else planes[k - 1]
+
+    def stiffness(self, E: float, nu: float, thickness: float) -> dict[str, float]:
+        """A beam's section stiffnesses of its material (E in MPa, ν): EA and the shear
+        stiffness k G A (N), EI out of and in the plate's plane, GJ (N mm²), and its centroid
+        height z (mm) on the stack."""
+        section = self.section
+        G = E / (2 * (1 + nu))
+        return {"EA_N": E * section.area,
+                "GAs_N": section.shear_coefficient(nu) * G * section.area,
+                "EI_out_of_plane_N_mm2": E * section.inertia_out_of_plane,
+                "EI_in_plane_N_mm2": E * section.inertia_in_plane,
+                "GJ_N_mm2": G * section.torsion_constant,
+                "centroid_z_mm": self.centroid_height(thickness)}
+
+    def label(self) -> str:
+        """The curves or the path, for messages."""
+        if self.path is not None:
+            return f"path of {len(self.path)} points"
+        return ", ".join(self.curves)
 
 
 @dataclass(frozen=True)
@@ -446,10 +601,13 @@ class PlateGeometry:
         if duplicates:
             raise ValueError(f"regions: duplicate names {duplicates}")
         known = self.curve_names()
-        for rim in self.rims:
+        for j, rim in enumerate(self.rims):
             bad = [c for c in rim.curves if c not in known]
             if bad:
-                raise ValueError(f"rims: no curve named {bad}; curves are {known}")
+                raise ValueError(f"rims[{j}].curves: no curve named {bad}; curves are "
+                                 f"{known}")
+            if rim.path is not None:
+                self._check_path(np.asarray(rim.path, dtype=float), f"rims[{j}].path")
 
     def _expand(self) -> None:
         """Replace the outline, holes and regions by plain shapes (module docstring): the
@@ -467,18 +625,44 @@ class PlateGeometry:
         return list(self.holes) + [h for row in self.hole_rows for h in row.holes()]
 
     def curve_names(self) -> list[str]:
-        return ["outline", "holes", *[h.name for h in self.all_holes()]]
+        """Names a rim may follow: the outline, its straight sides, all holes, each hole."""
+        return ["outline", *self.outline_edges(), "holes", *[h.name for h in self.all_holes()]]
 
-    def curves(self, name: str) -> list[Shape]:
+    def curve_distance(self, name: str, xy: np.ndarray) -> np.ndarray:
+        """In-plane distance (mm) of points (n, 2) to the named curve (:meth:`curve_names`)."""
         if name == "outline":
-            return [self.outline]
+            return self.outline.distance(xy)
+        sides = side_distances(self)
         if name == "holes":
-            return self.all_holes()
-        return [h for h in self.all_holes() if h.name == name]
+            return np.min([sides[h.name](xy) for h in self.all_holes()], axis=0)
+        return sides[name](np.atleast_2d(xy)[:, :2])
+
+    def _check_path(self, path: np.ndarray, where: str) -> None:
+        """An open beam path lies inside the plate: not outside the outline, not crossing or
+        touching a hole (it may end on the outline)."""
+        outline = self.outline.polyline()
+        tol = 1e-9 * np.sqrt(self.outline.area())
+        inside = points_inside(outline, path) | (self.outline.distance(path) < tol)
+        if not np.all(inside) or _crosses(path, outline, tol):
+            raise ValueError(f"{where}: the path leaves the plate (every point and segment "
+                             "must lie inside the outline)")
+        for hole in self.all_holes():
+            ring = hole.polyline()
+            if (np.any(points_inside(ring, path)) or _crosses(path, ring, -tol)
+                    or np.min(polyline_distance(path, ring, closed=False)) < tol):
+                raise ValueError(f"{where}: the path crosses or touches hole {hole.name!r}")
 
     @property
     def thickness(self) -> float:
         return sum(layer.thickness for layer in self.layers)
+
+    def cell_planes(self) -> list[float]:
+        """z (mm) of the horizontal planes between cells, bottom (0) to top."""
+        planes = [0.0]
+        for layer in self.layers:
+            planes += [planes[-1] + layer.thickness * (k + 1) / layer.cells
+                       for k in range(layer.cells)]
+        return planes
 
     def interfaces(self) -> list[float]:
         """z of the layer boundaries, bottom (0) to top."""
@@ -510,6 +694,11 @@ class PlateGeometry:
     def face_names(self) -> list[str]:
         """Every face name a scene may use: the facet tags plus the unions outline, holes."""
         return [*self.facet_tags(), *(["outline"] if self.outline_edges() else []), "holes"]
+
+
+def path_facet_tag(rim: int) -> int:
+    """Facet tag of the interior faces along the path of rim number ``rim`` (0-based)."""
+    return FACET_PATH + rim
 
 
 def points_inside(poly: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -558,7 +747,7 @@ def side_distances(geometry: PlateGeometry) -> dict[str, Callable[[np.ndarray], 
     straight side of the outline (else ``outline``) and each hole; classifies side faces."""
     edges = geometry.outline_edges()
     # A closed polyline of two points is the segment itself.
-    faces = {name: (lambda xy, seg=seg: _polyline_distance(seg, xy))
+    faces = {name: (lambda xy, seg=seg: polyline_distance(seg, xy))
              for name, seg in edges.items()}
     if not edges:
         faces["outline"] = geometry.outline.distance

@@ -26,7 +26,9 @@ from hydrofold.geometry import (
     PlateGeometry,
     Shape,
     check_holes,
+    path_facet_tag,
     points_inside,
+    polyline_distance,
     side_distances,
     signed_area,
 )
@@ -44,16 +46,18 @@ class PlateMesh:
     materials: dict[str, list[int]]
     facet_names: dict[str, int]
 
-    def facets(self, name: str) -> np.ndarray:
-        """Local boundary facets of a named face (``holes`` = all hole sides, ``outline`` =
-        all sides of the outline)."""
+    def face_tags(self, name: str) -> list[int]:
+        """Facet tag values of a named face (``holes`` = all hole sides, ``outline`` = all
+        sides of the outline)."""
         if name == "holes":
-            values = [self.facet_names[h.name] for h in self.geometry.all_holes()]
-        elif name == "outline" and self.geometry.outline_edges():
-            values = [self.facet_names[e] for e in self.geometry.outline_edges()]
-        else:
-            values = [self.facet_names[name]]
-        return self.facet_tags.indices[np.isin(self.facet_tags.values, values)]
+            return [self.facet_names[h.name] for h in self.geometry.all_holes()]
+        if name == "outline" and self.geometry.outline_edges():
+            return [self.facet_names[e] for e in self.geometry.outline_edges()]
+        return [self.facet_names[name]]
+
+    def facets(self, name: str) -> np.ndarray:
+        """Local boundary facets of a named face (see :meth:`face_tags`)."""
+        return self.facet_tags.indices[np.isin(self.facet_tags.values, self.face_tags(name))]
 
 
 def add_shape(occ, shape: Shape) -> int:
@@ -101,29 +105,11 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
         surfaces = _sector_surfaces(geometry.outline.polyline(), size, occ, gmsh)
     elif geometry.mesh.structured:
         _structured_rectangle(geometry, gmsh, surface)
-    # Refinement near rims and holes.
-    fine = geometry.mesh.rim_size or size / 2
-    base_curves = [t for _, t in gmsh.model.getBoundary(surfaces, oriented=False)]
-    band = max([rim.width for rim in geometry.rims], default=0.0)
-    refine_curves = _curves_near(gmsh, base_curves, [c for rim in geometry.rims
-                                                     for name in rim.curves
-                                                     for c in geometry.curves(name)] + holes)
-    if refine_curves and fine < size and not geometry.mesh.structured:
-        dist = gmsh.model.mesh.field.add("Distance")
-        gmsh.model.mesh.field.setNumbers(dist, "CurvesList", refine_curves)
-        gmsh.model.mesh.field.setNumber(dist, "Sampling", 200)
-        thr = gmsh.model.mesh.field.add("Threshold")
-        gmsh.model.mesh.field.setNumber(thr, "InField", dist)
-        gmsh.model.mesh.field.setNumber(thr, "SizeMin", fine)
-        gmsh.model.mesh.field.setNumber(thr, "SizeMax", size)
-        gmsh.model.mesh.field.setNumber(thr, "DistMin", band)
-        gmsh.model.mesh.field.setNumber(thr, "DistMax", band + 2 * size)
-        gmsh.model.mesh.field.setAsBackgroundMesh(thr)
-        gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    paths = _embed_paths(geometry, occ, gmsh, surfaces)
+    if not geometry.mesh.structured:
+        _refine_near_curves(geometry, gmsh, surfaces, paths)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
-    gmsh.option.setNumber("Mesh.MeshSizeMin", min(fine, size))
+    gmsh.option.setNumber("Mesh.MeshSizeMin", min(geometry.mesh.rim_size or size / 2, size))
     gmsh.option.setNumber("Mesh.Algorithm", 8)  # frontal-Delaunay for quads
     gmsh.option.setNumber("Mesh.RecombineAll", 1)
     gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 3)  # blossom, full-quad
@@ -145,6 +131,69 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
     types, _, _ = gmsh.model.mesh.getElements(3)
     if any(t != 5 for t in types):  # 5: 8-node hexahedron
         raise RuntimeError(f"gmsh produced non-hexahedral 3D elements (types {list(types)})")
+
+
+def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:
+    """Make the beam rims' open paths lines of the 2D mesh (so the extruded mesh has faces
+    along them); returns their gmsh curves."""
+    paths = [rim.path for rim in geometry.rims if rim.path is not None]
+    if not paths:
+        return []
+    if len(surfaces) != 1:
+        raise ValueError("rims: a beam on a path needs a plate meshed as one surface "
+                         "(mesh.structured and mesh.conform_regions cannot embed it)")
+    curves = []
+    for path in paths:
+        tags = [occ.addPoint(x, y, 0.0) for x, y in path]
+        curves += [occ.addLine(a, b) for a, b in zip(tags[:-1], tags[1:])]
+    occ.synchronize()
+    gmsh.model.mesh.embed(1, curves, 2, surfaces[0][1])
+    return curves
+
+
+def _refine_near_curves(geometry: PlateGeometry, gmsh, surfaces, paths: list[int]) -> None:
+    """Cells of ``rim_size`` (default size / 2) within a band's width (or one fine cell) of
+    every rim, beam path, hole and region boundary, growing to ``size`` over 2 ``size``."""
+    size = geometry.mesh.size
+    fine = geometry.mesh.rim_size or size / 2
+    if not fine < size:
+        return
+    base_curves = [t for _, t in gmsh.model.getBoundary(surfaces, oriented=False)]
+    rimmed = [name for rim in geometry.rims for name in rim.curves]
+    near = [*geometry.all_holes(), *[region.shape for region in geometry.regions]]
+    curves = _curves_near(gmsh, base_curves, near)
+    curves += [t for t in base_curves if t not in curves and any(
+        geometry.curve_distance(name, _curve_midpoint(gmsh, t)[None])[0] < 1e-6
+        for name in rimmed)]
+    curves += [t for t in paths if t not in curves]
+    band = max([rim.width for rim in geometry.rims if not rim.is_beam], default=0.0)
+    if curves:
+        dist = gmsh.model.mesh.field.add("Distance")
+        gmsh.model.mesh.field.setNumbers(dist, "CurvesList", curves)
+        gmsh.model.mesh.field.setNumber(dist, "Sampling", 200)
+        thr = gmsh.model.mesh.field.add("Threshold")
+        gmsh.model.mesh.field.setNumber(thr, "InField", dist)
+        gmsh.model.mesh.field.setNumber(thr, "SizeMin", fine)
+        gmsh.model.mesh.field.setNumber(thr, "SizeMax", size)
+        gmsh.model.mesh.field.setNumber(thr, "DistMin", band)
+        gmsh.model.mesh.field.setNumber(thr, "DistMax", band + 2 * size)
+        gmsh.model.mesh.field.setAsBackgroundMesh(thr)
+    if geometry.regions and not geometry.mesh.conform_regions:
+        # Region boundaries that are not mesh lines: a distance to their polylines.
+        rings = [region.shape.polyline(512) for region in geometry.regions]
+        gmsh.model.mesh.setSizeCallback(
+            lambda dim, tag, x, y, z, lc: min(lc, _threshold(
+                min(float(polyline_distance(ring, np.array([[x, y]]))[0]) for ring in rings),
+                fine, size, band)))
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+
+
+def _threshold(distance: float, fine: float, size: float, band: float) -> float:
+    """gmsh's Threshold field: ``fine`` within ``band``, linear to ``size`` at band + 2 size."""
+    t = min(max((distance - band) / (2 * size), 0.0), 1.0)
+    return fine + t * (size - fine)
 
 
 def _split_by_regions(geometry: PlateGeometry, occ, surface: int) -> list[tuple[int, int]]:
@@ -213,15 +262,16 @@ def _sector_surfaces(corners: np.ndarray, size: float, occ, gmsh) -> list[tuple[
     return [(2, surface) for surface, _ in quads]
 
 
+def _curve_midpoint(gmsh, tag: int) -> np.ndarray:
+    lo, hi = gmsh.model.getParametrizationBounds(1, tag)
+    return np.array(gmsh.model.getValue(1, tag, [0.5 * (lo[0] + hi[0])]))[:2]
+
+
 def _curves_near(gmsh, curve_tags: list[int], shapes: list[Shape]) -> list[int]:
     """The gmsh curves (of ``curve_tags``) whose midpoint lies on one of ``shapes``."""
-    chosen = []
-    for tag in curve_tags:
-        lo, hi = gmsh.model.getParametrizationBounds(1, tag)
-        mid = np.array(gmsh.model.getValue(1, tag, [0.5 * (lo[0] + hi[0])]))[:2]
-        if any(shape.distance(mid[None])[0] < 1e-6 for shape in shapes):
-            chosen.append(tag)
-    return chosen
+    return [tag for tag in curve_tags
+            if any(shape.distance(_curve_midpoint(gmsh, tag)[None])[0] < 1e-6
+                   for shape in shapes)]
 
 
 def _tag_faces(geometry: PlateGeometry, gmsh, bottom, top) -> None:
@@ -262,11 +312,47 @@ def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
         error = comm.bcast(error, root=0)
         if error:
             raise ValueError(error)
-        mesh, cell_tags, facet_tags = compat.mesh_from_gmsh(gmsh.model, comm, rank=0, gdim=3)
+        # A beam on a path is an integral over interior facets: they need both cells on
+        # every rank that holds one.
+        ghosts = (dolfinx.mesh.GhostMode.shared_facet
+                  if any(rim.path is not None for rim in geometry.rims)
+                  else dolfinx.mesh.GhostMode.none)
+        mesh, cell_tags, facet_tags = compat.mesh_from_gmsh(gmsh.model, comm, rank=0, gdim=3,
+                                                            ghost_mode=ghosts)
     finally:
         gmsh.finalize()
     cell_tags, materials = _tag_cells(geometry, mesh, cell_tags)
+    facet_tags = _tag_path_facets(geometry, mesh, facet_tags)
     return PlateMesh(geometry, mesh, cell_tags, facet_tags, materials, geometry.facet_tags())
+
+
+def _tag_path_facets(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh,
+                     facet_tags: dolfinx.mesh.MeshTags) -> dolfinx.mesh.MeshTags:
+    """``facet_tags`` plus the vertical faces along each beam rim's path (tag
+    :func:`~hydrofold.geometry.path_facet_tag`): the facets whose corners all lie on it."""
+    paths = [(j, np.asarray(rim.path, dtype=float)) for j, rim in enumerate(geometry.rims)
+             if rim.path is not None]
+    if not paths:
+        return facet_tags
+    fdim = mesh.topology.dim - 1
+    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+    facets = np.arange(mesh.topology.index_map(fdim).size_local
+                       + mesh.topology.index_map(fdim).num_ghosts, dtype=np.int32)
+    corners = mesh.geometry.x[dolfinx.mesh.entities_to_geometry(mesh, fdim, facets)][..., :2]
+    tol = 1e-6 * geometry.mesh.size
+    indices, values = [facet_tags.indices], [facet_tags.values]
+    for j, path in paths:
+        distance = polyline_distance(path, corners.reshape(-1, 2), closed=False)
+        on_path = np.all(distance.reshape(corners.shape[:2]) < tol, axis=1)
+        indices.append(facets[on_path])
+        values.append(np.full(np.count_nonzero(on_path), path_facet_tag(j), dtype=np.int32))
+        length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+        if mesh.comm.allreduce(int(np.count_nonzero(on_path))) == 0:
+            raise ValueError(f"{geometry.name}: rims[{j}]: no mesh face lies along its path "
+                             f"({length:g} mm)")
+    indices, values = np.concatenate(indices), np.concatenate(values)
+    order = np.argsort(indices)
+    return dolfinx.mesh.meshtags(mesh, fdim, indices[order], values[order])
 
 
 def _tag_cells(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh, layer_tags):
@@ -288,8 +374,10 @@ def _tag_cells(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh, layer_tags):
             values[inside & (layer_of_cell == i + 1)] = tag
             materials.setdefault(region.materials.get(layer.name, layer.material), []).append(tag)
     for j, rim in enumerate(geometry.rims):
-        distance = np.min([shape.distance(midpoints) for name in rim.curves
-                           for shape in geometry.curves(name)], axis=0)
+        if rim.is_beam:
+            continue
+        distance = np.min([geometry.curve_distance(name, midpoints) for name in rim.curves],
+                          axis=0)
         in_rim = distance < rim.width
         if mesh.comm.allreduce(int(np.count_nonzero(in_rim[:imap.size_local]))) == 0:
             raise ValueError(

@@ -9,7 +9,9 @@ tolerances and eigenvalues are O(1) numbers; :attr:`SwellingSolid.stress_scale` 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
+import basix
 import dolfinx
 import numpy as np
 import ufl
@@ -17,9 +19,11 @@ from mpi4py import MPI
 
 from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.energy import (
+    BeamConstants,
     EigenstrainConstants,
     ElasticConstants,
     GelConstants,
+    beam_energy_density,
     eigenstrain_energy_density,
     gel_energy_density,
     neo_hookean_energy_density,
@@ -27,6 +31,26 @@ from hydrofold.energy import (
 from hydrofold.materials import EigenstrainParameters, ElasticParameters, GelParameters
 
 Material = GelParameters | ElasticParameters | EigenstrainParameters
+
+
+@dataclass(frozen=True)
+class BeamRim:
+    """A beam bonded to the solid along a horizontal line of tagged vertical faces (a rim
+    with a section, see :func:`hydrofold.energy.beam_energy_density`): boundary faces (an
+    outline side, a hole) or, with ``interior``, faces inside the plate (a path). The faces
+    (tag 1 of ``facet_tags``) lie between the bond line at ``bond_z`` and the next horizontal
+    mesh plane, ``face_height`` away."""
+
+    name: str
+    facet_tags: dolfinx.mesh.MeshTags
+    interior: bool
+    EA: float  # N
+    GAs: float  # N, shear
+    EI: float  # N mm², bending out of the plate's plane
+    GJ: float  # N mm²
+    z: float  # centroid height, mm
+    bond_z: float  # mm
+    face_height: float  # mm
 
 
 class SwellingSolid:
@@ -61,6 +85,7 @@ class SwellingSolid:
         degree: int = 2,
         quadrature_degree: int = 4,
         stretch_fields: Mapping[str, dolfinx.fem.Function] | None = None,
+        beams: Sequence[BeamRim] = (),
     ) -> None:
         missing = sorted(set(regions) - set(materials))
         if missing:
@@ -104,8 +129,44 @@ class SwellingSolid:
             measure = self.dx(tuple(int(t) for t in tags)) if cell_tags is not None else self.dx
             self.measures[name] = measure
             energy += density * measure
-        #: Π / S, the scaled total energy the solvers work with.
+        #: Π / S of the solid without its beams, the scaled energy the solvers work with.
         self.energy = self._inverse_scale * energy
+        #: Beam name → its constants (section stiffnesses).
+        self.beam_constants: dict[str, BeamConstants] = {}
+        #: Π / S of the beams (None without beams): an ``extra_energy`` of
+        #: :class:`~hydrofold.solver.snes.EnergyMinimiser` (compiled apart, unoptimised).
+        self.beam_energy = None
+        for beam in beams:
+            term = self._inverse_scale * self._beam_energy(beam)
+            self.beam_energy = term if self.beam_energy is None else self.beam_energy + term
+
+    def _beam_energy(self, beam: BeamRim) -> ufl.Form:
+        """The beam's energy ∫ ψ_beam ds along its bond line: a face integral with a
+        Gauss–Lobatto rule (points on the faces' edges) that keeps only the points on the
+        bond line, weighted by 1 / (w_end h) (w_end the rule's end weight on [0, 1], h the
+        faces' height), so the beam sees the solid on that one line."""
+        mesh = self.mesh
+        constants = self.beam_constants[beam.name] = BeamConstants(
+            mesh, beam.EA, beam.GAs, beam.EI, beam.GJ, beam.z)
+        degree = max(self.quadrature_degree, 4)
+        points, weights = basix.make_quadrature(basix.CellType.interval, degree,
+                                                rule=basix.QuadratureType.gll)
+        end_weight = float(weights[np.argmin(points[:, 0])])
+        n = ufl.FacetNormal(mesh)
+        tangent = ufl.as_vector((-n[1], n[0], 0.0))
+        F = ufl.Identity(mesh.geometry.dim) + ufl.grad(self.u)
+        z = ufl.SpatialCoordinate(mesh)[2]
+        on_line = ufl.conditional(ufl.lt(abs(z - beam.bond_z), 1e-6 * beam.face_height),
+                                  1.0, 0.0)
+        density = on_line * beam_energy_density(F, tangent, z, constants) / (
+            dolfinx.fem.Constant(mesh, end_weight * beam.face_height))
+        measure = ufl.Measure("dS" if beam.interior else "ds", domain=mesh,
+                              subdomain_data=beam.facet_tags,
+                              metadata={"quadrature_degree": degree,
+                                        "quadrature_rule": "GLL"})
+        if beam.interior:
+            density = density("+")
+        return density * measure(1)
 
     def deformation_gradient(self) -> ufl.core.expr.Expr:
         return self._F

@@ -14,8 +14,17 @@ from dataclasses import dataclass
 import dolfinx
 import numpy as np
 
+from hydrofold.geometry import path_facet_tag
+from hydrofold.materials import ElasticParameters
 from hydrofold.mesh import PlateMesh
-from hydrofold.model import Material, SwellingSolid, clamp, point_constraints, rigid_support
+from hydrofold.model import (
+    BeamRim,
+    Material,
+    SwellingSolid,
+    clamp,
+    point_constraints,
+    rigid_support,
+)
 from hydrofold.scene import SYMMETRY_FACES, Support
 from hydrofold.solver.snes import EnergyMinimiser
 
@@ -52,10 +61,53 @@ def build_problem(plate: PlateMesh, materials: Mapping[str, Material], support: 
     solid = SwellingSolid(plate.mesh, plate.cell_tags, plate.materials,
                           {name: materials[name] for name in plate.materials},
                           degree=plate.geometry.mesh.degree,
-                          quadrature_degree=quadrature_degree, stretch_fields=stretch_fields)
+                          quadrature_degree=quadrature_degree, stretch_fields=stretch_fields,
+                          beams=beam_rims(plate, materials))
     bcs = support_conditions(support, plate, solid.V)
-    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options)
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options,
+                                extra_energy=solid.beam_energy)
     return Problem(plate, solid, bcs, minimiser)
+
+
+def beam_rims(plate: PlateMesh, materials: Mapping[str, Material]) -> list[BeamRim]:
+    """The beam rims (rims with a section) of ``plate``, on the side faces of their curves
+    or the interior faces of their path, of their (elastic) materials."""
+    geometry = plate.geometry
+    beams = []
+    for j, rim in enumerate(geometry.rims):
+        if not rim.is_beam:
+            continue
+        material = materials.get(rim.material)
+        if not isinstance(material, ElasticParameters):
+            raise ValueError(f"rims[{j}]: a beam's material must be elastic (E, nu); "
+                             f"{rim.material!r} is {type(material).__name__}")
+        stiffness = rim.stiffness(material.E, material.nu, geometry.thickness)
+        bond_z, other_z = rim.bond(geometry.cell_planes())
+        if rim.path is not None:
+            facets = plate.facet_tags.find(path_facet_tag(j))
+        else:
+            facets = np.unique(np.concatenate([plate.facets(name) for name in rim.curves]))
+        facets = _faces_between(plate.mesh, facets, bond_z, other_z)
+        beams.append(BeamRim(
+            name=f"rim{j}", interior=rim.path is not None,
+            facet_tags=dolfinx.mesh.meshtags(plate.mesh, plate.mesh.topology.dim - 1,
+                                             facets, np.ones(len(facets), dtype=np.int32)),
+            EA=stiffness["EA_N"], GAs=stiffness["GAs_N"], EI=stiffness["EI_out_of_plane_N_mm2"],
+            GJ=stiffness["GJ_N_mm2"], z=stiffness["centroid_z_mm"], bond_z=bond_z,
+            face_height=abs(other_z - bond_z)))
+    return beams
+
+
+def _faces_between(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, z0: float, z1: float
+                   ) -> np.ndarray:
+    """The ``facets`` (sorted) whose corners all lie between the planes z0 and z1 (mm)."""
+    fdim = mesh.topology.dim - 1
+    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+    z = mesh.geometry.x[dolfinx.mesh.entities_to_geometry(mesh, fdim, facets)][..., 2]
+    lo, hi = min(z0, z1), max(z0, z1)
+    tol = 1e-9 * max(hi, 1.0)
+    keep = np.all((z > lo - tol) & (z < hi + tol), axis=1)
+    return np.sort(facets[keep]).astype(np.int32)
 
 
 def support_conditions(support: Support, plate: PlateMesh, V: dolfinx.fem.FunctionSpace

@@ -90,7 +90,8 @@ def test_rotate_pattern_turns_holes_about_the_centre():
     assert np.allclose([h.center for h in plate.holes], [(3, 1), (0, 4), (-3, 1), (0, -2)],
                        atol=1e-12)
     assert list(plate.facet_tags())[-6:] == ["h0", "h1", "h2", "h3", "r0", "r1"]
-    assert plate.curve_names() == ["outline", "holes", "h0", "h1", "h2", "h3", "r0", "r1"]
+    assert plate.curve_names() == ["outline", "y_min", "x_max", "y_max", "x_min", "holes",
+                                   "h0", "h1", "h2", "h3", "r0", "r1"]
     # A fan: 3 copies over 90 degrees, 30 degrees apart.
     fan = Pattern(kind="rotate", count=3, angle=90.0).place(Shape(kind="circle",
                                                                   center=(2.0, 0.0),

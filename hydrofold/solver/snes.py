@@ -24,6 +24,9 @@ from hydrofold.timing import TIMINGS
 #: i.e. a line search on the energy; backtracking on |R| stalls next to bifurcations: measured
 #: on the Euler strip, where it never converged off the unstable branch), direct solves by
 #: MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the residual norm.
+#: JIT options of :class:`EnergyMinimiser`'s ``extra_energy`` forms.
+UNOPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O1", "-g0"]}
+
 DEFAULT_OPTIONS: dict[str, object] = {
     "snes_type": "newtonls",
     "snes_linesearch_type": "cp",
@@ -71,6 +74,12 @@ class EnergyMinimiser:
     external_force
         Optional constant nodal force vector f (same units as Π per length): the energy
         becomes Π − f·u (a dead load, e.g. a small imperfection force).
+    extra_energy
+        Optional further energy terms, added to Π, whose forms are compiled with less C
+        optimisation (:data:`UNOPTIMISED_JIT`): integrals over a few facets with large
+        kernels (the beams of :class:`hydrofold.model.BeamRim`, whose tangent takes 2.5
+        minutes to compile at -O2 and 45 s at -O1; at -O0, 5 s, but a Newton iteration of
+        tests/test_beams.py then took 4 times longer).
     """
 
     def __init__(
@@ -82,6 +91,7 @@ class EnergyMinimiser:
         options: Mapping[str, object] | None = None,
         jit_options: Mapping[str, object] | None = None,
         external_force: PETSc.Vec | None = None,
+        extra_energy: ufl.Form | None = None,
     ) -> None:
         self.external_force = external_force
         #: Optional Hessian shift: the tangent becomes K + shift·shift_matrix (a positive
@@ -98,6 +108,15 @@ class EnergyMinimiser:
             self.energy_form = dolfinx.fem.form(energy, jit_options=jit_options)
             self.residual_form = dolfinx.fem.form(residual, jit_options=jit_options)
             self.tangent_form = dolfinx.fem.form(tangent, jit_options=jit_options)
+            #: (energy, residual, tangent) forms of ``extra_energy``, if any.
+            self.extra_forms = None
+            if extra_energy is not None:
+                extra_residual = ufl.derivative(extra_energy, u, ufl.TestFunction(V))
+                extra_tangent = ufl.derivative(extra_residual, u, ufl.TrialFunction(V))
+                unoptimised = {**(jit_options or {}), **UNOPTIMISED_JIT}
+                self.extra_forms = tuple(dolfinx.fem.form(f, jit_options=unoptimised)
+                                         for f in (extra_energy, extra_residual,
+                                                   extra_tangent))
 
         self.b = compat.create_vector(self.residual_form)
         self.A = dolfinx.fem.petsc.create_matrix(self.tangent_form)
@@ -130,8 +149,9 @@ class EnergyMinimiser:
         self.set_u(x)
         with b.localForm() as b_local:
             b_local.set(0.0)
-        dolfinx.fem.petsc.assemble_vector(b, self.residual_form)
-        dolfinx.fem.petsc.apply_lifting(b, [self.tangent_form], [self.bcs], x0=[x], alpha=-1.0)
+        for residual, tangent in self._residual_tangent_pairs():
+            dolfinx.fem.petsc.assemble_vector(b, residual)
+            dolfinx.fem.petsc.apply_lifting(b, [tangent], [self.bcs], x0=[x], alpha=-1.0)
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         if self.external_force is not None:
             b.axpy(-1.0, self.external_force)
@@ -144,11 +164,22 @@ class EnergyMinimiser:
     def assemble_tangent(self, A: PETSc.Mat) -> None:
         """K (+ shift·M) at the current ``u`` into ``A``, Dirichlet rows/columns removed."""
         A.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(A, self.tangent_form, bcs=self.bcs)
+        for _, tangent in self._residual_tangent_pairs():
+            # Each adds its entries; Dirichlet rows/columns are zeroed and their diagonal set
+            # (inserted, not added) to 1 by every call, so flush before the next adds.
+            dolfinx.fem.petsc.assemble_matrix(A, tangent, bcs=self.bcs)
+            A.assemblyBegin(PETSc.Mat.AssemblyType.FLUSH)
+            A.assemblyEnd(PETSc.Mat.AssemblyType.FLUSH)
         A.assemble()
         if self.shift:
             A.axpy(self.shift, self.shift_matrix,
                    structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
+
+    def _residual_tangent_pairs(self) -> list[tuple[dolfinx.fem.Form, dolfinx.fem.Form]]:
+        pairs = [(self.residual_form, self.tangent_form)]
+        if self.extra_forms is not None:
+            pairs.append(self.extra_forms[1:])
+        return pairs
 
     # -- public ----------------------------------------------------------------------------
     def solve(self, max_iterations: int | None = None, rtol: float | None = None) -> SolveResult:
@@ -227,6 +258,8 @@ class EnergyMinimiser:
     def assemble_energy(self) -> float:
         """Π (− f·u with an external force) at the current ``u``, summed over ranks."""
         local = dolfinx.fem.assemble_scalar(self.energy_form)
+        if self.extra_forms is not None:
+            local += dolfinx.fem.assemble_scalar(self.extra_forms[0])
         energy = self.u.function_space.mesh.comm.allreduce(local)
         if self.external_force is not None:
             energy -= self.external_force.dot(self.u.x.petsc_vec)
