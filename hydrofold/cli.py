@@ -152,7 +152,7 @@ def _sweep(args: argparse.Namespace) -> int:
         name, out, failed = run_sweep(args.scene, settings,
                                       Path(args.out) if args.out else None, jobs=args.jobs,
                                       shard=parse_shard(args.shard), at=args.at,
-                                      progress=not args.quiet)
+                                      progress=not args.quiet, zipped=args.zip)
     except (ConfigError, ValueError) as err:
         raise CliError(str(err)) from None
     print(f"hydrofold sweep: {name}: sweep.csv and sweep.png in {out}"
@@ -653,6 +653,9 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1)")
     sweep.add_argument("--shard", default=None, metavar="I/N",
                        help="run only the points with index = I-1 mod N (a job array)")
+    sweep.add_argument("--zip", action="store_true",
+                       help="take the i-th values of every --set together instead of every "
+                            "combination (e.g. a thickness split with a fixed total)")
     sweep.add_argument("--at", type=float, action="append", default=[], metavar="LOAD",
                        help="also report tracked displacements at this load; repeatable")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")

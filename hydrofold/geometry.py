@@ -608,6 +608,10 @@ class PlateGeometry:
                                  f"{known}")
             if rim.path is not None:
                 self._check_path(np.asarray(rim.path, dtype=float), f"rims[{j}].path")
+                if self.mesh.structured or self.mesh.conform_regions:
+                    raise ValueError(f"rims[{j}].path: a beam on a path is embedded in an "
+                                     "unstructured mesh (mesh.structured and "
+                                     "mesh.conform_regions must be false)")
 
     def _expand(self) -> None:
         """Replace the outline, holes and regions by plain shapes (module docstring): the

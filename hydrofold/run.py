@@ -107,6 +107,26 @@ def _imperfection_force(scene: Scene, solid: SwellingSolid, z_default: float):
     return force
 
 
+def rim_summary(scene: Scene) -> list[dict]:
+    """Each rim as run: where it is, its model (a band of cells, or a beam with its section
+    stiffnesses; which of them the model carries)."""
+    summary = []
+    geometry = scene.geometry
+    for j, rim in enumerate(geometry.rims):
+        entry = {"rim": j, "on": rim.label(), "material": rim.material}
+        if rim.is_beam:
+            material = scene.materials[rim.material]
+            entry.update(model="beam", placement=rim.placement,
+                         section=dataclasses.asdict(rim.section),
+                         **rim.stiffness(material.E, material.nu, geometry.thickness),
+                         carried=["EA", "GAs", "EI_out_of_plane", "GJ"],
+                         bond_z_mm=rim.bond(geometry.cell_planes())[0])
+        else:
+            entry.update(model="band", width_mm=rim.width)
+        summary.append(entry)
+    return summary
+
+
 def _versions() -> dict[str, str]:
     import dolfinx
     import gmsh
@@ -438,6 +458,7 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
         "geometry": dataclasses.asdict(scene.geometry),
         "materials": {k: {"kind": material_kind(v), **dataclasses.asdict(v)}
                       for k, v in scene.materials.items()},
+        "rims": rim_summary(scene),
         "versions": _versions() if comm.rank == 0 else {},
         "command": sys.argv,
         "size": info,

@@ -375,6 +375,11 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
     needed = ({layer.material for layer in geometry.layers} | {r.material for r in geometry.rims}
               | {m for region in geometry.regions for m in region.materials.values()})
     materials = _resolve_materials(settings.materials, f"{path}: [materials]", needed)
+    for j, rim in enumerate(geometry.rims):
+        if rim.is_beam and not isinstance(materials[rim.material], ElasticParameters):
+            raise ConfigError(f"{geometry_path}: rims[{j}].material: a beam is made of an "
+                              f"elastic material (E, nu); {rim.material!r} is a "
+                              f"{type(materials[rim.material]).__name__}")
     _check_loading(settings.loading, {n: m for n, m in materials.items() if n in needed},
                    geometry, path)
     _check_names(settings, geometry, path)

@@ -57,12 +57,20 @@ def _toml(value: Any) -> str:
     return repr(value)
 
 
-def sweep_points(settings: Sequence[tuple[str, list[Any]]]) -> list[SweepPoint]:
-    """Every combination of the values, the first key varying slowest."""
+def sweep_points(settings: Sequence[tuple[str, list[Any]]], zipped: bool = False
+                 ) -> list[SweepPoint]:
+    """Every combination of the values, the first key varying slowest; with ``zipped`` the
+    i-th values of every key together (equally many values per key), e.g. a thickness split
+    with a fixed total."""
     keys = [key for key, _ in settings]
     if len(set(keys)) != len(keys):
         raise ConfigError(f"--set: a key is given twice: {', '.join(keys)}")
-    combinations = itertools.product(*(values for _, values in settings))
+    counts = {key: len(values) for key, values in settings}
+    if zipped and len(set(counts.values())) > 1:
+        raise ConfigError(f"--zip: every --set needs as many values; got "
+                          f"{', '.join(f'{k}: {n}' for k, n in counts.items())}")
+    values = [values for _, values in settings]
+    combinations = zip(*values) if zipped else itertools.product(*values)
     return [SweepPoint(i, tuple(zip(keys, combo))) for i, combo in enumerate(combinations)]
 
 
@@ -89,11 +97,11 @@ def check_points(scene: str, points: list[SweepPoint]) -> str:
 
 def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path | None = None,
               jobs: int = 1, shard: tuple[int, int] = (0, 1), at: Sequence[float] = (),
-              progress: bool = True) -> tuple[str, Path, int]:
+              progress: bool = True, zipped: bool = False) -> tuple[str, Path, int]:
     """Check every point, then run the sweep's (shard of) unfinished ones into ``out``
     (default results/<scene name>-sweep); returns the scene name, ``out`` and how many of
-    the shard's points failed."""
-    points = sweep_points(settings)
+    the shard's points failed. ``zipped``: see :func:`sweep_points`."""
+    points = sweep_points(settings, zipped)
     name = check_points(scene, points)
     out = out if out is not None else Path("results") / f"{name}-sweep"
     out.mkdir(parents=True, exist_ok=True)

@@ -207,3 +207,44 @@ def test_a_beam_on_an_open_path_gets_the_faces_along_it():
     energy = mesh.comm.allreduce(dolfinx.fem.assemble_scalar(
         dolfinx.fem.form(solid.beam_energy))) * solid.stress_scale
     assert energy == pytest.approx(0.5 * beam.EA * (eps + eps**2 / 2) ** 2 * length, rel=1e-9)
+
+
+def test_a_path_needs_an_unstructured_mesh():
+    table = square_with({"path": [[-4.0, 0.0], [0.0, 3.0]],
+                         "section": {"kind": "circle", "radius": 0.1}})
+    table["holes"] = []
+    table["mesh"]["structured"] = True
+    with pytest.raises(ConfigError, match=r"rims\[0\].path: .*unstructured"):
+        from_table(PlateGeometry, table, "g.toml")
+
+
+def test_a_beam_of_gel_is_refused_when_the_scene_loads(tmp_path):
+    from hydrofold.scene import load_scene
+
+    (tmp_path / "g.toml").write_text(
+        'name = "g"\noutline = { kind = "rectangle", width = 4.0, height = 4.0 }\n'
+        '[mesh]\nsize = 0.5\n[[layers]]\nname = "gel"\nmaterial = "gel"\nthickness = 0.1\n'
+        '[[rims]]\ncurves = ["outline"]\nsection = { kind = "circle", radius = 0.1 }\n'
+        'material = "gel"\n')
+    (tmp_path / "s.toml").write_text(
+        'name = "s"\ngeometry = "g.toml"\n[loading]\nmu_start = -0.01\nmu_end = -0.011\n'
+        'step = 1e-4\n[support]\nkind = "rigid"\n')
+    with pytest.raises(ConfigError, match=r"g.toml: rims\[0\].material: a beam is made of an "
+                                          r"elastic material"):
+        load_scene(str(tmp_path / "s.toml"))
+
+
+def test_a_region_of_an_undefined_material_is_refused_when_the_scene_loads(tmp_path):
+    from hydrofold.scene import load_scene
+
+    (tmp_path / "g.toml").write_text(
+        'name = "g"\noutline = { kind = "rectangle", width = 4.0, height = 4.0 }\n'
+        '[mesh]\nsize = 0.5\n[[layers]]\nname = "gel"\nmaterial = "gel"\nthickness = 0.1\n'
+        '[[regions]]\nname = "patch"\n'
+        'shape = { kind = "rectangle", width = 1.0, height = 1.0 }\n'
+        'materials = { gel = "glue" }\n')
+    (tmp_path / "s.toml").write_text(
+        'name = "s"\ngeometry = "g.toml"\n[loading]\nmu_start = -0.01\nmu_end = -0.011\n'
+        'step = 1e-4\n[support]\nkind = "rigid"\n')
+    with pytest.raises(ConfigError, match="glue"):
+        load_scene(str(tmp_path / "s.toml"))

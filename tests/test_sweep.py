@@ -29,6 +29,16 @@ def test_points_are_every_combination_first_key_slowest():
         sweep_points([("a", [1]), ("a", [2])])
 
 
+def test_zipped_points_take_the_values_in_step():
+    points = sweep_points([("gel", [0.05, 0.1, 0.15]), ("film", [0.15, 0.1, 0.05])],
+                          zipped=True)
+    assert [p.settings for p in points] == [(("gel", 0.05), ("film", 0.15)),
+                                            (("gel", 0.1), ("film", 0.1)),
+                                            (("gel", 0.15), ("film", 0.05))]
+    with pytest.raises(ConfigError, match="--zip: every --set needs as many values"):
+        sweep_points([("a", [1, 2]), ("b", [1])], zipped=True)
+
+
 def test_shards():
     assert parse_shard(None) == (0, 1) and parse_shard("2/8") == (1, 8)
     for bad in ("0/4", "5/4", "two/4"):
