@@ -1,8 +1,10 @@
 """Refinement study of the square's first buckling threshold mu_c (inertia change).
 
-    env/run python3 benchmarks/square_refinement.py [--levels 0.5x1 0.25x1 ...] [--out FILE]
+    env/run python3 benchmarks/square_refinement.py [--levels 0.5x1 0.25x1 ...]
+        [--scene square-ci|square-beam-ci] [--out FILE]
 
-Each level "SIZExCELLS" meshes the square of geometries/square.toml with a structured grid of
+Each level "SIZExCELLS" meshes the square of the scene's geometry (square-ci:
+geometries/square.toml, band rims; square-beam-ci: geometries/square-beam.toml) with a structured grid of
 SIZE mm and CELLS hexahedra through each layer, follows the symmetric path from mu0 without
 branch switching until the first inertia change, and bisects mu_c to 1e-7. Results (mu_c,
 dofs, Newton iterations, wall time) go to benchmarks/results/square_refinement.json and are
@@ -28,8 +30,8 @@ from hydrofold.solver.continuation import Continuation
 from hydrofold.timing import TIMINGS
 
 
-def threshold(size: float, cells: int, mu_end: float) -> dict:
-    scene = load_scene("square-ci")
+def threshold(size: float, cells: int, mu_end: float, scene_name: str = "square-ci") -> dict:
+    scene = load_scene(scene_name)
     geometry = scene.geometry
     geometry = dataclasses.replace(
         geometry,
@@ -70,6 +72,9 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--levels", nargs="+", default=["0.5x1", "0.5x2", "0.25x1", "0.25x2"])
     parser.add_argument("--mu-end", type=float, default=-0.0107)
+    parser.add_argument("--scene", default="square-ci",
+                        help="the square scene whose geometry is refined (square-beam-ci: "
+                             "beam rims, whose own mesh is the grid along the outline)")
     parser.add_argument("--out", default="benchmarks/results/square_refinement.json")
     args = parser.parse_args()
     comm = MPI.COMM_WORLD
@@ -77,7 +82,7 @@ def main() -> None:
     results = json.loads(out.read_text())["levels"] if out.exists() else []
     for level in args.levels:
         size, cells = level.split("x")
-        result = threshold(float(size), int(cells), args.mu_end)
+        result = threshold(float(size), int(cells), args.mu_end, args.scene)
         results = [r for r in results
                    if (r["size_mm"], r["cells_per_layer"]) != (float(size), int(cells))]
         results.append(result)
@@ -85,7 +90,7 @@ def main() -> None:
             print(json.dumps({k: v for k, v in result.items() if k != "timings"}), flush=True)
             atomic.write_text(out, json.dumps({
                 "command": "env/run python3 benchmarks/square_refinement.py --levels "
-                           + " ".join(args.levels),
+                           + " ".join(args.levels) + f" --scene {args.scene} --out {args.out}",
                 "machine": f"{platform.node()} ({platform.machine()}), {comm.size} rank(s)",
                 "date": time.strftime("%Y-%m-%d"),
                 "levels": results,

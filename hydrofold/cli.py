@@ -354,6 +354,15 @@ def _shape_text(shape) -> str:
     return ", ".join(parts)
 
 
+def _rim_text(rim) -> str:
+    if not rim.is_beam:
+        return f"{rim.label()}: {rim.material} band {rim.width:g} mm wide"
+    section = rim.section
+    size = (f"radius {section.radius:g} mm" if section.kind == "circle"
+            else f"{section.width:g} x {section.height:g} mm")
+    return f"{rim.label()}: {rim.material} beam, {section.kind} {size}, {rim.placement}"
+
+
 def _geometry_report(geometry, path: Path) -> list[str]:
     """The geometry after the scene's mesh overrides: a line a part (layers, rims and regions
     a line each)."""
@@ -364,8 +373,7 @@ def _geometry_report(geometry, path: Path) -> list[str]:
                    f"{_count(layer.cells, 'cell')}" for layer in geometry.layers]
                   + [f"(bottom first; {geometry.thickness:g} mm in all)"],
         "holes": [f"{len(holes)}: {', '.join(h.name for h in holes)}" if holes else "none"],
-        "rims": [f"{', '.join(r.curves)}: {r.material} {r.width:g} mm wide"
-                 for r in geometry.rims] or ["none"],
+        "rims": [_rim_text(r) for r in geometry.rims] or ["none"],
         "regions": [f"{r.name} ({_shape_text(r.shape)}): "
                     + ", ".join(f"layer {k} of {v}" for k, v in r.materials.items())
                     for r in geometry.regions] or ["none"],

@@ -185,6 +185,8 @@ def _refine_near_curves(geometry: PlateGeometry, gmsh, surfaces, paths: list[int
             lambda dim, tag, x, y, z, lc: min(lc, _threshold(
                 min(float(polyline_distance(ring, np.array([[x, y]]))[0]) for ring in rings),
                 fine, size, band)))
+    elif not curves:
+        return
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)

@@ -214,7 +214,7 @@ def test_check_prints_the_scene_with_every_default(capsys, monkeypatch, tmp_path
     out = capsys.readouterr().out
     assert out.startswith(f"# hydrofold check: {REPOSITORY / 'scenes/square.toml'} is a valid")
     assert f"# geometry square: {REPOSITORY / 'geometries/square.toml'}" in out
-    assert "#   rims     outline: rim 0.5 mm wide" in out
+    assert "#   rims     outline: rim band 0.5 mm wide" in out
     assert "#   faces    bottom, top, y_min, x_max, y_max, x_min, outline, holes" in out
     parsed = tomllib.loads(out)  # the report is TOML: comments, then the scene
     assert parsed["loading"]["step"] == 2e-4 and parsed["loading"]["grow"] == 1.5
@@ -315,7 +315,7 @@ materials = { gel = "film", film = "gel" }
 #            film: film 0.1 mm, 2 cells
 #            (bottom first; 0.2 mm in all)
 #   holes    4: big, f0, f1, f2
-#   rims     holes: rim 0.2 mm wide
+#   rims     holes: rim band 0.2 mm wide
 #   regions  valley (polygon, 4 points): layer gel of film, layer film of gel
 #   mesh     size 0.5, rim_size default, degree 2, structured false, conform_regions false
 #   points   none
