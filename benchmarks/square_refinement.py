@@ -4,11 +4,11 @@
         [--scene square-ci|square-beam-ci] [--out FILE]
 
 Each level "SIZExCELLS" meshes the square of the scene's geometry (square-ci:
-geometries/square.toml, band rims; square-beam-ci: geometries/square-beam.toml) with a structured grid of
-SIZE mm and CELLS hexahedra through each layer, follows the symmetric path from mu0 without
-branch switching until the first inertia change, and bisects mu_c to 1e-7. Results (mu_c,
-dofs, Newton iterations, wall time) go to benchmarks/results/square_refinement.json and are
-summarised in benchmarks/RESULTS.md.
+geometries/square.toml, band rims; square-beam-ci: geometries/square-beam.toml) with a
+structured grid of SIZE mm and CELLS hexahedra through each layer, follows the symmetric
+path from mu0 without branch switching until the first inertia change, and bisects mu_c to
+1e-7. Results (mu_c, dofs, Newton iterations, wall time) go to --out (default
+benchmarks/results/square_refinement.json) and are summarised in benchmarks/RESULTS.md.
 """
 
 from __future__ import annotations

@@ -152,8 +152,9 @@ def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:
 
 
 def _refine_near_curves(geometry: PlateGeometry, gmsh, surfaces, paths: list[int]) -> None:
-    """Cells of ``rim_size`` (default size / 2) within a band's width (or one fine cell) of
-    every rim, beam path, hole and region boundary, growing to ``size`` over 2 ``size``."""
+    """Cells of ``rim_size`` (default size / 2) at every rim's curve, beam path, hole and
+    region boundary (within the widest band rim's width of them), growing to ``size`` over
+    2 ``size``."""
     size = geometry.mesh.size
     fine = geometry.mesh.rim_size or size / 2
     if not fine < size:

@@ -60,16 +60,19 @@ def _toml(value: Any) -> str:
 def sweep_points(settings: Sequence[tuple[str, list[Any]]], zipped: bool = False
                  ) -> list[SweepPoint]:
     """Every combination of the values, the first key varying slowest; with ``zipped`` the
-    i-th values of every key together (equally many values per key), e.g. a thickness split
-    with a fixed total."""
+    i-th values of every key together (equally many values per key; a key with one value
+    keeps it throughout), e.g. a thickness split with a fixed total."""
     keys = [key for key, _ in settings]
     if len(set(keys)) != len(keys):
         raise ConfigError(f"--set: a key is given twice: {', '.join(keys)}")
-    counts = {key: len(values) for key, values in settings}
-    if zipped and len(set(counts.values())) > 1:
-        raise ConfigError(f"--zip: every --set needs as many values; got "
-                          f"{', '.join(f'{k}: {n}' for k, n in counts.items())}")
     values = [values for _, values in settings]
+    if zipped:
+        counts = {len(v) for v in values} - {1}
+        if len(counts) > 1:
+            raise ConfigError("--zip: every --set needs as many values (or one); got "
+                              + ", ".join(f"{k}: {len(v)}" for k, v in settings))
+        n = counts.pop() if counts else 1
+        values = [v * n if len(v) == 1 else v for v in values]
     combinations = zip(*values) if zipped else itertools.product(*values)
     return [SweepPoint(i, tuple(zip(keys, combo))) for i, combo in enumerate(combinations)]
 

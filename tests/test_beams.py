@@ -248,3 +248,38 @@ def test_a_region_of_an_undefined_material_is_refused_when_the_scene_loads(tmp_p
         'step = 1e-4\n[support]\nkind = "rigid"\n')
     with pytest.raises(ConfigError, match="glue"):
         load_scene(str(tmp_path / "s.toml"))
+
+
+#: mu_c of scenes/square-beam-ci.toml (the square with beam rims, 0.5 mm grid) as run serially
+#: on 2026-12-17 (benchmarks/square_refinement.py --scene square-beam-ci, bracket 5e-8 wide;
+#: the refinement study is in benchmarks/RESULTS.md): serial and 2-rank runs reproduce it.
+MU_C_BEAM_CI = -0.0104575
+MU_C_BEAM_CI_TOLERANCE = 1e-6
+
+
+@pytest.mark.dolfinx
+@pytest.mark.mpi
+def test_the_square_with_beam_rims_buckles_and_switches(shared_tmp):
+    import csv
+    import json
+
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    out = shared_tmp("square-beam-ci") / "square-beam-ci"
+    status = run_scene(load_scene("square-beam-ci"), out, progress=False)
+    assert status["state"] == "complete"
+    first = json.loads((out / "critical.json").read_text())[0]
+    assert first["found_by"] == "inertia change" and first["kind"] == "bifurcation"
+    assert first["multiplicity"] == 1
+    assert abs(first["mu_c"] - MU_C_BEAM_CI) <= MU_C_BEAM_CI_TOLERANCE
+    assert first["switched"]
+    with open(out / "path.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert all(int(row["negative_eigenvalues"]) == 0 for row in rows)
+    # Past the switch the corner has left the dome's u_z (the stable end of the bracket) by
+    # more than 0.1 mm: the saddle lifts one diagonal's corners and lowers the other's.
+    (dome,) = [row for row in rows if row["kind"] == "bisection"][-1:]
+    assert abs(float(rows[-1]["corner_uz_mm"]) - float(dome["corner_uz_mm"])) > 0.1
+    (rim,) = json.loads((out / "run.json").read_text())["rims"]
+    assert rim["model"] == "beam" and rim["EA_N"] == pytest.approx(3.0 * math.pi * 0.15**2)

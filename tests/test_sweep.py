@@ -35,8 +35,10 @@ def test_zipped_points_take_the_values_in_step():
     assert [p.settings for p in points] == [(("gel", 0.05), ("film", 0.15)),
                                             (("gel", 0.1), ("film", 0.1)),
                                             (("gel", 0.15), ("film", 0.05))]
+    fixed = sweep_points([("a", [1, 2]), ("b", [7])], zipped=True)
+    assert [p.settings for p in fixed] == [(("a", 1), ("b", 7)), (("a", 2), ("b", 7))]
     with pytest.raises(ConfigError, match="--zip: every --set needs as many values"):
-        sweep_points([("a", [1, 2]), ("b", [1])], zipped=True)
+        sweep_points([("a", [1, 2]), ("b", [1, 2, 3])], zipped=True)
 
 
 def test_shards():
