@@ -12,11 +12,13 @@ may carry a :class:`Pattern` (copies turned about a centre, or moved along a row
 becomes the polygon of its corners, a patterned entry its named copies), so everything that
 reads a geometry sees plain shapes.
 
-Named curves: ``outline``, every hole by its name, and ``holes`` (all holes). A rim along a
-named curve is the band of cells whose centre lies within ``width`` (in the plane) of that
-curve, through the whole stack: it stands for the rolled edge ("tube") of the first paper, a
-stiff beam of about that width bonded along the free boundary. The mesh is refined to
-``rim_size`` inside the bands so they are resolved by at least a couple of cells.
+Named curves: ``outline``, each straight side of the outline (``x_min`` ... or ``edge0`` ...),
+every hole by its name, and ``holes`` (all holes). A rim stands for the rolled edge ("tube")
+of the first paper, in one of two models: a *beam* of a stated :class:`Section` along named
+curves or an open ``path`` (:class:`Rim`; its energy is :func:`hydrofold.energy.
+beam_energy_density`), or a *band*, the cells whose centre lies within ``width`` (in the
+plane) of the curves, through the whole stack, made of the rim material. The mesh is refined
+to ``rim_size`` along rims, beam paths, holes and region boundaries (unstructured meshes).
 
 A region (``[[regions]]``: a shape in the plane and a layer → material map) gives the layers
 of the cells whose centre lies inside it other materials: a different stack there, e.g. gel

@@ -156,8 +156,10 @@ class SwellingSolid:
         tangent = ufl.as_vector((-n[1], n[0], 0.0))
         F = ufl.Identity(mesh.geometry.dim) + ufl.grad(self.u)
         z = ufl.SpatialCoordinate(mesh)[2]
-        on_line = ufl.conditional(ufl.lt(abs(z - beam.bond_z), 1e-6 * beam.face_height),
-                                  1.0, 0.0)
+        # Heights as constants too: a literal would compile a new kernel per geometry.
+        bond_z = dolfinx.fem.Constant(mesh, beam.bond_z)
+        tolerance = dolfinx.fem.Constant(mesh, 1e-6 * beam.face_height)
+        on_line = ufl.conditional(ufl.lt(abs(z - bond_z), tolerance), 1.0, 0.0)
         density = on_line * beam_energy_density(F, tangent, z, constants) / (
             dolfinx.fem.Constant(mesh, end_weight * beam.face_height))
         measure = ufl.Measure("dS" if beam.interior else "ds", domain=mesh,
