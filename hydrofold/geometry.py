@@ -434,7 +434,7 @@ class Rim:
     stack, become ``material``) or a *beam* (``section``: a 1D beam of that cross-section,
     of the elastic ``material``, bonded to the plate along the curves or ``path``, with its
     centroid at mid-thickness, on the top surface or under the bottom one, ``placement``).
-    ``path`` (beams only) is an open polyline of points (mm) inside the plate.
+    ``path`` is an open polyline of points (mm) inside the plate.
     """
 
     curves: list[str] = field(default_factory=list)
@@ -448,8 +448,6 @@ class Rim:
         if bool(self.curves) == (self.path is not None):
             raise ValueError("give either curves (names) or path (points), not both or "
                              "neither")
-        if self.path is not None and self.section is None:
-            raise ValueError("a rim on a path is a beam: it needs a section")
         if (self.width is None) == (self.section is None):
             raise ValueError("give either width (a band of cells, mm) or section (a beam), "
                              "not both or neither")
@@ -464,6 +462,17 @@ class Rim:
     @property
     def is_beam(self) -> bool:
         return self.section is not None
+
+    def band_section(self, thickness: float) -> Section:
+        """A band's cross-section: a rectangle of its width through the stack."""
+        return Section(kind="rectangle", width=self.width, height=thickness)
+
+    def distance(self, geometry: PlateGeometry, xy: np.ndarray) -> np.ndarray:
+        """In-plane distance (mm) of points (n, 2) to the rim's curves or path."""
+        if self.path is not None:
+            return polyline_distance(np.asarray(self.path, dtype=float),
+                                     np.atleast_2d(xy)[:, :2], closed=False)
+        return np.min([geometry.curve_distance(name, xy) for name in self.curves], axis=0)
 
     def centroid_height(self, thickness: float) -> float:
         """z (mm) of a beam's centroid on a stack of ``thickness`` (mm), bottom at z = 0."""
@@ -480,17 +489,18 @@ class Rim:
         return planes[k], planes[k + 1] if k + 1 < len(planes) else planes[k - 1]
 
     def stiffness(self, E: float, nu: float, thickness: float) -> dict[str, float]:
-        """A beam's section stiffnesses of its material (E in MPa, ν): EA and the shear
-        stiffness k G A (N), EI out of and in the plate's plane, GJ (N mm²), and its centroid
-        height z (mm) on the stack."""
-        section = self.section
+        """The section stiffnesses of its material (E in MPa, ν): EA and the shear stiffness
+        k G A (N), EI out of and in the plate's plane, GJ (N mm²), and the centroid height
+        z (mm) on the stack; a band's section is its width through the stack."""
+        section = self.section or self.band_section(thickness)
         G = E / (2 * (1 + nu))
         return {"EA_N": E * section.area,
                 "GAs_N": section.shear_coefficient(nu) * G * section.area,
                 "EI_out_of_plane_N_mm2": E * section.inertia_out_of_plane,
                 "EI_in_plane_N_mm2": E * section.inertia_in_plane,
                 "GJ_N_mm2": G * section.torsion_constant,
-                "centroid_z_mm": self.centroid_height(thickness)}
+                "centroid_z_mm": (self.centroid_height(thickness) if self.is_beam
+                                  else thickness / 2)}
 
     def label(self) -> str:
         """The curves or the path, for messages."""
@@ -611,7 +621,7 @@ class PlateGeometry:
             if rim.path is not None:
                 self._check_path(np.asarray(rim.path, dtype=float), f"rims[{j}].path")
                 if self.mesh.structured or self.mesh.conform_regions:
-                    raise ValueError(f"rims[{j}].path: a beam on a path is embedded in an "
+                    raise ValueError(f"rims[{j}].path: a rim on a path is embedded in an "
                                      "unstructured mesh (mesh.structured and "
                                      "mesh.conform_regions must be false)")
 

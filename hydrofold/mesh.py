@@ -134,13 +134,13 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
 
 
 def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:
-    """Make the beam rims' open paths lines of the 2D mesh (so the extruded mesh has faces
-    along them); returns their gmsh curves."""
+    """Make the rims' open paths lines of the 2D mesh (so the extruded mesh has faces along
+    them: a beam's, a band's edge follows them better); returns their gmsh curves."""
     paths = [rim.path for rim in geometry.rims if rim.path is not None]
     if not paths:
         return []
     if len(surfaces) != 1:
-        raise ValueError("rims: a beam on a path needs a plate meshed as one surface "
+        raise ValueError("rims: a rim on a path needs a plate meshed as one surface "
                          "(mesh.structured and mesh.conform_regions cannot embed it)")
     curves = []
     for path in paths:
@@ -379,12 +379,10 @@ def _tag_cells(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh, layer_tags):
     for j, rim in enumerate(geometry.rims):
         if rim.is_beam:
             continue
-        distance = np.min([geometry.curve_distance(name, midpoints) for name in rim.curves],
-                          axis=0)
-        in_rim = distance < rim.width
+        in_rim = rim.distance(geometry, midpoints) < rim.width
         if mesh.comm.allreduce(int(np.count_nonzero(in_rim[:imap.size_local]))) == 0:
             raise ValueError(
-                f"{geometry.name}: rims[{j}] (on {', '.join(rim.curves)}, {rim.width} mm wide) "
+                f"{geometry.name}: rims[{j}] (on {rim.label()}, {rim.width} mm wide) "
                 f"gets no cell: no cell midpoint lies within {rim.width} mm of its curves on "
                 f"this mesh (mesh.size = {geometry.mesh.size} mm, rim_size = "
                 f"{geometry.mesh.rim_size}); make the cells next to the rim smaller than its "

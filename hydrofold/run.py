@@ -52,6 +52,7 @@ from hydrofold.io.render import (
     render_snapshot,
 )
 from hydrofold.io.tables import write_csv
+from hydrofold.materials import ElasticParameters
 from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, nearest_node
@@ -122,7 +123,12 @@ def rim_summary(scene: Scene) -> list[dict]:
                          carried=["EA", "GAs", "EI_out_of_plane", "GJ"],
                          bond_z_mm=rim.bond(geometry.cell_planes())[0])
         else:
-            entry.update(model="band", width_mm=rim.width)
+            material = scene.materials[rim.material]
+            entry.update(model="band", width_mm=rim.width,
+                         section=dataclasses.asdict(rim.band_section(geometry.thickness)))
+            if isinstance(material, ElasticParameters):
+                entry.update(rim.stiffness(material.E, material.nu, geometry.thickness),
+                             carried="all (the band is solid cells of that section)")
         summary.append(entry)
     return summary
 

@@ -10,6 +10,7 @@ the strip; mid-thickness beams carry 96 % of EA and 82 % of EI) within 3 %.
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -74,7 +75,7 @@ def square_with(rim: dict) -> dict:
      "crosses or touches hole 'h'"),
     ({"path": [[2.0, -2.0], [2.0, -0.5]], "section": {"kind": "circle", "radius": 0.1}},
      "crosses or touches hole 'h'"),
-    ({"path": [[-2.0, 0.0], [1.0, 0.0]]}, "needs a section"),
+    ({"path": [[-2.0, 0.0], [1.0, 0.0]]}, "either width .* or section"),
     ({"curves": ["outline"], "width": 0.5, "section": {"kind": "circle", "radius": 0.1}},
      "not both"),
     ({"curves": ["outline"], "section": {"kind": "circle", "radius": 0.1},
@@ -253,6 +254,8 @@ def test_a_region_of_an_undefined_material_is_refused_when_the_scene_loads(tmp_p
 #: mu_c of scenes/square-beam-ci.toml (the square with beam rims, 0.5 mm grid) as run serially
 #: on 2026-12-17 (benchmarks/square_refinement.py --scene square-beam-ci, bracket 5e-8 wide;
 #: the refinement study is in benchmarks/RESULTS.md): serial and 2-rank runs reproduce it.
+#: A regression value of this mesh: the beam model's threshold is not mesh-converged (finer
+#: grids find a 4-fold point ever closer to mu0), which is why `square` keeps its band rim.
 MU_C_BEAM_CI = -0.0104575
 MU_C_BEAM_CI_TOLERANCE = 1e-6
 
@@ -283,3 +286,27 @@ def test_the_square_with_beam_rims_buckles_and_switches(shared_tmp):
     assert abs(float(rows[-1]["corner_uz_mm"]) - float(dome["corner_uz_mm"])) > 0.1
     (rim,) = json.loads((out / "run.json").read_text())["rims"]
     assert rim["model"] == "beam" and rim["EA_N"] == pytest.approx(3.0 * math.pi * 0.15**2)
+
+
+@pytest.mark.dolfinx
+def test_a_band_on_an_open_path_takes_the_cells_along_it():
+    """A band rim on a path: the cells whose centre lies within its width of the path (a
+    stiff strip inside the plate, e.g. the propeller's beam pairs), on a mesh refined there."""
+    import dolfinx
+    import ufl
+    from mpi4py import MPI
+
+    from hydrofold.geometry import RIM_TAG
+    from hydrofold.mesh import mesh_plate
+
+    geometry = from_table(PlateGeometry, square_with(
+        {"path": [[-4.0, -3.0], [4.0, -3.0]], "width": 0.25}), "g.toml")
+    geometry = replace(geometry, mesh=replace(geometry.mesh, rim_size=0.125))
+    plate = mesh_plate(geometry, MPI.COMM_WORLD)
+    dx = ufl.Measure("dx", domain=plate.mesh, subdomain_data=plate.cell_tags)
+    one = dolfinx.fem.Constant(plate.mesh, 1.0)
+    volume = plate.mesh.comm.allreduce(dolfinx.fem.assemble_scalar(
+        dolfinx.fem.form(one * dx(RIM_TAG))))
+    # A 0.5 mm wide strip (0.25 mm each side) along 8 mm, plus its rounded ends, 0.1 mm thick.
+    exact = (8.0 * 0.5 + math.pi * 0.25**2) * 0.1
+    assert volume == pytest.approx(exact, rel=0.15)
