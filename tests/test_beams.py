@@ -208,6 +208,17 @@ def test_a_beam_on_an_open_path_gets_the_faces_along_it():
     energy = mesh.comm.allreduce(dolfinx.fem.assemble_scalar(
         dolfinx.fem.form(solid.beam_energy))) * solid.stress_scale
     assert energy == pytest.approx(0.5 * beam.EA * (eps + eps**2 / 2) ** 2 * length, rel=1e-9)
+    # Its tangent (coupling the two cells of every face) assembles into the solver's matrix.
+    from hydrofold.model import point_constraints
+    from hydrofold.solver.snes import EnergyMinimiser
+
+    solid.u.x.array[:] = 0.0
+    bcs = point_constraints(solid.V, (0.0, 0.0, 0.0), (0, 1, 2))
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix="path_beam_",
+                                extra_energy=solid.beam_energy)
+    minimiser.assemble_tangent(minimiser.A)
+    assert minimiser.A.norm() > 0
+    minimiser.destroy()
 
 
 def test_a_path_needs_an_unstructured_mesh():

@@ -119,7 +119,9 @@ class EnergyMinimiser:
                                                    extra_tangent))
 
         self.b = compat.create_vector(self.residual_form)
-        self.A = dolfinx.fem.petsc.create_matrix(self.tangent_form)
+        self.A = dolfinx.fem.petsc.create_matrix(
+            self.tangent_form if extra_energy is None
+            else _pattern_form(u, extra_energy, jit_options))
         self.A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         self.x = u.x.petsc_vec.copy()
 
@@ -270,6 +272,21 @@ class EnergyMinimiser:
         self.A.destroy()
         self.b.destroy()
         self.x.destroy()
+
+
+def _pattern_form(u: dolfinx.fem.Function, extra_energy: ufl.Form,
+                  jit_options: Mapping[str, object] | None) -> dolfinx.fem.Form:
+    """A cheap bilinear form whose sparsity holds the solid's tangent (every cell) and that of
+    ``extra_energy`` (its interior-facet integrals couple the two cells of a facet)."""
+    V = u.function_space
+    trial, test = ufl.TrialFunction(V), ufl.TestFunction(V)
+    form = ufl.inner(trial, test) * ufl.dx(domain=V.mesh)
+    for integral in extra_energy.integrals():
+        if integral.integral_type() == "interior_facet":
+            dS = ufl.Measure("dS", domain=V.mesh, subdomain_data=integral.subdomain_data(),
+                             subdomain_id=integral.subdomain_id())
+            form += ufl.inner(ufl.avg(trial), ufl.avg(test)) * dS
+    return dolfinx.fem.form(form, jit_options={**(jit_options or {}), **UNOPTIMISED_JIT})
 
 
 def set_options(prefix: str, options: Mapping[str, object]) -> None:
