@@ -329,6 +329,13 @@ def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
     return PlateMesh(geometry, mesh, cell_tags, facet_tags, materials, geometry.facet_tags())
 
 
+def facet_corners(mesh: dolfinx.mesh.Mesh, facets: np.ndarray) -> np.ndarray:
+    """Coordinates (n × corners × 3, mm) of the corners of local ``facets``."""
+    fdim = mesh.topology.dim - 1
+    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+    return mesh.geometry.x[dolfinx.mesh.entities_to_geometry(mesh, fdim, facets)]
+
+
 def _tag_path_facets(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh,
                      facet_tags: dolfinx.mesh.MeshTags) -> dolfinx.mesh.MeshTags:
     """``facet_tags`` plus the vertical faces along each beam rim's path (tag
@@ -338,10 +345,9 @@ def _tag_path_facets(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh,
     if not paths:
         return facet_tags
     fdim = mesh.topology.dim - 1
-    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
     facets = np.arange(mesh.topology.index_map(fdim).size_local
                        + mesh.topology.index_map(fdim).num_ghosts, dtype=np.int32)
-    corners = mesh.geometry.x[dolfinx.mesh.entities_to_geometry(mesh, fdim, facets)][..., :2]
+    corners = facet_corners(mesh, facets)[..., :2]
     tol = 1e-6 * geometry.mesh.size
     indices, values = [facet_tags.indices], [facet_tags.values]
     for j, path in paths:

@@ -16,7 +16,7 @@ import numpy as np
 
 from hydrofold.geometry import path_facet_tag
 from hydrofold.materials import ElasticParameters
-from hydrofold.mesh import PlateMesh
+from hydrofold.mesh import PlateMesh, facet_corners
 from hydrofold.model import (
     BeamRim,
     Material,
@@ -101,9 +101,7 @@ def beam_rims(plate: PlateMesh, materials: Mapping[str, Material]) -> list[BeamR
 def _faces_between(mesh: dolfinx.mesh.Mesh, facets: np.ndarray, z0: float, z1: float
                    ) -> np.ndarray:
     """The ``facets`` (sorted) whose corners all lie between the planes z0 and z1 (mm)."""
-    fdim = mesh.topology.dim - 1
-    mesh.topology.create_connectivity(fdim, mesh.topology.dim)
-    z = mesh.geometry.x[dolfinx.mesh.entities_to_geometry(mesh, fdim, facets)][..., 2]
+    z = facet_corners(mesh, facets)[..., 2]
     lo, hi = min(z0, z1), max(z0, z1)
     tol = 1e-9 * max(hi, 1.0)
     keep = np.all((z > lo - tol) & (z < hi + tol), axis=1)

@@ -114,21 +114,19 @@ def rim_summary(scene: Scene) -> list[dict]:
     summary = []
     geometry = scene.geometry
     for j, rim in enumerate(geometry.rims):
+        material = scene.materials[rim.material]
         entry = {"rim": j, "on": rim.label(), "material": rim.material}
         if rim.is_beam:
-            material = scene.materials[rim.material]
             entry.update(model="beam", placement=rim.placement,
                          section=dataclasses.asdict(rim.section),
-                         **rim.stiffness(material.E, material.nu, geometry.thickness),
                          carried=["EA", "GAs", "EI_out_of_plane", "GJ"],
                          bond_z_mm=rim.bond(geometry.cell_planes())[0])
         else:
-            material = scene.materials[rim.material]
             entry.update(model="band", width_mm=rim.width,
-                         section=dataclasses.asdict(rim.band_section(geometry.thickness)))
-            if isinstance(material, ElasticParameters):
-                entry.update(rim.stiffness(material.E, material.nu, geometry.thickness),
-                             carried="all (the band is solid cells of that section)")
+                         section=dataclasses.asdict(rim.band_section(geometry.thickness)),
+                         carried="all (the band is solid cells of that section)")
+        if isinstance(material, ElasticParameters):
+            entry.update(rim.stiffness(material.E, material.nu, geometry.thickness))
         summary.append(entry)
     return summary
 
