@@ -44,6 +44,14 @@ class ActuationRecord:
     curvatures: dict[str, float] = field(default_factory=dict)  # 1/mm, per part
 
 
+#: Newton's relative tolerance for the sequential solves, tighter than the solver's default
+#: (1e-10): a leaf at t = 0.5 s has a soft mode, and solves ending anywhere between 1e-11 and
+#: 1e-10 of their first residual (by round-off, on another partition) moved its base
+#: curvature by 1.4e-4 relative; at 1e-12 serial and 2-rank runs agree to 8 digits
+#: (demos/leaf.py at 1.5 mm, 2026-12-17).
+SEQUENTIAL_RTOL = 1e-12
+
+
 class SequentialActuation:
     """Water uptake and the quasi-static shape of ``plate`` through time.
 
@@ -53,7 +61,8 @@ class SequentialActuation:
     ``material``'s E1, E2 with ``nu``), ``support`` (default: the 3-2-1 support at
     ``centre`` (mm) on the middle layer interface). Water enters through ``wet_faces``; the
     λs field moves between two times along a blend stepped by ``control``; ``options``:
-    PETSc options of the Newton solver."""
+    PETSc options of the Newton solver (default: the solver's, with ``snes_rtol``
+    :data:`SEQUENTIAL_RTOL`)."""
 
     def __init__(self, plate: PlateMesh, parts: Mapping[str, Part],
                  material: BilayerMaterial = TABLE1, nu: float = PAPER_NU,
@@ -75,7 +84,7 @@ class SequentialActuation:
             support = Support(kind="rigid", centre=centre, z=z[len(z) // 2])
         self.problem = build_problem(
             plate, materials or LayerMaterials.of(material, nu).by_name(), support, prefix,
-            options=options, stretch_fields={ACTIVE: self.stretch})
+            options={"snes_rtol": SEQUENTIAL_RTOL, **(options or {})}, stretch_fields={ACTIVE: self.stretch})
         self.solid, self.newton = self.problem.solid, self.problem.minimiser
         #: The load between two times: the PEGDA's λs blended from the last time's field to
         #: the current one.
