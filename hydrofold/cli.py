@@ -544,7 +544,9 @@ critical points and switches branches, and writes into OUT (default results/<sce
   snapshot_mu*.png   deformed shapes at the [output] snapshots
   tracked.png        displacement of the tracked points against mu
   sequence.png       deformed shapes at the [output] sequence loads side by side
-  run.json           scene file and hash, settings after defaults, versions, sizes, timings
+  run.json           scene file and hash, settings after defaults, versions, sizes, timings,
+                     iterations and factorisations per phase (steps, failed steps,
+                     critical points, switches, jumps)
   status.json        complete, or failed with the reason and the last converged mu
 The run writes into OUT.partial/ and moves it onto OUT at the end, so OUT only ever holds a
 finished run. Exit status 0 complete, 1 failed (converged states kept), 2 bad scene

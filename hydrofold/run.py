@@ -18,7 +18,9 @@ diffuses into the PEGDA; one equilibrium per output time). The load column is ``
 * ``snapshot_<load>*.png``, ``tracked.png`` — deformed shapes and the FIG. 2(c) plot;
 * ``sequence.png`` — the deformed shapes at the ``[output] sequence`` loads side by side
   (FIG. 2(b)), if the scene asks for them;
-* ``run.json`` — scene file and hash, parameters after defaults, versions, sizes, timings;
+* ``run.json`` — scene file and hash, parameters after defaults, versions, sizes, timings,
+  and ``work``: Newton, chord and descent iterations, factorisations and seconds per phase
+  of the path (steps, failed steps, critical points, switches, jumps);
 * ``status.json`` — ``complete`` or ``failed`` with the reason and the last converged load.
 
 The run writes into ``<out>.partial`` and moves it onto ``<out>`` at the end, so ``<out>``
@@ -271,8 +273,7 @@ class _Outputs:
 def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
               progress: bool = True) -> dict:
     """Run ``scene`` into ``out``; returns the status dict (also written as status.json)."""
-    TIMINGS.seconds.clear()
-    TIMINGS.calls.clear()
+    TIMINGS.reset()
     wall = time.perf_counter()
     out = Path(out)
     partial = out.with_name(out.name + ".partial")
@@ -467,6 +468,7 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
         "command": sys.argv,
         "size": info,
         "timings": TIMINGS.as_dict(),
+        "work": TIMINGS.work_dict(),
     }
     _write_json(partial / "run.json", run, comm)
     _write_json(partial / "status.json", status, comm)

@@ -84,7 +84,8 @@ class SequentialActuation:
             support = Support(kind="rigid", centre=centre, z=z[len(z) // 2])
         self.problem = build_problem(
             plate, materials or LayerMaterials.of(material, nu).by_name(), support, prefix,
-            options={"snes_rtol": SEQUENTIAL_RTOL, **(options or {})}, stretch_fields={ACTIVE: self.stretch})
+            options={"snes_rtol": SEQUENTIAL_RTOL, **(options or {})},
+            stretch_fields={ACTIVE: self.stretch})
         self.solid, self.newton = self.problem.solid, self.problem.minimiser
         #: The load between two times: the PEGDA's λs blended from the last time's field to
         #: the current one.

@@ -38,6 +38,11 @@ from hydrofold.solver.settings import (
 from hydrofold.solver.snes import EnergyMinimiser, SolveResult
 from hydrofold.solver.stability import Inertia, TangentAnalysis, nearest_of_sign
 from hydrofold.solver.switching import mode_sum_both_signs, switch_branch
+from hydrofold.timing import TIMINGS
+
+#: Newton iterations the check for a subcritical bifurcation (:meth:`Continuation._snapped`)
+#: allows its solve before the critical point.
+SNAP_CHECK_ITERATIONS = 10
 
 
 class LoadParameter(Protocol):
@@ -253,15 +258,16 @@ class Continuation:
             reference = self.analysis.load_vector()
             self.minimiser.snes.setTolerances(atol=s.load_tolerance * reference.norm())
             reference.destroy()
-        if start_converged:
-            result = SolveResult(True, "start converged", 0)
-        else:
-            result = self._solve_at(load, self.u.copy(), None, load)
-        if not result.converged:
-            raise _StepFailed(f"step 0: no equilibrium at {s.load_name} = {load:.6g} "
-                              f"({result.reason} after {result.iterations} Newton "
-                              "iterations)", 0)
-        inertia = self._inertia()
+        with TIMINGS.phase("start"):
+            if start_converged:
+                result = SolveResult(True, "start converged", 0)
+            else:
+                result = self._solve_at(load, self.u.copy(), None, load)
+            if not result.converged:
+                raise _StepFailed(f"step 0: no equilibrium at {s.load_name} = {load:.6g} "
+                                  f"({result.reason} after {result.iterations} Newton "
+                                  "iterations)", 0)
+            inertia = self._inertia()
         self._accept(self._record(0, load, 0.0, result, inertia, "step"))
         h = s.step
         step = 0
@@ -270,11 +276,14 @@ class Continuation:
             x_old = self.u.copy()
             direction = self._direction(load)
             load_try = load + sign * min(h, abs(s.load_end - load))
-            result = self._solve_at(load_try, x_old, direction, load)
+            with TIMINGS.phase("steps") as phase:
+                result = self._solve_at(load_try, x_old, direction, load)
+                if not result.converged:
+                    phase.name = "failed steps"
+                    self._set_state(load, x_old)
+                    self._inertia()
             if not result.converged:
                 h *= 0.5
-                self._set_state(load, x_old)
-                self._inertia()
                 if direction is not None:
                     direction.destroy()
                 near_fold = self._near_fold(load)
@@ -284,8 +293,9 @@ class Continuation:
                                    f"and the step fell below min_step = {s.min_step:g}"
                                    if h < s.min_step else "next to a fold (lowest "
                                    "eigenvalue below 5 % of the branch's largest)"))
-                    jumped = self._jump_past_fold(step, load, x_old, sign, failure,
-                                                  fold_only=h >= s.min_step)
+                    with TIMINGS.phase("jumps"):
+                        jumped = self._jump_past_fold(step, load, x_old, sign, failure,
+                                                      fold_only=h >= s.min_step)
                     if jumped is not None:
                         x_old.destroy()
                         load, inertia = jumped
@@ -299,10 +309,12 @@ class Continuation:
                 x_old.destroy()
                 step -= 1
                 continue
-            new_inertia = self._inertia()
+            with TIMINGS.phase("steps"):
+                new_inertia = self._inertia()
             if s.check_stability and new_inertia.negative != inertia.negative:
-                load, inertia = self._critical_point(step, load, x_old, direction, load_try,
-                                                     inertia, new_inertia)
+                with TIMINGS.phase("critical points"):
+                    load, inertia = self._critical_point(step, load, x_old, direction,
+                                                         load_try, inertia, new_inertia)
                 self._forget_previous()  # no secant across a critical point
             else:
                 self._remember_from(load, x_old)
@@ -399,33 +411,35 @@ class Continuation:
         kind, iterations, before = "step", 0, float("nan")
         try:
             if s.switch_branch and inertia_end.negative > inertia_lo.negative:
-                load_s, x_s, _ = self._switching_state(point.load_c, load_start, x_start,
-                                                       direction_start, load_end, x_end,
-                                                       inertia_end)
-                self._set_state(load_s, x_s)
-                before = self._energy()
-                outcome, kind_s = self._switch(load_s, x_s, critical, inertia_lo), "switch"
-                if not outcome.switched and s.jump:
-                    # No stable branch next to the unstable one (a subcritical bifurcation):
-                    # descend further, from the largest push, to where the plate snaps to.
-                    largest = s.perturbation * 2.0 ** (s.max_switch_attempts - 1)
-                    outcome = self._switch(load_s, x_s, critical, inertia_lo, largest, 1,
-                                           s.jump_iterations)
-                    kind_s = "jump"
-                point.switched = outcome.switched
-                point.switch_note = f"at {s.load_name} = {load_s:.8g}: {outcome.note}"
-                if x_s is not x_end:
-                    x_s.destroy()
-                if not outcome.switched:
-                    raise _StepFailed(
-                        f"step {step}: no stable state found past the {point.kind} at "
-                        f"{s.load_name} = {point.load_c:.8g} ({point.switch_note}); last "
-                        f"stable state at {s.load_name} = {load_lo:.8g}", step)
-                if kind_s == "switch" and self._snapped(point.load_c, load_s, x_lo):
-                    kind_s = "jump"
-                    point.switch_note += "; the new branch exists before the critical point: a jump"
-                inertia, kind, iterations = outcome.inertia, kind_s, outcome.iterations
-                load_next = load_s
+                with TIMINGS.phase("switches"):
+                    load_s, x_s, _ = self._switching_state(point.load_c, load_start, x_start,
+                                                           direction_start, load_end, x_end,
+                                                           inertia_end)
+                    self._set_state(load_s, x_s)
+                    before = self._energy()
+                    outcome, kind_s = self._switch(load_s, x_s, critical, inertia_lo), "switch"
+                    if not outcome.switched and s.jump:
+                        # No stable branch next to the unstable one (a subcritical bifurcation):
+                        # descend further, from the largest push, to where the plate snaps to.
+                        largest = s.perturbation * 2.0 ** (s.max_switch_attempts - 1)
+                        outcome = self._switch(load_s, x_s, critical, inertia_lo, largest, 1,
+                                               s.jump_iterations)
+                        kind_s = "jump"
+                    point.switched = outcome.switched
+                    point.switch_note = f"at {s.load_name} = {load_s:.8g}: {outcome.note}"
+                    if x_s is not x_end:
+                        x_s.destroy()
+                    if not outcome.switched:
+                        raise _StepFailed(
+                            f"step {step}: no stable state found past the {point.kind} at "
+                            f"{s.load_name} = {point.load_c:.8g} ({point.switch_note}); last "
+                            f"stable state at {s.load_name} = {load_lo:.8g}", step)
+                    if kind_s == "switch" and self._snapped(point.load_c, load_s, x_lo):
+                        kind_s = "jump"
+                        point.switch_note += ("; the new branch exists before the critical "
+                                              "point: a jump")
+                    inertia, kind, iterations = outcome.inertia, kind_s, outcome.iterations
+                    load_next = load_s
             if kind == "step":  # stay on the path through the critical point
                 self._set_state(load_end, x_end)
                 self.analysis.update()
@@ -443,12 +457,16 @@ class Continuation:
         """Whether the stable state the switch found at ``load_s`` lies on a branch that also
         exists as far before the critical point ``load_c`` (a subcritical bifurcation: the
         plate snaps, with hysteresis) rather than one born there (supercritical): Newton at
-        load_c − (load_s − load_c) from it stays at least half as far from ``x_path`` (the
-        path's state at the critical point). The state is restored afterwards."""
+        load_c − (load_s − load_c) from it converges within :data:`SNAP_CHECK_ITERATIONS`
+        and stays at least half as far from ``x_path`` (the path's state at the critical
+        point). A branch that goes on converges in a few iterations from a state that close;
+        a supercritical one's state has no neighbour there and Newton walks back to the path
+        (25 iterations on the square, 2026-12-17), which the cap cuts short. The state is
+        restored afterwards."""
         found = self.u.copy()
         load_back = load_c - (load_s - load_c)
         self._set_state(load_back, found)
-        result = self.minimiser.solve()
+        result = self.minimiser.solve(max_iterations=SNAP_CHECK_ITERATIONS)
         self.result.iterations += result.iterations
         self.result.newton_iterations += result.iterations
         snapped = False

@@ -121,6 +121,7 @@ def descend(minimiser: EnergyMinimiser, analysis: TangentAnalysis, shift: float 
                         sigma = 0.0
                 fresh = False
     finally:
+        TIMINGS.count("descent_steps", steps)
         minimiser.shift = 0.0
         minimiser.set_u(x)
         for v in (x, residual, step, trial):

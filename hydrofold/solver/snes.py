@@ -162,6 +162,7 @@ class EnergyMinimiser:
     def _assemble_tangent(self, snes: PETSc.SNES, x: PETSc.Vec, A: PETSc.Mat, P: PETSc.Mat) -> None:
         with TIMINGS.measure("newton_assembly"):
             self.assemble_tangent(A)
+        TIMINGS.count("factorisations")  # the direct solve factorises every new tangent
 
     def assemble_tangent(self, A: PETSc.Mat) -> None:
         """K (+ shift·M) at the current ``u`` into ``A``, Dirichlet rows/columns removed."""
@@ -198,6 +199,7 @@ class EnergyMinimiser:
         self.set_u(self.x)
         reason = self.snes.getConvergedReason()
         norms, _ = self.snes.getConvergenceHistory()
+        TIMINGS.count("newton_iterations", self.snes.getIterationNumber())
         return SolveResult(
             converged=reason > 0,
             reason=_reason_name(reason),
@@ -239,6 +241,7 @@ class EnergyMinimiser:
                 ksp.solve(residual, step)
                 x.axpy(-1.0, step)
         converged = reason.startswith("CONVERGED")
+        TIMINGS.count("chord_iterations", len(norms) - 1)
         self.set_u(x if converged else start)
         for v in (start, x, residual, step):
             v.destroy()

@@ -82,12 +82,14 @@ class TangentAnalysis:
         with TIMINGS.measure("stability_factorisation"):
             self.ksp.setOperators(self.A)
             self.ksp.setUp()
+        TIMINGS.count("factorisations")
 
     def refactorise(self) -> None:
         """Factorise K again after its matrix was changed in place (a shift added)."""
         with TIMINGS.measure("stability_factorisation"):
             self.ksp.setOperators(self.A)
             self.ksp.setUp()
+        TIMINGS.count("factorisations")
 
     def inertia(self) -> Inertia:
         """Inertia of K as last updated."""
