@@ -45,6 +45,16 @@ DEFAULT_OPTIONS: dict[str, object] = {
 }
 
 
+#: Newton stops as stagnated (``DIVERGED_STAGNATION``) when the residual norms of the last
+#: ``STAGNATION_WINDOW`` iterations all stay above ``STAGNATION_DECREASE`` times the
+#: smallest one before them. Next to a fold the critical-point line search takes ever
+#: smaller steps: failed solves of the square crept by 0.003 % per iteration up to
+#: snes_max_it (25), while the slowest solve that converged there (15 iterations, its
+#: residual rising for four of them) keeps going under this rule (2026-12-17).
+STAGNATION_WINDOW = 6
+STAGNATION_DECREASE = 0.9
+
+
 @dataclass
 class SolveResult:
     """What one Newton solve did. ``converged`` is PETSc's verdict, never assumed."""
@@ -132,10 +142,42 @@ class EnergyMinimiser:
         self.snes.setOptionsPrefix(prefix)
         self.snes.setFunction(self._assemble_residual, self.b)
         self.snes.setJacobian(self._assemble_tangent, self.A)
+        self.snes.setConvergenceTest(self._converged)
+        self._norms: list[float] = []
+        self._stagnated = False
         self.snes.setFromOptions()
         self.snes.getKSP().setFromOptions()
 
     # -- callbacks -------------------------------------------------------------------------
+    def _converged(self, snes: PETSc.SNES, it: int, norms: tuple[float, float, float]
+                   ) -> int:
+        """PETSc's default test (|R| ≤ atol, |R| ≤ rtol |R₀|, step ≤ stol |x|, max_it, NaN)
+        and the stagnation stop (:data:`STAGNATION_WINDOW`); ``DIVERGED_DTOL`` stands for
+        stagnation, :meth:`solve` names it."""
+        xnorm, step_norm, fnorm = norms
+        rtol, atol, stol, max_it = snes.getTolerances()
+        Reason = PETSc.SNES.ConvergedReason
+        if it == 0:
+            self._norms, self._stagnated = [], False
+        self._norms.append(fnorm)
+        if not np.isfinite(fnorm):
+            return Reason.DIVERGED_FNORM_NAN
+        if fnorm <= atol:
+            return Reason.CONVERGED_FNORM_ABS
+        if it > 0 and fnorm <= rtol * self._norms[0]:
+            return Reason.CONVERGED_FNORM_RELATIVE
+        if it > 0 and stol > 0 and step_norm <= stol * xnorm:
+            return Reason.CONVERGED_SNORM_RELATIVE
+        if it >= max_it:
+            return Reason.DIVERGED_MAX_IT
+        if it >= STAGNATION_WINDOW and (min(self._norms[-STAGNATION_WINDOW:])
+                                        > STAGNATION_DECREASE
+                                        * min(self._norms[:-STAGNATION_WINDOW])):
+            self._stagnated = True
+            return Reason.DIVERGED_DTOL
+        return Reason.ITERATING
+
+
     def set_u(self, x: PETSc.Vec) -> None:
         """Copy the solver vector ``x`` into ``u`` (ghosts updated)."""
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
@@ -202,7 +244,7 @@ class EnergyMinimiser:
         TIMINGS.count("newton_iterations", self.snes.getIterationNumber())
         return SolveResult(
             converged=reason > 0,
-            reason=_reason_name(reason),
+            reason="DIVERGED_STAGNATION" if self._stagnated else _reason_name(reason),
             iterations=self.snes.getIterationNumber(),
             residual_norms=[float(r) for r in np.asarray(norms)],
         )

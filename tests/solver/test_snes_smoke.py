@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 import ufl
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from hydrofold.solver.snes import EnergyMinimiser
 
@@ -61,3 +62,42 @@ def test_neo_hookean_converges_quadratically():
     uz_max = u.function_space.mesh.comm.allreduce(np.max(u.x.array[2::3]), op=MPI.MAX)
     assert uz_max == pytest.approx(0.3, abs=1e-12)
     solver.destroy()
+
+
+class _Tolerances:
+    """Stands in for the SNES in :meth:`EnergyMinimiser._converged` (rtol, atol, stol, max_it
+    of the solver's defaults)."""
+
+    def getTolerances(self):
+        return 1e-10, 1e-12, 0.0, 25
+
+
+def _stop(norms: list[float]) -> tuple[int, str]:
+    """Feed residual norms to the convergence test; (iteration, reason) where it stops."""
+    test = EnergyMinimiser.__new__(EnergyMinimiser)
+    names = {v: k for k, v in vars(PETSc.SNES.ConvergedReason).items() if not k.startswith("_")}
+    for it, fnorm in enumerate(norms):
+        reason = test._converged(_Tolerances(), it, (1.0, 1.0, fnorm))
+        if reason != PETSc.SNES.ConvergedReason.ITERATING:
+            return it, ("DIVERGED_STAGNATION" if test._stagnated else names[reason])
+    return len(norms), "ITERATING"
+
+
+# Residual norms of Newton solves next to the square's branch end (scenes/square.toml,
+# 2026-12-17, snes_monitor): two that crept to snes_max_it, and the slowest that converged.
+CREEPING = [0.969, 0.10897, 0.108967, 0.108963, 0.108959, 0.108956, 0.108952, 0.108949,
+            0.108945, 0.108942, 0.108939]
+CREEPING_LATER = [1.486, 2.415e-3, 1.088e-2, 7.045e-3, 4.997e-4, 4.988e-4, 4.980e-4,
+                  4.972e-4, 4.965e-4, 4.958e-4, 4.952e-4, 4.946e-4, 4.941e-4]
+SLOW_BUT_CONVERGING = [0.3214, 2.257e-4, 1.873e-3, 1.509e-5, 1.268e-5, 9.844e-6, 6.547e-6,
+                       3.743e-6, 6.843e-6, 1.541e-5, 2.956e-5, 5.309e-5, 4.232e-5, 2.846e-6,
+                       3.779e-7, 4.536e-10, 2.0e-12]  # the last one added (rtol 1e-10 here)
+
+
+def test_newton_stops_when_the_residual_stagnates_and_not_before():
+    assert _stop(CREEPING) == (7, "DIVERGED_STAGNATION")
+    assert _stop(CREEPING_LATER) == (10, "DIVERGED_STAGNATION")
+    assert _stop(SLOW_BUT_CONVERGING) == (16, "CONVERGED_FNORM_RELATIVE")
+    assert _stop([1.0, 0.5, float("nan")]) == (2, "DIVERGED_FNORM_NAN")
+    assert _stop([1.0] + [0.99 ** k for k in range(1, 30)])[1] == "DIVERGED_STAGNATION"
+    assert _stop([1.0, 0.5] + [0.5 * 0.7 ** k for k in range(1, 40)])[1] == "DIVERGED_MAX_IT"
