@@ -156,15 +156,17 @@ class Continuation:
         self.result.newton_iterations += result.iterations
         if chord is not None:
             result.iterations += chord.iterations
+            result.chord_iterations = chord.iterations
             result.reason = f"{chord.reason}, then {result.reason}"
         return result
 
     def _easy(self, result: SolveResult) -> bool:
         """Whether the step's solve was easy enough to grow the step: within
-        ``easy_iterations`` Newton iterations, or three times as many chord iterations."""
+        ``easy_iterations`` Newton iterations (not counting a chord attempt that gave up
+        before them), or three times as many chord iterations."""
         if result.reason.startswith("chord CONVERGED"):
             return result.iterations <= 3 * self.settings.easy_iterations
-        return result.iterations <= self.settings.easy_iterations
+        return result.iterations - result.chord_iterations <= self.settings.easy_iterations
 
     def _direction(self, load: float) -> PETSc.Vec | None:
         """The predictor's du/dload at the current state (at ``load``): the tangent from the

@@ -63,6 +63,8 @@ class SolveResult:
     reason: str
     iterations: int
     residual_norms: list[float] = field(default_factory=list)
+    #: Of ``iterations``, those of a chord attempt that gave up before Newton took over.
+    chord_iterations: int = 0
 
 
 class EnergyMinimiser:
