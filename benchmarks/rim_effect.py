@@ -6,7 +6,9 @@ points and jumps marked, into one PNG:
 
     env/run python3 benchmarks/rim_effect.py results/square results/square-norim OUT.png
 
-Only the runs' path.csv and critical.json are read (no FEniCSx needed).
+Only the runs' path.csv, critical.json and status.json are read (no FEniCSx needed); a run
+that did not complete (e.g. the ``.partial`` folder of a stopped one) is labelled with the
+last μ it reached.
 """
 
 from __future__ import annotations
@@ -35,12 +37,21 @@ def read_run(folder: Path) -> tuple[dict[str, list], list[dict]]:
     return columns, json.loads((folder / "critical.json").read_text())
 
 
+def finished(folder: Path) -> bool:
+    """Whether the run in ``folder`` completed (a ``.partial`` folder of a stopped run has
+    no status.json)."""
+    status = folder / "status.json"
+    return status.exists() and json.loads(status.read_text()).get("state") == "complete"
+
+
 def plot(runs: dict[str, Path], out: Path) -> None:
     fig, ax = figure(size=(7.0, 4.5))
     styles = {0: "-", 1: "--"}
     for k, (label, folder) in enumerate(runs.items()):
         columns, critical = read_run(folder)
         mu = columns["mu"]
+        if not finished(folder):
+            label += f" (stopped at μ = {mu[-1]:.4g})"
         for j, (name, corner) in enumerate(CORNERS.items()):
             uz = columns[f"{name}_uz_mm"]
             ax.plot(mu, uz, styles[k], color=f"C{j}", lw=1.5, label=f"{label}: {corner}")

@@ -289,15 +289,22 @@ class Continuation:
                 if direction is not None:
                     direction.destroy()
                 near_fold = self._near_fold(load)
-                if h < s.min_step or near_fold:
+                branch_end = self._branch_end_ahead(load, load_try)
+                if h < s.min_step or near_fold or branch_end is not None:
+                    if h < s.min_step:
+                        why = f"and the step fell below min_step = {s.min_step:g}"
+                    elif branch_end is not None:
+                        why = (f"within twice its step of {s.load_name} = {branch_end:.8g}, "
+                               "where the lowest eigenvalue, falling linearly, reaches zero")
+                    else:
+                        why = "next to a fold (lowest eigenvalue below 5 % of the branch's largest)"
                     failure = (f"step {step}: Newton failed at {s.load_name} = {load_try:.8g} "
-                               f"({result.reason}, {result.iterations} iterations) " + (
-                                   f"and the step fell below min_step = {s.min_step:g}"
-                                   if h < s.min_step else "next to a fold (lowest "
-                                   "eigenvalue below 5 % of the branch's largest)"))
+                               f"({result.reason}, {result.iterations} iterations) {why}")
                     with TIMINGS.phase("jumps"):
-                        jumped = self._jump_past_fold(step, load, x_old, sign, failure,
-                                                      fold_only=h >= s.min_step)
+                        jumped = self._jump_past_fold(
+                            step, load, x_old, sign, failure,
+                            fold_only=h >= s.min_step and branch_end is None,
+                            load_c=branch_end)
                     if jumped is not None:
                         x_old.destroy()
                         load, inertia = jumped
@@ -503,8 +510,38 @@ class Continuation:
         largest = max((v for v in branch if np.isfinite(v)), default=float("nan"))
         return bool(lowest > 0 and np.isfinite(largest) and lowest < 0.05 * largest)
 
+    def _branch_end_ahead(self, load: float, load_failed: float) -> float | None:
+        """Where the branch the last state (at ``load``) lies on ends, if a step to
+        ``load_failed`` just failed close to it: the lowest eigenvalue of the branch's last two
+        states, falling and below half the branch's largest, extrapolated linearly to zero
+        (a stable branch that ends where it meets another, as a subcritical pitchfork's side
+        branch does: its lowest eigenvalue vanishes linearly there while its states move as
+        the square root of the distance, which is why Newton fails ever closer to it);
+        returned when the failed step reached at least half-way there, else None."""
+        s = self.settings
+        if not (s.jump and s.check_stability) or self._jump_tried_at == load:
+            return None
+        branch = []
+        for record in reversed(self.records):
+            if record.kind != "step":
+                break
+            branch.append(record)
+        if len(branch) < 2:
+            return None
+        last, before = branch[0], branch[1]
+        largest = max((r.lowest_eigenvalue for r in branch if np.isfinite(r.lowest_eigenvalue)),
+                      default=float("nan"))
+        falling = 0 < last.lowest_eigenvalue < before.lowest_eigenvalue
+        if not (falling and last.lowest_eigenvalue < 0.5 * largest):
+            return None
+        slope = (last.lowest_eigenvalue - before.lowest_eigenvalue) / (last.load - before.load)
+        end = last.load - last.lowest_eigenvalue / slope
+        if abs(load_failed - load) < 0.5 * abs(end - load):
+            return None
+        return float(end)
+
     def _jump_past_fold(self, step: int, load: float, x: PETSc.Vec, sign: float,
-                        failure: str, fold_only: bool = False
+                        failure: str, fold_only: bool = False, load_c: float | None = None
                         ) -> tuple[float, Inertia] | None:
         """Newton found no state past ``load`` (state ``x``): a limit point, or a path too
         steep for the smallest step. Descend at ``jump_offset`` past it to the stable state
@@ -512,7 +549,8 @@ class Continuation:
         the lowest mode at ``x``: a limit point's is aligned with the load). Returns the new
         (load, inertia), or None (the state left at (load, x)) when stepping may not jump
         or the descent does not reach a state as stable as ``x``; with ``fold_only`` also
-        when the lowest mode is not aligned with the load (not a fold)."""
+        when the lowest mode is not aligned with the load (not a fold). ``load_c``: where the
+        branch ends, if known better than ``load`` (:meth:`_branch_end_ahead`)."""
         s = self.settings
         if not (s.jump and s.check_stability):
             return None
@@ -536,7 +574,8 @@ class Continuation:
         self.result.iterations += result.iterations
         inertia = self._inertia() if result.converged else None
         point = CriticalPoint(
-            load_c=load, bracket=(load, load_to), found_by="step failure",
+            load_c=load if load_c is None else load_c, bracket=(load, load_to),
+            found_by="step failure",
             kind="limit point" if max(alignment, default=0.0) >= 1e-3 else "bifurcation",
             multiplicity=1,
             eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues],
