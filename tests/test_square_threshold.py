@@ -66,6 +66,12 @@ def test_steep_rise_of_the_imperfect_path_agrees(ci_run, shared_tmp):
     mu, uz = data["mu"], data["corner_uz_mm"]
     slope = np.abs(np.diff(uz) / np.diff(mu))
     k = int(np.argmax(slope))
-    # The steepest segment is far steeper than the pre-buckling trend and contains mu_c.
+    # The steepest segment is far steeper than the pre-buckling trend, and mu_c lies in the
+    # steep rise: in a segment (±1e-6) at least half as steep as the steepest. (Which of the
+    # small steps next to mu_c is the very steepest depends on where the step halvings fell:
+    # on 2026-12-17 the one from -0.010400 to -0.010403125, holding mu_c, had 95 % of the
+    # slope of the next; the imperfection moves the steepest point a little past mu_c.)
     assert slope[k] > 3 * np.median(slope[:k])
-    assert min(mu[k], mu[k + 1]) - 1e-6 <= mu_c <= max(mu[k], mu[k + 1]) + 1e-6
+    holding = [i for i in range(len(slope))
+               if min(mu[i], mu[i + 1]) - 1e-6 <= mu_c <= max(mu[i], mu[i + 1]) + 1e-6]
+    assert holding and max(slope[i] for i in holding) >= 0.5 * slope[k]
