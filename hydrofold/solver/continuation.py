@@ -501,14 +501,19 @@ class Continuation:
             return False
         if self._jump_tried_at == load:
             return False
-        branch = []
+        lowest = self.records[-1].lowest_eigenvalue
+        largest = _largest_lowest_eigenvalue(self._branch_rows())
+        return bool(lowest > 0 and np.isfinite(largest) and lowest < 0.05 * largest)
+
+    def _branch_rows(self) -> list[StepRecord]:
+        """The rows of the current branch, last first: back to and including the row that
+        started it (a switch, jump or bisection row, or the first row)."""
+        rows = []
         for record in reversed(self.records):
-            branch.append(record.lowest_eigenvalue)
+            rows.append(record)
             if record.kind != "step":
                 break
-        lowest = self.records[-1].lowest_eigenvalue
-        largest = max((v for v in branch if np.isfinite(v)), default=float("nan"))
-        return bool(lowest > 0 and np.isfinite(largest) and lowest < 0.05 * largest)
+        return rows
 
     def _branch_end_ahead(self, load: float, load_failed: float) -> float | None:
         """Where the branch the last state (at ``load``) lies on ends, if a step to
@@ -521,16 +526,11 @@ class Continuation:
         s = self.settings
         if not (s.jump and s.check_stability) or self._jump_tried_at == load:
             return None
-        branch = []
-        for record in reversed(self.records):
-            if record.kind != "step":
-                break
-            branch.append(record)
+        branch = [r for r in self._branch_rows() if r.kind == "step"]
         if len(branch) < 2:
             return None
         last, before = branch[0], branch[1]
-        largest = max((r.lowest_eigenvalue for r in branch if np.isfinite(r.lowest_eigenvalue)),
-                      default=float("nan"))
+        largest = _largest_lowest_eigenvalue(branch)
         falling = 0 < last.lowest_eigenvalue < before.lowest_eigenvalue
         if not (falling and last.lowest_eigenvalue < 0.5 * largest):
             return None
@@ -659,3 +659,9 @@ class Continuation:
     def destroy(self) -> None:
         self._forget_previous()
         self.analysis.destroy()
+
+
+def _largest_lowest_eigenvalue(rows: list[StepRecord]) -> float:
+    """The largest finite lowest eigenvalue of ``rows`` (NaN if none)."""
+    return max((r.lowest_eigenvalue for r in rows if np.isfinite(r.lowest_eigenvalue)),
+               default=float("nan"))
