@@ -2,7 +2,8 @@
 
     env/run python3 benchmarks/assembly_cost.py [-O3 -march=native ...]
 
-Extra arguments are passed to the C compiler of the FFCx JIT (default flags otherwise).
+Extra arguments are passed to the C compiler of the FFCx JIT (hydrofold's default,
+``hydrofold.solver.snes.OPTIMISED_JIT``, otherwise).
 Prints the JIT time and the mean of three assemblies of each form, at mu = -0.0102.
 """
 
@@ -37,7 +38,7 @@ def main() -> None:
     jit = {"cffi_extra_compile_args": flags} if flags else None
     minimiser = EnergyMinimiser(solid.energy, solid.u, [], prefix="assembly_cost_",
                                 jit_options=jit)
-    print(f"compiler flags: {flags or 'dolfinx defaults'}")
+    print(f"compiler flags: {flags or 'hydrofold defaults'}")
     print(f"jit (s, 0 if cached): {time.perf_counter() - start:.2f}")
     solid.mu = -0.0102
     residual = mean_seconds(lambda: dolfinx.fem.petsc.assemble_vector(minimiser.residual_form))

@@ -1,6 +1,6 @@
 """The square of FIG. 2 through both bifurcations and the snap: scenes/square-fold-ci.toml,
-the `square` scene stopped just past its jump (serial; 17 min 48 s on the CI machine kind
-with another solver job running for most of it, 2026-12-16). Values measured on the same
+the `square` scene stopped just past its jump (serial; 10–19 min on the CI machine kind,
+depending on the VM and what else runs, 2026-12-16/17). Values measured on the same
 mesh by `hydrofold run square`."""
 
 import pytest

@@ -619,17 +619,30 @@ class Continuation:
     def _switching_state(self, load_c: float, load_from: float, x_from: PETSc.Vec,
                          direction: PETSc.Vec, load_end: float, x_end: PETSc.Vec,
                          inertia_end: Inertia) -> tuple[float, PETSc.Vec, Inertia]:
-        """The state on the unstable path at load_c + switch_offset·(load_c − load_start),
-        predicted from (load_from, x_from) along ``direction``; the step's end if that comes
-        first or the solve fails."""
+        """The state on the unstable path at load_c + switch_offset·(load_c − load_start)
+        (not past the path's end), predicted along ``direction`` from (load_from, x_from),
+        or from the step's end (load_end, x_end) when it lies beyond that; the step's end if
+        it is there already, or the solve fails or ends with another inertia. So where the
+        switch starts does not depend on how long the step that crossed load_c was (on the
+        square, switching at the end of a short crossing step, 1.5e-5 past the second
+        bifurcation, left a branch that Newton followed in steps of 6e-6: 2026-12-17)."""
         s = self.settings
         load_s = load_c + s.switch_offset * (load_c - s.load_start)
-        if (load_s - load_end) * (load_end - load_c) >= 0:  # at or beyond the step's end
+        if (load_s - s.load_end) * (s.load_end - load_c) > 0:
+            load_s = s.load_end
+        if load_s == load_end:
             return load_end, x_end, inertia_end
-        result = self._solve_at(load_s, x_from, direction, load_from)
-        if not result.converged:
-            return load_end, x_end, inertia_end
-        return load_s, self.u.copy(), self._inertia()
+        beyond = (load_s - load_end) * (load_end - load_c) > 0
+        if beyond:
+            result = self._solve_at(load_s, x_end, direction, load_end)
+        else:
+            result = self._solve_at(load_s, x_from, direction, load_from)
+        if result.converged:
+            inertia = self._inertia()
+            if inertia == inertia_end:
+                return load_s, self.u.copy(), inertia
+        self._set_state(load_end, x_end)
+        return load_end, x_end, inertia_end
 
     def _switch(self, load: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
                 target: Inertia, perturbation: float | None = None,

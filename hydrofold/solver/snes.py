@@ -20,13 +20,19 @@ from petsc4py import PETSc
 from hydrofold import compat
 from hydrofold.timing import TIMINGS
 
+#: JIT options of :class:`EnergyMinimiser`'s energy, residual and tangent unless given: -O3
+#: assembles the square's tangent (Q2 hexahedra, 27 quadrature points) in 0.86–0.88 s
+#: against 0.96–1.37 s at dolfinx's default -O2, and compiles as fast (benchmarks/
+#: assembly_cost.py, 2026-12-17; -march=native was no faster and would break a JIT cache
+#: shared by machines of different CPUs).
+OPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O3", "-g0"]}
+#: JIT options of :class:`EnergyMinimiser`'s ``extra_energy`` forms.
+UNOPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O1", "-g0"]}
+
 #: Newton with the critical-point line search (a secant on the directional derivative of Π,
 #: i.e. a line search on the energy; backtracking on |R| stalls next to bifurcations: measured
 #: on the Euler strip, where it never converged off the unstable branch), direct solves by
 #: MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the residual norm.
-#: JIT options of :class:`EnergyMinimiser`'s ``extra_energy`` forms.
-UNOPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O1", "-g0"]}
-
 DEFAULT_OPTIONS: dict[str, object] = {
     "snes_type": "newtonls",
     "snes_linesearch_type": "cp",
@@ -83,6 +89,8 @@ class EnergyMinimiser:
         PETSc options prefix, e.g. ``"hydrofold_"``.
     options
         PETSc options (without prefix) that override :data:`DEFAULT_OPTIONS`.
+    jit_options
+        dolfinx JIT options of the energy's forms (default :data:`OPTIMISED_JIT`).
     external_force
         Optional constant nodal force vector f (same units as Π per length): the energy
         becomes Π − f·u (a dead load, e.g. a small imperfection force).
@@ -114,6 +122,7 @@ class EnergyMinimiser:
         V = u.function_space
         self.u = u
         self.bcs = list(bcs)
+        jit_options = OPTIMISED_JIT if jit_options is None else jit_options
         residual = ufl.derivative(energy, u, ufl.TestFunction(V))
         tangent = ufl.derivative(residual, u, ufl.TrialFunction(V))
         with TIMINGS.measure("jit"):

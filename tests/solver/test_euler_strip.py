@@ -59,6 +59,11 @@ def test_branch_switch_lands_on_stable_buckled_state(buckled_strip):
     gel, solid, path, mu_c = buckled_strip
     assert path.critical_points[0].switched
     mu_c_found = path.critical_points[0].load_c
+    # The switch starts at the offset past mu_c, whatever the length of the crossing step.
+    switch = next(r for r in path.records if r.kind == "switch")
+    settings = path.settings
+    assert switch.load == pytest.approx(
+        mu_c_found + settings.switch_offset * (mu_c_found - settings.load_start), abs=1e-12)
     after = [r for r in path.records if r.load > mu_c_found and r.kind != "bisection"]
     assert after and all(r.negative_eigenvalues == 0 for r in after)
     # Post-buckling of an inextensible clamped column, w = A/2 (1 − cos 2πx/L): the swelling
