@@ -31,6 +31,10 @@ from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.timing import TIMINGS
 
 
+class FactorisationError(RuntimeError):
+    """MUMPS could not factorise the tangent (its error codes in the message)."""
+
+
 @dataclass(frozen=True)
 class Inertia:
     negative: int
@@ -79,17 +83,25 @@ class TangentAnalysis:
         this factorisation until the next update."""
         with TIMINGS.measure("stability_assembly"):
             self.minimiser.assemble_tangent(self.A)
-        with TIMINGS.measure("stability_factorisation"):
-            self.ksp.setOperators(self.A)
-            self.ksp.setUp()
-        TIMINGS.count("factorisations")
+        self.refactorise()
 
     def refactorise(self) -> None:
-        """Factorise K again after its matrix was changed in place (a shift added)."""
+        """Factorise K again (after its matrix was changed in place, e.g. a shift added).
+        PETSc does not raise when MUMPS fails here, and a failed factorisation's inertia and
+        solves would be stale: :class:`FactorisationError` instead."""
         with TIMINGS.measure("stability_factorisation"):
             self.ksp.setOperators(self.A)
             self.ksp.setUp()
         TIMINGS.count("factorisations")
+        pc = self.ksp.getPC()
+        if pc.getFactorSolverType() != "mumps":
+            return
+        factor = pc.getFactorMatrix()
+        if factor.getMumpsInfog(1) < 0:
+            raise FactorisationError(
+                f"the MUMPS factorisation of the tangent failed: INFOG(1) = "
+                f"{factor.getMumpsInfog(1)}, INFO(2) = {factor.getMumpsInfo(2)} (MUMPS users' "
+                "guide, 'Error diagnostics')")
 
     def inertia(self) -> Inertia:
         """Inertia of K as last updated."""
