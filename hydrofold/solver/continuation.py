@@ -8,7 +8,8 @@ a float) and ``load_derivative_energy()`` (the UFL form of ∂(Π/S)/∂load): a
 :class:`~hydrofold.loads.StretchBlend`.
 
 Each step: a predictor (the tangent du/dload = −K⁻¹ ∂R/∂load with K factorised at the last
-converged state, or the secant through the last two states), the SNES corrector, then
+converged state, optionally bent through the state before it, or the secant through the last
+two states), the SNES corrector, then
 (optionally) the inertia of the new tangent. The step grows when Newton is fast and halves
 when it fails; below ``min_step`` the path stops, the last converged state kept and the
 reason in :attr:`PathResult.failure`. When the number of negative eigenvalues changes between
@@ -105,7 +106,7 @@ class Continuation:
         self.switch_directions = switch_directions or mode_sum_both_signs
         self.result = PathResult()
         self._last_eigenvalues = np.array([])  # solver units, set by _lowest_eigenvalue
-        self._previous: tuple[float, PETSc.Vec] | None = None  # the secant's earlier state
+        self._previous: tuple[float, PETSc.Vec] | None = None  # secant's/quadratic's earlier state
         self._jump_tried_at: float | None = None  # load of the last state a jump started from
 
     # -- helpers ---------------------------------------------------------------------------
@@ -131,21 +132,38 @@ class Continuation:
         self.solid.u.x.scatter_forward()
 
     def _predict(self, load: float, start: PETSc.Vec, direction: PETSc.Vec | None,
-                 load_from: float) -> None:
+                 load_from: float, curvature: PETSc.Vec | None = None) -> None:
+        """u = start + Δ·direction, Δ = load − load_from; with ``curvature`` the bent
+        prediction start + Δ·direction + Δ²·curvature instead where its residual is smaller
+        (two residual assemblies, a hundredth of a Newton iteration's cost)."""
         self._set_state(load, start)
+        delta = load - load_from
         if direction is not None:
-            self.u.axpy(load - load_from, direction)
-            self.solid.u.x.scatter_forward()
+            self.u.axpy(delta, direction)
+        self.solid.u.x.scatter_forward()
+        if curvature is None:
+            return
+        straight = self.u.copy()
+        bent = straight.copy()
+        bent.axpy(delta * delta, curvature)
+        residual = straight.duplicate()
+        self.minimiser.residual(straight, residual)
+        straight_norm = residual.norm()
+        self.minimiser.residual(bent, residual)
+        self.minimiser.set_u(bent if residual.norm() < straight_norm else straight)
+        for v in (straight, bent, residual):
+            v.destroy()
 
     def _solve_at(self, load: float, start: PETSc.Vec, direction: PETSc.Vec | None,
-                  load_from: float) -> SolveResult:
-        """Predict from (load_from, start) along ``direction`` and correct at ``load``: by
-        Newton-chord on the last factorised tangent when the settings ask for it and there
-        is one (a tangent prediction), by Newton if that does not converge."""
+                  load_from: float, curvature: PETSc.Vec | None = None) -> SolveResult:
+        """Predict from (load_from, start) along ``direction`` (and ``curvature``, see
+        :meth:`_predict`) and correct at ``load``: by Newton-chord on the last factorised
+        tangent when the settings ask for it and there is one (a tangent prediction), by
+        Newton if that does not converge."""
         s = self.settings
-        self._predict(load, start, direction, load_from)
+        self._predict(load, start, direction, load_from, curvature)
         chord = None
-        if s.corrector == "chord" and s.predictor == "tangent" and direction is not None:
+        if s.corrector == "chord" and s.predictor != "secant" and direction is not None:
             chord = self.minimiser.solve_chord(s.chord_iterations)
             self.result.iterations += chord.iterations
             self.result.chord_iterations += chord.iterations
@@ -171,7 +189,7 @@ class Continuation:
     def _direction(self, load: float) -> PETSc.Vec | None:
         """The predictor's du/dload at the current state (at ``load``): the tangent from the
         last factorisation, or the secant from the previous state (None for the first)."""
-        if self.settings.predictor == "tangent":
+        if self.settings.predictor != "secant":
             return self.analysis.tangent_direction()
         if self._previous is None:
             return None
@@ -180,6 +198,23 @@ class Continuation:
         secant.axpy(-1.0, x_prev)
         secant.scale(1.0 / (load - load_prev))
         return secant
+
+    def _curvature(self, load: float, direction: PETSc.Vec | None) -> PETSc.Vec | None:
+        """The ``quadratic`` predictor's second-order coefficient c at the current state (at
+        ``load``, slope ``direction``): the quadratic u + Δ·direction + Δ²·c passes through
+        the previous state on the branch (None if there is none, or another predictor).
+        Along a fold the plate rotates: a straight tangent stretches its mid-surface (a
+        point moves along the circle's tangent instead of its arc), which the bend takes
+        out."""
+        if self.settings.predictor != "quadratic" or self._previous is None or direction is None:
+            return None
+        load_prev, x_prev = self._previous
+        back = load_prev - load
+        curvature = x_prev.copy()
+        curvature.axpy(-1.0, self.u)
+        curvature.axpy(-back, direction)
+        curvature.scale(1.0 / (back * back))
+        return curvature
 
     def _eigenvalues_nearest_zero(self, count: int) -> np.ndarray:
         """The ``count`` eigenvalues nearest zero (solver units, ascending) of the tangent as
@@ -230,7 +265,7 @@ class Continuation:
         """Factorise the tangent at the current state when the tangent predictor or the
         stability check needs it, and count its negative eigenvalues (0 unchecked)."""
         s = self.settings
-        if s.check_stability or s.predictor == "tangent":
+        if s.check_stability or s.predictor != "secant":
             self.analysis.update()
         return self.analysis.inertia() if s.check_stability else Inertia(0, 0, 0)
 
@@ -277,13 +312,16 @@ class Continuation:
             step += 1
             x_old = self.u.copy()
             direction = self._direction(load)
+            curvature = self._curvature(load, direction)
             load_try = load + sign * min(h, abs(s.load_end - load))
             with TIMINGS.phase("steps") as phase:
-                result = self._solve_at(load_try, x_old, direction, load)
+                result = self._solve_at(load_try, x_old, direction, load, curvature)
                 if not result.converged:
                     phase.name = "failed steps"
                     self._set_state(load, x_old)
                     self._inertia()
+            if curvature is not None:
+                curvature.destroy()
             if not result.converged:
                 h *= 0.5
                 if direction is not None:
@@ -337,8 +375,9 @@ class Continuation:
                 direction.destroy()
 
     def _remember_from(self, load: float, x: PETSc.Vec) -> None:
-        """The secant's earlier state becomes (load, x), the state a step started from."""
-        if self.settings.predictor != "secant":
+        """The secant's (or quadratic's) earlier state becomes (load, x), the state a step
+        started from."""
+        if self.settings.predictor == "tangent":
             return
         self._forget_previous()
         self._previous = (load, x.copy())

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-PREDICTORS = ("tangent", "secant")
+PREDICTORS = ("tangent", "quadratic", "secant")
 CORRECTORS = ("chord", "newton")
 
 
@@ -25,11 +25,16 @@ class StepControl:
     grow: float = 1.5  # step factor after an easy step
     easy_iterations: int = 4  # Newton iterations counted as easy
     #: ``tangent``: du/dload = −K⁻¹ ∂R/∂load at the last state (K is factorised there anyway
-    #: when the inertia is checked); ``secant``: the last two states' difference, no
-    #: factorisation (paths without stability checks, e.g. the water-driven plates).
-    predictor: str = "tangent"
+    #: when the inertia is checked); ``quadratic``: that tangent bent through the state
+    #: before it on the same branch (the quadratic in the load with the last state's value and
+    #: slope and the previous state's value), where that prediction's residual is the
+    #: smaller (the tangent alone on a branch's first step; on the square to −0.03: 420
+    #: factorisations against the tangent's 490, 2026-12-18); ``secant``: the last two
+    #: states' difference, no factorisation (paths without stability checks, e.g. the
+    #: water-driven plates).
+    predictor: str = "quadratic"
     #: ``chord``: first Newton-chord iterations on the tangent factorised at the last state
-    #: (with the tangent predictor; a residual and two triangular solves each), full Newton
+    #: (with the tangent predictors; a residual and two triangular solves each), full Newton
     #: if they do not contract; ``newton``: full Newton only.
     corrector: str = "chord"
     chord_iterations: int = 12
