@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
+from hydrofold.symmetry import image_misfit, mirror_group
 
 RIM_TAG = 100
 REGION_TAG = 1000
@@ -349,6 +350,42 @@ class HoleRow:
                       radius=self.radius) for i, s in enumerate(t)]
 
 
+@dataclass(frozen=True)
+class Fold:
+    """A designed fold: its hinge ``line`` (a polyline of two or more points, mm) and a point
+    on each of its two ``sides`` (mm), in the panels whose fold angle
+    :mod:`hydrofold.folds` measures (``folds.csv``)."""
+
+    name: str
+    line: list[tuple[float, float]]
+    sides: tuple[tuple[float, float], tuple[float, float]]
+
+    def __post_init__(self) -> None:
+        line = np.asarray(self.line, dtype=float).reshape(-1, 2)
+        if len(line) < 2 or np.any(np.linalg.norm(np.diff(line, axis=0), axis=1) == 0):
+            raise ValueError(f"folds: fold {self.name!r}: line needs two or more distinct "
+                             f"consecutive points, got {self.line}")
+        left = signed_side(line, np.asarray(self.sides, dtype=float))
+        if not left[0] * left[1] < 0:
+            raise ValueError(f"folds: fold {self.name!r}: the two sides {list(self.sides)} "
+                             "must lie on opposite sides of its line")
+
+
+def signed_side(line: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Signed distance (mm) of points (n, 2) from the open polyline ``line`` (k, 2):
+    positive on its left (looking from its first point to its last), from the nearest
+    segment."""
+    a, b = line[:-1], line[1:]
+    ab = b - a
+    ap = xy[:, None, :] - a[None, :, :]
+    t = np.clip(np.einsum("nmk,mk->nm", ap, ab) / np.einsum("mk,mk->m", ab, ab), 0.0, 1.0)
+    gap = xy[:, None, :] - (a[None] + t[..., None] * ab[None])
+    nearest = np.argmin(np.linalg.norm(gap, axis=2), axis=1)
+    rows = np.arange(len(xy))
+    cross = (ab[nearest, 0] * ap[rows, nearest, 1] - ab[nearest, 1] * ap[rows, nearest, 0])
+    return np.sign(cross) * np.linalg.norm(gap[rows, nearest], axis=1)
+
+
 # -- the plate --------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Layer:
@@ -556,6 +593,11 @@ class MeshSize:
     #: Unstructured meshes only: the regions' boundaries (inside the outline) become mesh
     #: lines, so every cell lies on one side of each region boundary.
     conform_regions: bool = False
+    #: Unstructured meshes only: mirror lines through the origin ("x=0", "y=0", "y=x",
+    #: "y=-x" or the line's angle in degrees) whose group (:mod:`hydrofold.symmetry`) the
+    #: mesh keeps exactly: one wedge between two mirrors is meshed and its mesh copied onto
+    #: the other wedges. The plate (outline, holes, regions, rims) must have that symmetry.
+    symmetry: list[str | float] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if self.rim_size is not None and not self.rim_size > 0:
@@ -563,6 +605,12 @@ class MeshSize:
         if self.structured and self.conform_regions:
             raise ValueError("mesh.conform_regions needs an unstructured mesh "
                              "(mesh.structured = false)")
+        if self.structured and self.symmetry:
+            raise ValueError("mesh.symmetry is for unstructured meshes (a structured mesh "
+                             "keeps the plate's symmetry by itself): set mesh.structured = "
+                             "false or drop mesh.symmetry")
+        if self.symmetry:
+            mirror_group(self.symmetry)  # a finite group, or a clear error
 
 
 @dataclass(frozen=True)
@@ -579,6 +627,8 @@ class PlateGeometry:
     regions: list[Region] = field(default_factory=list)
     #: Named in-plane points (mm) whose displacement a scene can track.
     points: dict[str, tuple[float, float]] = field(default_factory=dict)
+    #: The designed folds, measured on every state (``folds.csv``, ``folds.png``).
+    folds: list[Fold] = field(default_factory=list)
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -624,6 +674,77 @@ class PlateGeometry:
                     raise ValueError(f"rims[{j}].path: a rim on a path is embedded in an "
                                      "unstructured mesh (mesh.structured and "
                                      "mesh.conform_regions must be false)")
+        self._check_folds()
+        self._check_symmetry()
+
+    def _check_symmetry(self) -> None:
+        """Every element of the group of ``mesh.symmetry`` maps the outline onto itself,
+        each hole onto a hole, each region onto a region of the same materials and each
+        rim's curves onto themselves."""
+        if not self.mesh.symmetry:
+            return
+        if any(rim.path is not None for rim in self.rims):
+            raise ValueError("mesh.symmetry: rims on paths are not supported on a symmetric "
+                             "mesh yet")
+        tol = 1e-9 * math.sqrt(self.outline.area())
+        holes = self.all_holes()
+        for g in mirror_group(self.mesh.symmetry).elements[1:]:
+            if image_misfit(self.outline.polyline(1024), [self.outline], g) > tol:
+                raise ValueError(f"mesh.symmetry: the outline is not symmetric under the {g}")
+            for hole in holes:
+                if image_misfit(hole.polyline(256), holes, g) > tol:
+                    raise ValueError(f"mesh.symmetry: hole {hole.name!r} has no image under "
+                                     f"the {g}")
+            for region in self.regions:
+                alike = [r.shape for r in self.regions if r.materials == region.materials]
+                if image_misfit(region.shape.polyline(256), alike, g) > tol:
+                    raise ValueError(f"mesh.symmetry: region {region.name!r} has no image "
+                                     f"of the same materials under the {g}")
+            for j, rim in enumerate(self.rims):
+                points = np.concatenate([self.curve_points(c) for c in rim.curves])
+                if np.max(rim.distance(self, points @ g.matrix.T)) > tol:
+                    raise ValueError(f"mesh.symmetry: rims[{j}] (curves {rim.curves}) is not "
+                                     f"symmetric under the {g}")
+
+    def curve_points(self, name: str) -> np.ndarray:
+        """Points (k, 2, mm) along the named curve (:meth:`curve_names`)."""
+        if name == "outline":
+            return self.outline.polyline(1024)
+        edges = self.outline_edges()
+        if name in edges:
+            a, b = edges[name]
+            return a + np.linspace(0.0, 1.0, 65)[:, None] * (b - a)
+        holes = [h for h in self.all_holes() if name in ("holes", h.name)]
+        return np.concatenate([h.polyline(256) for h in holes])
+
+    def _check_folds(self) -> None:
+        """Fold names are unique, each line crosses the plate and each side point lies in
+        its material (inside the outline, outside every hole)."""
+        names = [f.name for f in self.folds]
+        duplicates = sorted({n for n in names if names.count(n) > 1 or not n})
+        if duplicates:
+            raise ValueError(f"folds: fold names must be unique and not empty, got {names}")
+        for fold in self.folds:
+            line = np.asarray(fold.line, dtype=float)
+            samples = np.concatenate([a + np.linspace(0, 1, 50)[:, None] * (b - a)
+                                      for a, b in zip(line[:-1], line[1:])])
+            if not np.any(self.in_material(samples)):
+                raise ValueError(f"folds: fold {fold.name!r}: its line {fold.line} does not "
+                                 "cross the plate")
+            outside = [list(p) for p, inside
+                       in zip(fold.sides, self.in_material(np.asarray(fold.sides, float)))
+                       if not inside]
+            if outside:
+                raise ValueError(f"folds: fold {fold.name!r}: side points {outside} are not "
+                                 "on the plate (outside the outline or in a hole)")
+
+    def in_material(self, xy: np.ndarray) -> np.ndarray:
+        """Whether points (n, 2) lie inside the outline and outside every hole."""
+        xy = np.atleast_2d(np.asarray(xy, dtype=float))
+        inside = points_inside(self.outline.polyline(), xy)
+        for hole in self.all_holes():
+            inside &= ~points_inside(hole.polyline(), xy)
+        return inside
 
     def _expand(self) -> None:
         """Replace the outline, holes and regions by plain shapes (module docstring): the

@@ -3,8 +3,9 @@
 The 2D mesh is all-quadrilateral, so every layer is a structured stack of hexahedra
 (``cells`` through its thickness); hexahedral Q2 elements bend without locking in thin
 layers. Structured meshes: a transfinite grid on a rectangle, the symmetric sector mesh of
-:func:`_sector_surfaces` on a convex polygon. With ``mesh.conform_regions`` the regions'
-boundaries are mesh lines. Cells are tagged by layer, region and rim, facets by face name,
+:func:`_sector_surfaces` on a convex polygon. With ``mesh.symmetry`` an unstructured mesh
+(holes allowed) keeps the group of its mirror lines exactly (:func:`_symmetric_surfaces`).
+With ``mesh.conform_regions`` the regions' boundaries are mesh lines. Cells are tagged by layer, region and rim, facets by face name,
 with the tag values of :mod:`hydrofold.geometry`. Lengths in mm.
 """
 
@@ -32,6 +33,7 @@ from hydrofold.geometry import (
     side_distances,
     signed_area,
 )
+from hydrofold.symmetry import cos_sin, mirror_group, wedge_polygon
 
 
 @dataclass
@@ -97,6 +99,8 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
     surfaces = [(2, surface)]
     if geometry.mesh.conform_regions and geometry.regions:
         surfaces = _split_by_regions(geometry, occ, surface)
+    if geometry.mesh.symmetry:
+        surfaces = _symmetric_surfaces(geometry, surfaces, occ, gmsh)
     occ.synchronize()
 
     size = geometry.mesh.size
@@ -208,6 +212,50 @@ def _split_by_regions(geometry: PlateGeometry, occ, surface: int) -> list[tuple[
     outside = {dt for piece in pieces[1:] for dt in piece} - set(plate)
     occ.remove(sorted(outside), recursive=True)
     return plate
+
+
+def _symmetric_surfaces(geometry: PlateGeometry, plate: list[tuple[int, int]], occ, gmsh
+                        ) -> list[tuple[int, int]]:
+    """The plate's surfaces as wedges of its mirror group (``mesh.symmetry``): the part of
+    ``plate`` inside the fundamental wedge, and its images under the other elements
+    (occ.rotate and occ.mirror keep circles exact), glued by a fragment, each image's mesh a
+    periodic copy of the fundamental part's (``setPeriodic`` with the element's affine map;
+    gmsh takes reflections too). Returns every wedge's surfaces, the fundamental ones first;
+    the model is synchronised."""
+    group = mirror_group(geometry.mesh.symmetry)
+    radius = 2.0 * float(np.max(np.linalg.norm(geometry.outline.polyline(1024), axis=1)))
+    corners = [occ.addPoint(x, y, 0.0) for x, y in wedge_polygon(group, radius)]
+    lines = [occ.addLine(corners[i], corners[(i + 1) % len(corners)])
+             for i in range(len(corners))]
+    wedge = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+    _, pieces = occ.fragment(plate, [(2, wedge)])  # fragment keeps region pieces apart
+    inside = {dt for piece in pieces[:len(plate)] for dt in piece} & set(pieces[len(plate)])
+    fundamental = sorted(inside)
+    occ.remove(sorted({dt for piece in pieces for dt in piece} - inside), recursive=True)
+    if not fundamental:
+        raise ValueError("mesh.symmetry: the plate has no part in the fundamental wedge")
+    wedges = [fundamental]
+    for g in group.elements[1:]:
+        image = occ.copy(fundamental)
+        if g.kind == "rotation":
+            occ.rotate(image, 0, 0, 0, 0, 0, 1, math.radians(g.angle))
+        else:
+            c, s = cos_sin(g.angle)
+            occ.mirror(image, -s, c, 0.0, 0.0)  # the plane through the line, normal (−s, c)
+        wedges.append(image)
+    flat = [dt for w in wedges for dt in w]
+    _, glued = occ.fragment(flat, [])
+    occ.synchronize()
+    if any(len(piece) != 1 for piece in glued):
+        raise ValueError("mesh.symmetry: the wedges' images overlap")
+    tag = {dt: piece[0] for dt, piece in zip(flat, glued)}
+    for g, image in zip(group.elements[1:], wedges[1:]):
+        affine = np.eye(4)
+        affine[:2, :2] = g.matrix
+        for source, target in zip(fundamental, image):
+            gmsh.model.mesh.setPeriodic(2, [tag[target][1]], [tag[source][1]],
+                                        affine.ravel().tolist())
+    return [tag[dt] for dt in flat]
 
 
 def _structured_rectangle(geometry: PlateGeometry, gmsh, surface: int) -> None:

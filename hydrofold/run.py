@@ -12,6 +12,8 @@ diffuses into the PEGDA; one equilibrium per output time). The load column is ``
   eigenvalue (MPa/mm²), and for a switch or jump the energy of its start at the same load;
 * ``measures.csv`` — the load and the scene's ``[[measure]]`` columns per state (with the
   PEGDA's mean water concentration for ``water`` scenes), if the scene has measures;
+* ``folds.csv``, ``folds.png`` — per state and designed fold of the geometry, the fold angle
+  and the hinge line's angle and offset (:mod:`hydrofold.folds`), and the angles plotted;
 * ``critical.json`` — critical points (``mu_c``/``stretch_c``, bracket, how found, type,
   multiplicity, switch);
 * ``displacement.bp``, ``cells.bp`` — VTX series for ParaView (time = the load);
@@ -45,6 +47,7 @@ import hydrofold
 from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
+from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_folds
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import (
@@ -210,6 +213,8 @@ class _Outputs:
         #: Extra measures.csv columns: name → callable of no argument (collective).
         self.extra = dict(extra)
         self.measured: list[list[float]] = []
+        self.folds = list(scene.geometry.folds)
+        self.folded: list[list[FoldState]] = []  # per state, per fold
         self.critical: list[CriticalPoint] = []
         self.snapshots = list(settings.output.snapshots)
         self.sequence = list(settings.output.sequence)
@@ -225,6 +230,9 @@ class _Outputs:
             if self.measures or self.extra:
                 self.measured.append(evaluate_measures(self.measures, solid.u)
                                      + [f() for f in self.extra.values()])
+            if self.folds:
+                self.folded.append(measure_folds(solid.u, self.folds,
+                                                 self.scene.geometry.mesh.size))
             if self.fields is not None and (
                     (len(self.records) - 1) % settings.output.fields_every == 0):
                 self.fields.write(record.load)
@@ -256,6 +264,12 @@ class _Outputs:
             header = [self.load_name, *measure_columns(self.measures), *self.extra]
             rows = [[r.load, *values] for r, values in zip(self.records, self.measured)]
             write_csv(self.partial / "measures.csv", header, rows, float_format=".10g")
+        if self.folded:
+            header = ["step", "kind", self.load_name, "fold", *FOLD_COLUMNS]
+            rows = [[r.step, r.kind, r.load, fold.name, *state.values()]
+                    for r, states in zip(self.records, self.folded)
+                    for fold, state in zip(self.folds, states)]
+            write_csv(self.partial / "folds.csv", header, rows, float_format=".10g")
 
     def write_critical(self) -> None:
         rows = []
@@ -445,13 +459,20 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
     if outputs is not None:
         outputs.write_tables()
         outputs.write_critical()
+        load = np.array([r.load for r in outputs.records])
+        critical = [p.load_c for p in outputs.critical]
+        jumps = [i for i, r in enumerate(outputs.records) if r.kind == "jump"]
         if comm.rank == 0 and outputs.records and outputs.tracked:
-            load = np.array([r.load for r in outputs.records])
             plot_tracked(partial / "tracked.png", load,
-                         {n: np.array(v)[:, 2] for n, v in outputs.tracked.items()},
-                         [p.load_c for p in outputs.critical], f"{scene.name}: tracked points",
-                         xlabel=outputs.load_name,
-                         jumps=[i for i, r in enumerate(outputs.records) if r.kind == "jump"])
+                         {f"{n} u_z": np.array(v)[:, 2] for n, v in outputs.tracked.items()},
+                         critical, f"{scene.name}: tracked points", xlabel=outputs.load_name,
+                         jumps=jumps)
+        if comm.rank == 0 and outputs.folded:
+            angles = np.array([[s.angle_deg for s in states] for states in outputs.folded])
+            plot_tracked(partial / "folds.png", load,
+                         {f.name: angles[:, k] for k, f in enumerate(outputs.folds)},
+                         critical, f"{scene.name}: fold angles", xlabel=outputs.load_name,
+                         jumps=jumps, ylabel="fold angle (°, + valley seen from the top)")
         if comm.rank == 0 and outputs.sequence_grids:
             render_sequence(partial / "sequence.png", [g for _, g in outputs.sequence_grids],
                             [f"{outputs.load_name} = {load:.4g}"

@@ -101,10 +101,12 @@ def render_sequence(path: Path, grids: list, titles: list[str]) -> None:
 
 def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
                  critical_mu: list[float], title: str, xlabel: str = "mu",
-                 jumps: Sequence[int] = ()) -> None:
-    """FIG. 2(c): tracked out-of-plane displacements against the load (``mu``, or the load
-    named ``xlabel``), critical points marked; ``jumps``: indices of states reached by a
-    jump, drawn from the state before them by a dotted line (no path between them)."""
+                 jumps: Sequence[int] = (),
+                 ylabel: str = "out-of-plane displacement (mm)") -> None:
+    """FIG. 2(c): curves (label → values per state, e.g. tracked out-of-plane displacements)
+    against the load (``mu``, or the load named ``xlabel``), critical points marked;
+    ``jumps``: indices of states reached by a jump, drawn from the state before them by a
+    dotted line (no path between them)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -115,8 +117,7 @@ def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
     pieces = np.split(np.arange(len(mu)), list(jumps))
     for k, (name, uz) in enumerate(values.items()):
         for j, piece in enumerate(pieces):
-            ax.plot(mu[piece], uz[piece], ".-", color=f"C{k}",
-                    label=f"{name} u_z" if j == 0 else None)
+            ax.plot(mu[piece], uz[piece], ".-", color=f"C{k}", label=name if j == 0 else None)
         for i in jumps:
             ax.plot(mu[i - 1: i + 1], uz[i - 1: i + 1], ":", color=f"C{k}")
         for mu_c in critical_mu:
@@ -128,7 +129,7 @@ def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
               "time_s": "time in water (s)"}
     ax.xaxis.set_major_locator(MaxNLocator(5))
     ax.set_xlabel(labels.get(xlabel, xlabel))
-    ax.set_ylabel("out-of-plane displacement (mm)")
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     if values:
         ax.legend()
