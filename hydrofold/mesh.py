@@ -5,8 +5,9 @@ The 2D mesh is all-quadrilateral, so every layer is a structured stack of hexahe
 layers. Structured meshes: a transfinite grid on a rectangle, the symmetric sector mesh of
 :func:`_sector_surfaces` on a convex polygon. With ``mesh.symmetry`` an unstructured mesh
 (holes allowed) keeps the group of its mirror lines exactly (:func:`_symmetric_surfaces`).
-With ``mesh.conform_regions`` the regions' boundaries are mesh lines. Cells are tagged by layer, region and rim, facets by face name,
-with the tag values of :mod:`hydrofold.geometry`. Lengths in mm.
+With ``mesh.conform_regions`` the regions' boundaries are mesh lines. Cells are tagged by
+layer, region and rim, facets by face name, with the tag values of :mod:`hydrofold.geometry`.
+Lengths in mm.
 """
 
 from __future__ import annotations
