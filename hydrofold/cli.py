@@ -340,6 +340,18 @@ def _plain(value) -> str:
     return str(value)
 
 
+def _in_rows(items: list[str], per_row: int) -> list[str]:
+    """``items`` joined by commas, ``per_row`` to a line."""
+    return [", ".join(items[i:i + per_row]) for i in range(0, len(items), per_row)]
+
+
+def _mesh_value(value) -> str:
+    """A mesh setting for the report: None is the default, an empty list none."""
+    if value is None:
+        return "default"
+    return "none" if isinstance(value, list | tuple) and not value else _plain(value)
+
+
 def _shape_text(shape) -> str:
     """``kind`` and the keys that are set, e.g. ``rectangle, width 10, height 10`` (a centre
     at the origin is left out)."""
@@ -377,9 +389,11 @@ def _geometry_report(geometry, path: Path) -> list[str]:
         "regions": [f"{r.name} ({_shape_text(r.shape)}): "
                     + ", ".join(f"layer {k} of {v}" for k, v in r.materials.items())
                     for r in geometry.regions] or ["none"],
-        "mesh": [", ".join(f"{k} {'default' if v is None else _plain(v)}"
-                           for k, v in dataclasses.asdict(geometry.mesh).items())],
+        "mesh": _in_rows([f"{k} {_mesh_value(v)}"
+                          for k, v in dataclasses.asdict(geometry.mesh).items()], 3),
         "points": [", ".join(f"{k} {_plain(v)}" for k, v in geometry.points.items()) or "none"],
+        "folds": [f"{f.name}: line {' '.join(_plain(p) for p in f.line)}, sides "
+                  f"{' '.join(_plain(p) for p in f.sides)}" for f in geometry.folds] or ["none"],
         "faces": [", ".join(geometry.face_names())],
     }
     lines = [f"geometry {geometry.name}: {path}"]

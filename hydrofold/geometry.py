@@ -301,11 +301,15 @@ def polyline_distance(poly: np.ndarray, xy: np.ndarray, closed: bool = True) -> 
     """Distance of points (n, 2) to a closed (or open) polyline (k, 2), mm."""
     a = poly if closed else poly[:-1]
     b = np.roll(poly, -1, axis=0) if closed else poly[1:]
+    return np.min(np.linalg.norm(_gaps_to_segments(a, b, xy), axis=2), axis=1)
+
+
+def _gaps_to_segments(a: np.ndarray, b: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Vectors (n, m, 2) from the closest point of each segment a[j]–b[j] to each point."""
     ab = b - a  # (m, 2)
     ap = xy[:, None, :] - a[None, :, :]  # (n, m, 2)
     t = np.clip(np.einsum("nmk,mk->nm", ap, ab) / np.einsum("mk,mk->m", ab, ab), 0.0, 1.0)
-    closest = a[None] + t[..., None] * ab[None]
-    return np.min(np.linalg.norm(xy[:, None, :] - closest, axis=2), axis=1)
+    return xy[:, None, :] - (a[None] + t[..., None] * ab[None])
 
 
 def _crosses(path: np.ndarray, ring: np.ndarray, tol: float) -> bool:
@@ -376,14 +380,11 @@ def signed_side(line: np.ndarray, xy: np.ndarray) -> np.ndarray:
     positive on its left (looking from its first point to its last), from the nearest
     segment."""
     a, b = line[:-1], line[1:]
-    ab = b - a
-    ap = xy[:, None, :] - a[None, :, :]
-    t = np.clip(np.einsum("nmk,mk->nm", ap, ab) / np.einsum("mk,mk->m", ab, ab), 0.0, 1.0)
-    gap = xy[:, None, :] - (a[None] + t[..., None] * ab[None])
+    gap = _gaps_to_segments(a, b, xy)
     nearest = np.argmin(np.linalg.norm(gap, axis=2), axis=1)
-    rows = np.arange(len(xy))
-    cross = (ab[nearest, 0] * ap[rows, nearest, 1] - ab[nearest, 1] * ap[rows, nearest, 0])
-    return np.sign(cross) * np.linalg.norm(gap[rows, nearest], axis=1)
+    ab, ap = (b - a)[nearest], xy - a[nearest]
+    cross = ab[:, 0] * ap[:, 1] - ab[:, 1] * ap[:, 0]
+    return np.sign(cross) * np.linalg.norm(gap[np.arange(len(xy)), nearest], axis=1)
 
 
 # -- the plate --------------------------------------------------------------------------------

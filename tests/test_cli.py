@@ -317,8 +317,10 @@ materials = { gel = "film", film = "gel" }
 #   holes    4: big, f0, f1, f2
 #   rims     holes: rim band 0.2 mm wide
 #   regions  valley (polygon, 4 points): layer gel of film, layer film of gel
-#   mesh     size 0.5, rim_size default, degree 2, structured false, conform_regions false
+#   mesh     size 0.5, rim_size default, degree 2
+#            structured false, conform_regions false, symmetry none
 #   points   none
+#   folds    none
 #   faces    bottom, top, y_min, x_max, y_max, x_min, big, f0, f1, f2, outline, holes"""
     parsed = tomllib.loads(out)
     assert parsed["solver"] == {"quadrature_degree": 4, "eigenvalues": 2,
