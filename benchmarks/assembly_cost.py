@@ -6,8 +6,8 @@ on the CI square mesh (25 215 dofs).
 Extra arguments are passed to the C compiler of the FFCx JIT (hydrofold's default,
 ``hydrofold.solver.snes.OPTIMISED_JIT``, otherwise).
 Prints the JIT time, the mean of three assemblies of each form at mu = -0.0102, and the
-mean of three MUMPS LDLᵀ factorisations of the tangent (hydrofold's MUMPS controls, after
-one analysis) with the ordering MUMPS used (INFOG(7)), its flops and factor entries.
+mean of three MUMPS LDLᵀ factorisations of the tangent (as a run's stability check makes
+them, after the first) with the ordering MUMPS used (INFOG(7)), its flops and factor entries.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from petsc4py import PETSc
 from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid
 from hydrofold.scene import load_scene
-from hydrofold.solver.snes import DEFAULT_OPTIONS, EnergyMinimiser
+from hydrofold.solver.snes import EnergyMinimiser
+from hydrofold.solver.stability import TangentAnalysis
 
 
 def mean_seconds(assemble, repeats: int = 3) -> float:
@@ -49,45 +50,26 @@ def main() -> None:
     tangent = mean_seconds(lambda: dolfinx.fem.petsc.assemble_matrix(minimiser.tangent_form))
     print(f"residual assembly (s): {residual:.4f}")
     print(f"tangent assembly (s): {tangent:.4f}")
-    A = dolfinx.fem.petsc.assemble_matrix(minimiser.tangent_form)
-    A.assemble()
-    seconds, factor = factorisation_seconds(A, lambda: reassemble(A, minimiser.tangent_form))
+    seconds, factor = factorisation_seconds(minimiser, solid)
     print(f"MUMPS LDLT factorisation (s): {seconds:.4f} (ordering INFOG(7) = "
           f"{factor.getMumpsInfog(7)}, {factor.getMumpsRinfog(3):.3g} flops, "
           f"{factor.getMumpsInfog(29)} factor entries)")
 
 
-def reassemble(A: PETSc.Mat, form) -> None:
-    """Assemble ``form`` into ``A`` again (a new matrix state: the next set-up factorises)."""
-    A.zeroEntries()
-    dolfinx.fem.petsc.assemble_matrix(A, form)
-    A.assemble()
-
-
-def factorisation_seconds(A: PETSc.Mat, renew, repeats: int = 3) -> tuple[float, PETSc.Mat]:
-    """Mean time of a numerical LDLᵀ factorisation of ``A`` by MUMPS with hydrofold's MUMPS
-    controls, after one analysis (``renew()`` before each makes PETSc factorise again); and
-    the factor (for its statistics)."""
-    ksp = PETSc.KSP().create(A.getComm())
-    ksp.setOperators(A)
-    ksp.setType("preonly")
-    pc = ksp.getPC()
-    pc.setType("cholesky")
-    pc.setFactorSolverType("mumps")
-    pc.setFactorSetUpSolverType()
-    factor = pc.getFactorMatrix()
-    for key, value in DEFAULT_OPTIONS.items():
-        if key.startswith("mat_mumps_icntl_"):
-            factor.setMumpsIcntl(int(key.rsplit("_", 1)[1]), int(value))
-    ksp.setUp()  # analysis and a first factorisation
+def factorisation_seconds(minimiser: EnergyMinimiser, solid: SwellingSolid,
+                          repeats: int = 3) -> tuple[float, PETSc.Mat]:
+    """Mean time of a numerical factorisation of the tangent the way a run makes it (the
+    stability check's :meth:`TangentAnalysis.refactorise`, MUMPS LDLᵀ with hydrofold's
+    controls), after the first, which also analyses; and the factor (for its statistics)."""
+    analysis = TangentAnalysis(minimiser, solid.load_derivative_energy())
+    analysis.update()
     seconds = 0.0
     for _ in range(repeats):
-        renew()
+        minimiser.assemble_tangent(analysis.A)  # new values: the next set-up factorises
         start = time.perf_counter()
-        ksp.setOperators(A)  # as hydrofold does: set-up then factorises the new values
-        ksp.setUp()
+        analysis.refactorise()
         seconds += time.perf_counter() - start
-    return seconds / repeats, factor
+    return seconds / repeats, analysis.ksp.getPC().getFactorMatrix()
 
 
 if __name__ == "__main__":

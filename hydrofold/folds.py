@@ -23,7 +23,6 @@ each side of it. On every recorded state (collective; the same numbers on every 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import dolfinx
@@ -123,12 +122,6 @@ def _fibre_angle(u: dolfinx.fem.Function, point: np.ndarray, normal: np.ndarray,
         return float("nan")
     fibre = frame[:, 2]
     return float(np.arctan2(fibre[:2] @ normal, fibre[2]))
-
-
-def measure_folds(u: dolfinx.fem.Function, folds: Sequence[Fold], patch: float
-                  ) -> list[FoldState]:
-    """:func:`measure_fold` of every fold (collective)."""
-    return [measure_fold(u, fold, patch) for fold in folds]
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

@@ -722,8 +722,7 @@ class PlateGeometry:
         """Fold names are unique, each line crosses the plate and each side point lies in
         its material (inside the outline, outside every hole)."""
         names = [f.name for f in self.folds]
-        duplicates = sorted({n for n in names if names.count(n) > 1 or not n})
-        if duplicates:
+        if len(set(names)) < len(names) or not all(names):
             raise ValueError(f"folds: fold names must be unique and not empty, got {names}")
         for fold in self.folds:
             line = np.asarray(fold.line, dtype=float)

@@ -47,7 +47,7 @@ import hydrofold
 from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
-from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_folds
+from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import (
@@ -231,8 +231,8 @@ class _Outputs:
                 self.measured.append(evaluate_measures(self.measures, solid.u)
                                      + [f() for f in self.extra.values()])
             if self.folds:
-                self.folded.append(measure_folds(solid.u, self.folds,
-                                                 self.scene.geometry.mesh.size))
+                self.folded.append([measure_fold(solid.u, fold, self.scene.geometry.mesh.size)
+                                    for fold in self.folds])
             if self.fields is not None and (
                     (len(self.records) - 1) % settings.output.fields_every == 0):
                 self.fields.write(record.load)
