@@ -120,3 +120,68 @@ def test_a_flat_plate_has_a_zero_fold_angle_and_no_hinge():
     state = measure_fold(folded(geometry, 0.0), geometry.folds[0], patch=0.5)
     assert state.angle_deg == pytest.approx(0.0, abs=1e-9)
     assert np.isnan(state.hinge_angle_deg) and np.isnan(state.hinge_offset_mm)
+
+
+STRIP = """
+name = "folded-strip"
+outline = { kind = "rectangle", width = 10.0, height = 1.0 }
+points = { tip = [5.0, 0.0] }
+folds = [{ name = "middle", line = [[0.0, -0.5], [0.0, 0.5]], sides = [[-3.0, 0.0], [3.0, 0.0]] }]
+[mesh]
+size = 0.5
+structured = true
+[[layers]]
+name = "gel"
+material = "gel"
+thickness = 0.1
+[[layers]]
+name = "film"
+material = "film"
+thickness = 0.1
+"""
+
+SCENE = """
+name = "folded-strip"
+geometry = "folded-strip.toml"
+[loading]
+mu_start = -0.01
+mu_end = -0.0104
+step = 2e-4
+max_step = 2e-4
+[support]
+kind = "rigid"
+[output]
+track = ["tip"]
+fields = false
+"""
+
+
+@pytest.mark.dolfinx
+@pytest.mark.mpi
+def test_a_run_writes_the_fold_angles_of_its_designed_folds(shared_tmp):
+    """A rimless strip bends from the start, its gel (bottom) shrinking: a mountain seen from
+    the top, growing; folds.csv has a row per state and fold, folds.png is written."""
+    import csv
+
+    from mpi4py import MPI
+
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    folder = shared_tmp("folds")
+    if MPI.COMM_WORLD.rank == 0:
+        (folder / "folded-strip.toml").write_text(STRIP)
+        (folder / "scene.toml").write_text(SCENE)
+    MPI.COMM_WORLD.barrier()
+    out = folder / "out"
+    assert run_scene(load_scene(str(folder / "scene.toml")), out, progress=False)[
+        "state"] == "complete"
+    with open(out / "path.csv", newline="") as f:
+        states = list(csv.DictReader(f))
+    with open(out / "folds.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["fold"] for r in rows] == ["middle"] * len(states) and len(states) == 3
+    angles = [float(r["angle_deg"]) for r in rows]
+    assert angles[0] == pytest.approx(0.0, abs=1e-9)
+    assert 0 > angles[1] > angles[2]
+    assert (out / "folds.png").stat().st_size > 0
