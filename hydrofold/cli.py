@@ -121,17 +121,23 @@ def _run(args: argparse.Namespace) -> int:
 
     try:
         overrides = [(key, values[0]) for key, values in map(parse_setting, args.set)]
+        if args.branch:
+            overrides.append(("loading.branch", args.branch))
         scene = load_scene(args.scene, overrides)
     except (ConfigError, ValueError) as err:
         raise CliError(str(err)) from None
     # The FEniCSx stack is imported only for a valid scene: bad files fail on any Python.
     from mpi4py import MPI
 
+    from hydrofold.io.summary import run_summary
     from hydrofold.run import run_scene
 
-    out = Path(args.out) if args.out else Path("results") / scene.name
+    out = Path(args.out) if args.out else Path("results") / (
+        scene.name + {"+": "-plus", "-": "-minus", None: ""}[args.branch])
     status = run_scene(scene, out, progress=not args.quiet)
     if MPI.COMM_WORLD.rank == 0:
+        if (out / "status.json").exists():
+            print(f"hydrofold run: {run_summary(out)}")
         if status["state"] == "complete":
             print(f"hydrofold run: {scene.name} complete; results in {out}")
         else:
@@ -558,6 +564,7 @@ critical points and switches branches, and writes into OUT (default results/<sce
   snapshot_mu*.png   deformed shapes at the [output] snapshots
   tracked.png        displacement of the tracked points against mu
   sequence.png       deformed shapes at the [output] sequence loads side by side
+  folds.csv, folds.png  the geometry's designed folds: dihedral angle, hinge line per state
   run.json           scene file and hash, settings after defaults, versions, sizes, timings,
                      iterations and factorisations per phase (steps, failed steps,
                      critical points, switches, jumps)
@@ -662,6 +669,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scene", help="scene name (e.g. square) or path/to/scene.toml")
     run.add_argument("--out", default=None, help="results directory (default results/<scene>)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--branch", choices=["+", "-"], default=None,
+                     help="at each bifurcation follow the side that raises (+) or lowers (-) "
+                          "the first tracked point (loading.branch); default results "
+                          "folder results/<scene>-plus or -minus")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="change a setting of the scene (loading.mu_end=-0.02) or its "
                           "geometry (geometry.layers.film.thickness=0.05); repeatable")

@@ -85,6 +85,29 @@ def add_shape(occ, shape: Shape) -> int:
 
 
 
+#: (2D algorithm, recombination algorithm) tried in turn until every face is a quadrilateral:
+#: frontal-Delaunay for quads with the full-quad blossom first; on a surface whose boundary
+#: the blossom cannot close with quadrilaterals only (an odd number of boundary edges, e.g.
+#: a mirrored wedge with narrow ligaments between holes) Delaunay or the simple full-quad
+#: recombination often can. Every attempt meshes the same sizes.
+QUAD_ATTEMPTS = ((8, 3), (5, 3), (6, 2), (6, 3), (5, 2), (8, 2))
+
+
+def _generate_hexahedra(gmsh) -> None:
+    """Mesh the extruded model with hexahedra only (:data:`QUAD_ATTEMPTS`), or raise."""
+    for algorithm, recombination in QUAD_ATTEMPTS:
+        gmsh.option.setNumber("Mesh.Algorithm", algorithm)
+        gmsh.option.setNumber("Mesh.RecombinationAlgorithm", recombination)
+        gmsh.model.mesh.generate(3)
+        types, _, _ = gmsh.model.mesh.getElements(3)
+        if all(t == 5 for t in types):  # 5: 8-node hexahedron
+            return
+        gmsh.model.mesh.clear()
+    raise RuntimeError(f"gmsh produced non-hexahedral 3D elements (types {list(types)}) "
+                       f"with every algorithm of {QUAD_ATTEMPTS}; try another mesh.size or "
+                       "mesh.rim_size")
+
+
 def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
     """Create the plate in the current gmsh model and mesh it (call on one rank)."""
     occ = gmsh.model.occ
@@ -115,9 +138,7 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
         _refine_near_curves(geometry, gmsh, surfaces, paths)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
     gmsh.option.setNumber("Mesh.MeshSizeMin", min(geometry.mesh.rim_size or size / 2, size))
-    gmsh.option.setNumber("Mesh.Algorithm", 8)  # frontal-Delaunay for quads
     gmsh.option.setNumber("Mesh.RecombineAll", 1)
-    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 3)  # blossom, full-quad
 
     # Extrude layer by layer; each layer is a structured stack of hexahedra.
     volumes = []
@@ -132,10 +153,7 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
     for i, (layer, vols) in enumerate(zip(geometry.layers, volumes)):
         gmsh.model.addPhysicalGroup(3, vols, tag=i + 1, name=layer.name)
     _tag_faces(geometry, gmsh, bottom, top)
-    gmsh.model.mesh.generate(3)
-    types, _, _ = gmsh.model.mesh.getElements(3)
-    if any(t != 5 for t in types):  # 5: 8-node hexahedron
-        raise RuntimeError(f"gmsh produced non-hexahedral 3D elements (types {list(types)})")
+    _generate_hexahedra(gmsh)
 
 
 def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:

@@ -62,7 +62,14 @@ from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, nearest_node
 from hydrofold.problem import Problem, build_problem
-from hydrofold.scene import EigenstretchLoading, GelLoading, Scene, WaterLoading, material_kind
+from hydrofold.scene import (
+    EigenstretchLoading,
+    GelLoading,
+    Scene,
+    WaterLoading,
+    branch_point,
+    material_kind,
+)
 from hydrofold.solver.continuation import Continuation, ContinuationError
 from hydrofold.solver.settings import (
     ContinuationSettings,
@@ -70,6 +77,7 @@ from hydrofold.solver.settings import (
     PathFailure,
     StepRecord,
 )
+from hydrofold.solver.switching import mode_sum_signed
 from hydrofold.timing import TIMINGS
 
 
@@ -376,7 +384,13 @@ def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings,
     loading = scene.settings.loading
     solid = problem.solid
     pushes = None
-    if isinstance(loading, EigenstretchLoading) and loading.pushes == "cylinders":
+    if isinstance(loading, GelLoading) and loading.branch != "either":
+        tracker = PointTracker(solid, (*scene.geometry.points[branch_point(scene.settings)],
+                                       scene.geometry.interfaces()[1]))
+        dof = None if tracker.local is None else 3 * tracker.local + 2
+        sign = 1.0 if loading.branch == "+" else -1.0
+        pushes = lambda modes: mode_sum_signed(modes, dof, sign, solid.V.mesh.comm)  # noqa: E731
+    elif isinstance(loading, EigenstretchLoading) and loading.pushes == "cylinders":
         radius = float(np.max(np.linalg.norm(scene.geometry.outline.polyline(), axis=1)))
         fit = next((m.fit_radius for m in scene.settings.measure
                     if m.kind == "centre_curvature"), 1.5)

@@ -46,6 +46,13 @@ class GelLoading(StepControl, _MuPath):
     chemical potential mu (by kT) from ``mu_start`` to ``mu_end`` and its step control
     (:class:`~hydrofold.solver.settings.StepControl`, steps in mu)."""
 
+    #: Which side of a bifurcation to follow: "+" (the switching push that raises
+    #: ``branch_point``, u_z > 0, is tried first), "-" (the one that lowers it) or "either"
+    #: (the critical modes' sum as SLEPc signs it, then its negative).
+    branch: str = choice(("either", "+", "-"), "either")
+    #: Geometry point whose u_z decides ``branch`` (default: the first tracked point).
+    branch_point: str = ""
+
     def __post_init__(self) -> None:
         if self.mu_start == self.mu_end:
             raise ValueError(f"the mu path does not move: mu_start = mu_end = {self.mu_start}")
@@ -123,6 +130,14 @@ class WaterLoading(BlendControl):
 #: ``[loading] kind`` → its table.
 LOADINGS = {"mu": GelLoading, "eigenstretch": EigenstretchLoading, "water": WaterLoading}
 Loading = GelLoading | EigenstretchLoading | WaterLoading
+
+
+def branch_point(settings: SceneFile) -> str:
+    """The geometry point whose u_z decides a gel path's ``branch`` ("" if none)."""
+    loading = settings.loading
+    if isinstance(loading, GelLoading) and loading.branch_point:
+        return loading.branch_point
+    return settings.output.track[0] if settings.output.track else ""
 
 
 def loading_kind(loading: Loading) -> str:
@@ -428,6 +443,14 @@ def _check_names(settings: SceneFile, geometry: PlateGeometry, path: Path) -> No
         raise ConfigError(f"{path}: [imperfection].point: no point named "
                           f"{settings.imperfection.point!r}; the geometry defines "
                           f"{', '.join(geometry.points) or 'none'}")
+    loading = settings.loading
+    if isinstance(loading, GelLoading) and loading.branch != "either":
+        point = branch_point(settings)
+        if point not in geometry.points:
+            raise ConfigError(f"{path}: [loading].branch_point: "
+                              f"{'no point named ' + repr(point) if point else 'not set'} "
+                              f"(branch = {loading.branch!r} needs one, or a tracked point); "
+                              f"the geometry defines {', '.join(geometry.points) or 'none'}")
     bad = [p for p in settings.output.track if p not in geometry.points]
     if bad:
         raise ConfigError(f"{path}: [output].track: no point named {bad}; the geometry "

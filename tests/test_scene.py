@@ -85,6 +85,12 @@ def test_good_scene_loads_with_defaults(tmp_path):
          "'pinned' is not one of rigid, mirror, midplanes, symmetry, clamp"),
         (SCENE.replace('geometry = "plate.toml"', 'geometry = "nowhere.toml"'), GEOMETRY,
          "no such file"),
+        (SCENE.replace("mu_end = -0.011", "mu_end = -0.011\nbranch = 'up'"), GEOMETRY,
+         "'up' is not one of either, +, -"),
+        (SCENE.replace("mu_end = -0.011", "mu_end = -0.011\nbranch = '+'").replace(
+            'track = ["corner"]', "track = []"), GEOMETRY, "branch_point: not set"),
+        (SCENE.replace("mu_end = -0.011", "mu_end = -0.011\nbranch = '-'\n"
+                       "branch_point = 'tip'"), GEOMETRY, "branch_point: no point named 'tip'"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):

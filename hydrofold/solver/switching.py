@@ -44,6 +44,20 @@ def mode_sum_both_signs(modes: Sequence[PETSc.Vec]) -> list[PETSc.Vec]:
     return [combined, negative]
 
 
+def mode_sum_signed(modes: Sequence[PETSc.Vec], dof: int | None, sign: float,
+                    comm) -> list[PETSc.Vec]:
+    """:func:`mode_sum_both_signs`, ordered so that the first push moves the degree of
+    freedom ``dof`` (a local index of the owned part, None on the ranks that do not own it)
+    in the direction of ``sign``: a chosen side of a pitchfork. Where the push moves that
+    dof by less than 1e-3 of its largest entry (the mode leaves it still), the order stays."""
+    pushes = mode_sum_both_signs(modes)
+    value = comm.allreduce(float(pushes[0].array_r[dof]) if dof is not None else 0.0)
+    peak = pushes[0].norm(PETSc.NormType.INFINITY)
+    if abs(value) >= 1e-3 * peak and value * sign < 0:
+        pushes.reverse()
+    return pushes
+
+
 def switch_branch(minimiser: EnergyMinimiser, analysis: TangentAnalysis,
                   unstable: PETSc.Vec, directions: Sequence[PETSc.Vec], base_amplitude: float,
                   attempts: int, target: Inertia, shift: float,

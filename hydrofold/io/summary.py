@@ -1,0 +1,73 @@
+"""The one-line summary of a finished run, read back from its results folder.
+
+`hydrofold run` prints it and the demos print it: the state, the path's range, how many
+states (and whether all are stable), the critical points, the designed folds' angles at the
+last state and the wall time. Reads only the files a run wrote (path.csv, critical.json,
+folds.csv, run.json, status.json); NumPy only.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    if not path.exists():
+        return []
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def _critical_text(points: list[dict], load_name: str) -> str:
+    if not points:
+        return "no critical point"
+    parts = [f"{p[f'{load_name}_c']:.7g} ({p['kind']}"
+             + (f", ×{p['multiplicity']}" if p.get("multiplicity", 1) > 1 else "") + ")"
+             for p in points]
+    return f"critical {load_name} = " + ", ".join(parts)
+
+
+def _fold_text(rows: list[dict[str, str]]) -> str:
+    """The fold angles at the last state of folds.csv ("" without folds)."""
+    if not rows:
+        return ""
+    last = rows[-1]["step"], rows[-1]["kind"]
+    angles = [(r["fold"], float(r["angle_deg"])) for r in rows if (r["step"], r["kind"]) == last]
+    return "folds at the end: " + ", ".join(f"{name} {a:+.1f}°" for name, a in angles)
+
+
+def run_summary(out: str | Path) -> str:
+    """One line on the run in ``out``: e.g. ``corner-holes-4 complete: mu -0.01 → -0.03,
+    57 states, all stable; critical mu = -0.0104078 (bifurcation), ...; folds at the end:
+    diagonal -71.3°, antidiagonal +2.0°; 612 s``."""
+    out = Path(out)
+    status = json.loads((out / "status.json").read_text(encoding="utf-8"))
+    path = _rows(out / "path.csv")
+    load_name = next((k for k in ("mu", "stretch", "time_s") if path and k in path[0]), "load")
+    parts = [f"{status.get('scene', out.name)} {status['state']}"]
+    if path:
+        loads = [float(r[load_name]) for r in path]
+        unstable = sum(1 for r in path if r["negative_eigenvalues"] != "0")
+        checked = any(r["lowest_eigenvalue_MPa_per_mm2"] != "nan" for r in path)
+        stability = ("stability not checked" if not checked else
+                     "all stable" if unstable == 0 else f"{unstable} unstable")
+        parts.append(f"{load_name} {loads[0]:.6g} → {loads[-1]:.6g}, {len(path)} states, "
+                     f"{stability}")
+    critical = out / "critical.json"
+    if critical.exists():
+        parts.append(_critical_text(json.loads(critical.read_text(encoding="utf-8")),
+                                    load_name))
+    folds = _fold_text(_rows(out / "folds.csv"))
+    if folds:
+        parts.append(folds)
+    run = out / "run.json"
+    if run.exists():
+        seconds = json.loads(run.read_text(encoding="utf-8"))["size"].get("wall_seconds")
+        if seconds is not None:
+            parts.append(f"{seconds:.0f} s")
+    if status["state"] != "complete" and status.get("reason"):
+        parts.append(f"reason: {status['reason']}")
+    head, *rest = parts
+    return f"{head}: " + "; ".join(rest) if rest else head
