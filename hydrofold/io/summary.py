@@ -29,13 +29,14 @@ def _critical_text(points: list[dict], load_name: str) -> str:
     return f"critical {load_name} = " + ", ".join(parts)
 
 
-def _fold_text(rows: list[dict[str, str]]) -> str:
-    """The fold angles at the last state of folds.csv ("" without folds)."""
+def final_fold_angles(out: str | Path) -> dict[str, float]:
+    """Each designed fold's dihedral angle (°) at the last state of ``out``/folds.csv
+    (empty without folds)."""
+    rows = _rows(Path(out) / "folds.csv")
     if not rows:
-        return ""
+        return {}
     last = rows[-1]["step"], rows[-1]["kind"]
-    angles = [(r["fold"], float(r["angle_deg"])) for r in rows if (r["step"], r["kind"]) == last]
-    return "folds at the end: " + ", ".join(f"{name} {a:+.1f}°" for name, a in angles)
+    return {r["fold"]: float(r["angle_deg"]) for r in rows if (r["step"], r["kind"]) == last}
 
 
 def run_summary(out: str | Path) -> str:
@@ -59,9 +60,9 @@ def run_summary(out: str | Path) -> str:
     if critical.exists():
         parts.append(_critical_text(json.loads(critical.read_text(encoding="utf-8")),
                                     load_name))
-    folds = _fold_text(_rows(out / "folds.csv"))
-    if folds:
-        parts.append(folds)
+    if folds := final_fold_angles(out):
+        parts.append("folds at the end: "
+                     + ", ".join(f"{name} {a:+.1f}°" for name, a in folds.items()))
     run = out / "run.json"
     if run.exists():
         seconds = json.loads(run.read_text(encoding="utf-8"))["size"].get("wall_seconds")
