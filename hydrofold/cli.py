@@ -558,6 +558,8 @@ critical points and switches branches, and writes into OUT (default results/<sce
   snapshot_mu*.png   deformed shapes at the [output] snapshots
   tracked.png        displacement of the tracked points against mu
   sequence.png       deformed shapes at the [output] sequence loads side by side
+  folding.gif        the plate folding along the path (unless [output] animation = false)
+  shape_mu*.stl, .ply   the deformed plate's closed surface (mm) at the [output] export loads
   run.json           scene file and hash, settings after defaults, versions, sizes, timings,
                      iterations and factorisations per phase (steps, failed steps,
                      critical points, switches, jumps)

@@ -2,7 +2,8 @@
 
 A dataclass is the schema: its fields are the allowed keys, their defaults the defaults, their
 annotations the types. ``from_table`` refuses unknown keys (naming the allowed ones), missing
-required keys, wrong types and, through ``positive``/``choice`` metadata, bad values.
+required keys, wrong types and, through ``positive``/``choice``/``choices_list`` metadata, bad
+values.
 """
 
 from __future__ import annotations
@@ -29,6 +30,12 @@ def positive(default: Any = dataclasses.MISSING, **kwargs) -> Any:
 def choice(options: tuple[str, ...], default: Any = dataclasses.MISSING) -> Any:
     """A dataclass field restricted to ``options``."""
     return dataclasses.field(default=default, metadata={"choices": options})
+
+
+def choices_list(options: tuple[str, ...], default: tuple[str, ...]) -> Any:
+    """A dataclass list field whose items are each restricted to ``options``."""
+    return dataclasses.field(default_factory=lambda: list(default),
+                             metadata={"item_choices": options})
 
 
 def load_toml(path: str | Path) -> dict[str, Any]:
@@ -120,6 +127,11 @@ def from_table(cls: type[T], table: dict[str, Any], where: str) -> T:
         choices = f.metadata.get("choices")
         if choices and value not in choices:
             raise ConfigError(f"{key_where}: {value!r} is not one of {', '.join(choices)}")
+        item_choices = f.metadata.get("item_choices", ())
+        for i, item in enumerate(value if item_choices else ()):
+            if item not in item_choices:
+                raise ConfigError(f"{key_where}[{i}]: {item!r} is not one of "
+                                  f"{', '.join(item_choices)}")
         values[name] = value
     try:
         return cls(**values)

@@ -20,6 +20,10 @@ diffuses into the PEGDA; one equilibrium per output time). The load column is ``
 * ``snapshot_<load>*.png``, ``tracked.png`` — deformed shapes and the FIG. 2(c) plot;
 * ``sequence.png`` — the deformed shapes at the ``[output] sequence`` loads side by side
   (FIG. 2(b)), if the scene asks for them;
+* ``folding.gif`` — the deformed plate along the path (``[output] animation``, on by
+  default): up to ``animation_frames`` states spread by load, one camera and colour scale;
+* ``shape_<load>.stl``, ``.ply`` — the deformed plate's closed outer surface (mm) at the
+  ``[output] export`` loads (:mod:`hydrofold.io.shapes`);
 * ``run.json`` — scene file and hash, parameters after defaults, versions, sizes, timings,
   and ``work``: Newton, chord and descent iterations, factorisations and seconds per phase
   of the path (steps, failed steps, critical points, switches, jumps);
@@ -53,9 +57,11 @@ from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import (
     gather_deformed_grid,
     plot_tracked,
+    render_animation,
     render_sequence,
     render_snapshot,
 )
+from hydrofold.io.shapes import gather_surface, write_surface
 from hydrofold.io.tables import write_csv
 from hydrofold.materials import ElasticParameters
 from hydrofold.measures import evaluate_measures, measure_columns
@@ -192,16 +198,67 @@ class _Progress:
             self.bar.stop()
 
 
+class _AnimationFrames:
+    """The states folding.gif shows, chosen as the run goes (the grids held on rank 0): the
+    first, each whose load has moved by at least the path's range / (frames − 1) since the
+    last one kept, every jump (a snap at a fixed load) and the last; at most ``frames``,
+    spread evenly over those if there are more."""
+
+    def __init__(self, start: float, end: float, frames: int) -> None:
+        self.spacing = abs(end - start) / max(frames - 1, 1)
+        self.frames = frames
+        self.base: tuple | None = None  # cells, cell types, points: the same at every state
+        self.kept: list[tuple[float, np.ndarray]] = []  # (load, displacement at the points)
+        self.latest: tuple[float, np.ndarray] | None = None  # the last state, if not kept
+
+    def offer(self, record: StepRecord, grid) -> None:
+        """Keep or skip a state's gathered grid (None off rank 0)."""
+        if grid is None:
+            return
+        if self.base is None:
+            self.base = grid[:3]
+        state = (record.load, grid[3])
+        if (not self.kept or record.kind == "jump"
+                or abs(record.load - self.kept[-1][0]) >= self.spacing * (1 - 1e-9)):
+            self.kept.append(state)
+            self.latest = None
+        else:
+            self.latest = state
+
+    def chosen(self) -> list[tuple[float, tuple]]:
+        """(load, grid) of the frames, in path order (empty off rank 0)."""
+        states = self.kept + ([self.latest] if self.latest is not None else [])
+        if len(states) > self.frames:
+            picked = (np.round(np.linspace(0, len(states) - 1, self.frames)).astype(int)
+                      if self.frames > 1 else [len(states) - 1])
+            states = [states[i] for i in picked]
+        return [(load, (*self.base, u)) for load, u in states]
+
+
+def _reached(loads: list[float], load: float, direction: float, tolerance: float
+             ) -> list[float]:
+    """Remove from ``loads`` and return those the path (going in ``direction``) has reached
+    at ``load``: the state is the first at or past each, or short of it by at most
+    ``tolerance`` (the sum of steps of 1e-4 from -0.01 is -0.010199999999999999 after two)."""
+    reached = [m for m in loads if direction * (load - m) >= -tolerance]
+    for m in reached:
+        loads.remove(m)
+    return reached
+
+
 class _Outputs:
     """What a run writes while it goes: every accepted state's row, tracked points,
-    measures, fields and snapshots, and the critical points (into the ``.partial`` folder)."""
+    measures, fields, snapshots and exported shapes, the critical points (into the
+    ``.partial`` folder), and the grids of the animation's frames."""
 
     def __init__(self, scene: Scene, partial: Path, solid: SwellingSolid, load_name: str,
-                 direction: float, extra: dict, comm: MPI.Comm) -> None:
+                 start: float, end: float, extra: dict, comm: MPI.Comm) -> None:
         settings = scene.settings
         self.scene, self.partial, self.solid, self.comm = scene, partial, solid, comm
         self.load_name = load_name
-        self.direction = direction
+        self.direction = float(np.sign(end - start))
+        #: how far short of an output load a state may be and still count as reaching it
+        self.tolerance = 1e-9 * abs(end - start)
         z_track = (settings.output.track_z if settings.output.track_z is not None
                    else scene.geometry.interfaces()[1])
         self.z_track = z_track
@@ -219,7 +276,18 @@ class _Outputs:
         self.snapshots = list(settings.output.snapshots)
         self.sequence = list(settings.output.sequence)
         self.sequence_grids: list[tuple[float, object]] = []  # (load, grid) on rank 0
+        self.exports = list(settings.output.export)
+        self.animation = (_AnimationFrames(start, end, settings.output.animation_frames)
+                          if settings.output.animation else None)
         self.fields = FieldWriter(solid, partial) if settings.output.fields else None
+
+    def label(self, load: float) -> str:
+        """A state's load in file names: ``mu-0.01020``."""
+        return f"{self.load_name}{load:+.5f}"
+
+    def title(self, load: float) -> str:
+        """A picture's title: the scene and the state's load."""
+        return f"{self.scene.name}: {self.load_name} = {load:.5g}"
 
     def on_state(self, record: StepRecord, solid: SwellingSolid) -> None:
         settings = self.scene.settings
@@ -236,17 +304,29 @@ class _Outputs:
             if self.fields is not None and (
                     (len(self.records) - 1) % settings.output.fields_every == 0):
                 self.fields.write(record.load)
-            for m in [m for m in self.sequence if self.direction * (record.load - m) >= 0]:
-                self.sequence.remove(m)
+            for _ in _reached(self.sequence, record.load, self.direction, self.tolerance):
                 self.sequence_grids.append((record.load, gather_deformed_grid(solid.u)))
-            for m in [m for m in self.snapshots if self.direction * (record.load - m) >= 0]:
-                self.snapshots.remove(m)
+            if _reached(self.snapshots, record.load, self.direction, self.tolerance):
                 grid = gather_deformed_grid(solid.u)
                 if self.comm.rank == 0:
-                    label = f"{self.load_name}{record.load:+.5f}"
-                    render_snapshot(self.partial / f"snapshot_{label}.png", grid,
-                                    f"{self.scene.name}: {self.load_name} = {record.load:.5g}")
+                    render_snapshot(self.partial / f"snapshot_{self.label(record.load)}.png",
+                                    grid, self.title(record.load))
+            if _reached(self.exports, record.load, self.direction, self.tolerance):
+                self.export_shape(record.load)
+            if self.animation is not None:
+                with TIMINGS.measure("animation"):
+                    self.animation.offer(record, gather_deformed_grid(solid.u))
             self.write_tables()
+
+    def export_shape(self, load: float) -> None:
+        """The deformed plate's surface as shape_<load>.<format> for each export format
+        (gathered on rank 0, written there). Collective."""
+        with TIMINGS.measure("export"):
+            surface = gather_surface(self.solid.u)
+            if self.comm.rank == 0:
+                for fmt in self.scene.settings.output.export_formats:
+                    write_surface(self.partial / f"shape_{self.label(load)}.{fmt}", surface,
+                                  fmt)
 
     def on_critical(self, point: CriticalPoint, modes) -> None:
         self.critical.append(point)
@@ -322,8 +402,7 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
             path_settings = loading.continuation()
             start, end, extra = path_settings.load_start, path_settings.load_end, {}
         solid, minimiser = problem.solid, problem.minimiser
-        outputs = _Outputs(scene, partial, solid, load_name, float(np.sign(end - start)),
-                           extra, comm)
+        outputs = _Outputs(scene, partial, solid, load_name, start, end, extra, comm)
         minimiser.external_force = _imperfection_force(scene, solid, outputs.z_track)
         info = {
             "cells": plate.mesh.topology.index_map(3).size_global,
@@ -477,6 +556,11 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
             render_sequence(partial / "sequence.png", [g for _, g in outputs.sequence_grids],
                             [f"{outputs.load_name} = {load:.4g}"
                              for load, _ in outputs.sequence_grids])
+        frames = outputs.animation.chosen() if outputs.animation is not None else []
+        if comm.rank == 0 and frames:
+            with TIMINGS.measure("animation"):
+                render_animation(partial / "folding.gif", [grid for _, grid in frames],
+                                 [outputs.title(load) for load, _ in frames])
     run = {
         "scene": str(scene.path),
         "scene_sha256": scene.sha256,

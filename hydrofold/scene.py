@@ -17,7 +17,14 @@ from typing import Any
 
 from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
 from hydrofold.bilayer.layers import ACTIVE, LayerMaterials
-from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
+from hydrofold.config import (
+    ConfigError,
+    choice,
+    choices_list,
+    from_table,
+    load_toml,
+    positive,
+)
 from hydrofold.geometry import PlateGeometry, check_holes
 from hydrofold.materials import (
     DEFAULT_MATERIALS,
@@ -209,6 +216,10 @@ class Imperfection:
     z: float | None = None
 
 
+#: Formats of the exported folded shapes (``[output] export_formats``; meshio's names).
+EXPORT_FORMATS = ("stl", "ply")
+
+
 @dataclass(frozen=True)
 class Output:
     """What a run writes besides path.csv, critical.json and run.json."""
@@ -220,6 +231,16 @@ class Output:
     sequence: list[float] = field(default_factory=list)
     fields: bool = True  # VTX time series of displacement, J and stress
     fields_every: int = positive(1)  # write every n-th path state
+    animation: bool = True  # folding.gif: the deformed plate along the path
+    animation_frames: int = positive(60)  # at most this many frames (states spread by load)
+    #: loads of the folded shapes exported as surfaces (shape_<load>.stl, .ply)
+    export: list[float] = field(default_factory=list)
+    export_formats: list[str] = choices_list(EXPORT_FORMATS, EXPORT_FORMATS)
+
+    def __post_init__(self) -> None:
+        if self.export and not self.export_formats:
+            raise ValueError(f"export_formats: empty, so the export loads {self.export} "
+                             f"would write nothing; give some of {', '.join(EXPORT_FORMATS)}")
 
 
 @dataclass(frozen=True)

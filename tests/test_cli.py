@@ -79,7 +79,8 @@ def test_help_is_plain_text_with_commands_and_examples(capsys):
 @pytest.mark.parametrize("argv, written", [
     (["swell"], ["OUT/swelling.csv", "OUT/swelling.png", "results/swell"]),
     (["run"], ["results/<scene name>/", "path.csv", "critical.json", "displacement.bp",
-               "snapshot_mu*.png", "tracked.png", "run.json", "status.json", "OUT.partial/"]),
+               "snapshot_mu*.png", "tracked.png", "folding.gif", "shape_mu*.stl",
+               "run.json", "status.json", "OUT.partial/"]),
     (["list"], ["Writes nothing"]),
     (["check"], ["Writes nothing"]),
     (["bilayer"], ["print only", "results/bilayer/"]),

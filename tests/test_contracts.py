@@ -32,9 +32,10 @@ VERSION_SPECIFIC = {
                                             "a property in 0.10)",
 }
 
-#: Imported by the package but provided by the system (Debian packages), not by pip.
+#: Imported by the package but provided by the system (Debian packages), not by pip; imageio
+#: (the animation's GIF) comes with python3-pyvista, which depends on python3-imageio.
 SYSTEM_MODULES = {"dolfinx", "basix", "ufl", "mpi4py", "petsc4py", "slepc4py", "gmsh",
-                  "pyvista"}
+                  "pyvista", "meshio", "imageio"}
 
 
 def code_lines(source: str) -> dict[int, str]:

@@ -1,4 +1,5 @@
-"""Pictures: deformed-shape snapshots (pyvista, off-screen) and path plots (matplotlib)."""
+"""Pictures: deformed-shape snapshots and the folding animation (pyvista, off-screen) and path
+plots (matplotlib)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,11 @@ import numpy as np
 from hydrofold.io import atomic
 
 _XVFB_STARTED = False
+
+#: folding.gif: frames per second, how long its last frame stays (s), its size (pixels).
+ANIMATION_FPS = 8
+ANIMATION_HOLD_S = 1.5
+ANIMATION_SIZE = (800, 600)
 
 
 def gather_deformed_grid(u: dolfinx.fem.Function):
@@ -57,8 +63,10 @@ def _start_offscreen() -> None:
         _XVFB_STARTED = True
 
 
-def _add_deformed(plotter, grid_data, title: str, clim=None) -> None:
-    """The deformed shape coloured by u_z (mm) into the plotter's current view."""
+def _add_deformed(plotter, grid_data, title: str, clim=None, bounds=None) -> None:
+    """The deformed shape coloured by u_z (mm) into the plotter's current view, seen
+    isometrically; the camera fits ``bounds`` (xmin, xmax, ymin, ymax, zmin, zmax in mm),
+    by default the shape's."""
     import pyvista
 
     cells, types, points, u = grid_data
@@ -68,8 +76,19 @@ def _add_deformed(plotter, grid_data, title: str, clim=None) -> None:
     plotter.add_mesh(grid.warp_by_vector("u", factor=1.0), scalars="u_z (mm)",
                      cmap="viridis", show_edges=False, clim=clim)
     plotter.add_text(title, font_size=12)
-    plotter.view_isometric()
+    plotter.view_isometric(bounds=bounds)
     plotter.camera.zoom(1.2)
+
+
+def _deformed_points(grid_data) -> np.ndarray:
+    """The points of a gathered grid moved by its displacement (n × 3, mm)."""
+    return grid_data[2] + grid_data[3]
+
+
+def _uz_range(grids: list) -> tuple[float, float]:
+    """The range of u_z (mm) over gathered grids: one colour scale for all of them."""
+    uz = np.concatenate([g[3][:, 2] for g in grids])
+    return float(uz.min()), float(uz.max())
 
 
 def render_snapshot(path: Path, grid_data, title: str) -> None:
@@ -88,8 +107,7 @@ def render_sequence(path: Path, grids: list, titles: list[str]) -> None:
     import pyvista
 
     _start_offscreen()
-    uz = np.concatenate([g[3][:, 2] for g in grids])
-    clim = (float(uz.min()), float(uz.max()))
+    clim = _uz_range(grids)
     plotter = pyvista.Plotter(off_screen=True, shape=(1, len(grids)),
                               window_size=(450 * len(grids), 450))
     for k, (grid_data, title) in enumerate(zip(grids, titles)):
@@ -97,6 +115,46 @@ def render_sequence(path: Path, grids: list, titles: list[str]) -> None:
         _add_deformed(plotter, grid_data, title, clim)
     atomic.write_with(path, lambda tmp: plotter.screenshot(str(tmp)))
     plotter.close()
+
+
+def render_frames(grids: list, titles: list[str],
+                  size: tuple[int, int] = ANIMATION_SIZE) -> list[np.ndarray]:
+    """The deformed shapes as images (height × width × 3), drawn as the snapshots are but
+    with one camera (fitting every shape) and one colour scale for u_z (mm) for all."""
+    import pyvista
+
+    _start_offscreen()
+    clim = _uz_range(grids)
+    points = np.concatenate([_deformed_points(g) for g in grids])
+    bounds = np.column_stack([points.min(axis=0), points.max(axis=0)]).ravel()
+    plotter = pyvista.Plotter(off_screen=True, window_size=size)
+    frames = []
+    for grid_data, title in zip(grids, titles):
+        plotter.clear()
+        _add_deformed(plotter, grid_data, title, clim, bounds)
+        frames.append(plotter.screenshot(return_img=True))
+    plotter.close()
+    return frames
+
+
+def write_gif(path: Path, frames: list[np.ndarray], fps: float = ANIMATION_FPS,
+              hold_s: float = ANIMATION_HOLD_S) -> None:
+    """Write ``frames`` as a GIF looping forever, ``fps`` frames per second, the last one
+    shown ``hold_s`` seconds (imageio's pillow plugin), atomically. Only a GIF: an MP4
+    would need an ffmpeg codec (the imageio-ffmpeg package), which this environment (Debian's
+    python3-imageio) does not have."""
+    import imageio.v3 as iio
+
+    durations = [1000.0 / fps] * (len(frames) - 1) + [1000.0 * hold_s]  # ms
+    atomic.write_with(path, lambda tmp: iio.imwrite(tmp, np.stack(frames), plugin="pillow",
+                                                    extension=".gif", duration=durations,
+                                                    loop=0))
+
+
+def render_animation(path: Path, grids: list, titles: list[str]) -> None:
+    """The deformed shapes as an animated GIF (:func:`render_frames`, :func:`write_gif`);
+    rank 0 only."""
+    write_gif(path, render_frames(grids, titles))
 
 
 def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
