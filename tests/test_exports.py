@@ -177,6 +177,39 @@ def test_bad_animation_and_export_keys_are_refused_naming_the_key(keys, message)
         output_of(**keys)
 
 
+# -- the animation's frames ------------------------------------------------------------------
+def frames_of(loads, frames: int, kinds=None) -> list[float]:
+    """The loads of the frames folding.gif would show of states at ``loads`` (a path from
+    0 to 1), with ``frames`` at most."""
+    from hydrofold.run import _AnimationFrames
+    from hydrofold.solver.settings import StepRecord
+
+    animation = _AnimationFrames(0.0, 1.0, frames)
+    base = (np.zeros(9, dtype=np.int64), np.array([12]), np.zeros((8, 3)))
+    for step, (load, kind) in enumerate(zip(loads, kinds or ["step"] * len(loads))):
+        animation.offer(StepRecord(step, load, 0.0, 1, 0.0, 0, kind=kind),
+                        (*base, np.full((8, 3), load)))
+    chosen = animation.chosen()
+    assert all(grid[0] is base[0] and np.all(grid[3] == load) for load, grid in chosen)
+    return [load for load, _ in chosen]
+
+
+@pytest.mark.dolfinx
+def test_the_frames_are_spread_by_load_with_every_jump_and_the_last_state():
+    steps = list(np.linspace(0.0, 1.0, 21))  # 0.05 apart: every other one 0.1 on
+    assert frames_of(steps, 11) == pytest.approx(steps[::2])
+    assert frames_of(steps[:-1], 11) == pytest.approx(steps[:-1:2] + [0.95])  # the last
+    # the jump at 0.5 is kept, 0.52 as the last state: 4 spread over 3 (first, jump, last)
+    assert frames_of([0.0, 0.02, 0.5, 0.5, 0.52], 4, ["step", "step", "step", "jump",
+                                                      "step"]) == [0.0, 0.5, 0.5, 0.52]
+    assert frames_of([0.0, 0.02, 0.5, 0.5, 0.52], 3, ["step", "step", "step", "jump",
+                                                      "step"]) == [0.0, 0.5, 0.52]
+    assert frames_of(steps, 1) == [1.0]
+    kept = frames_of([0.0, 0.5, 0.5, 0.5, 0.5, 1.0], 3, ["step", "step", "jump", "jump",
+                                                          "jump", "step"])
+    assert kept == [0.0, 0.5, 1.0]  # 6 kept, spread over 3
+
+
 # -- a run -----------------------------------------------------------------------------------
 STRIP = """
 name = "exported-strip"
