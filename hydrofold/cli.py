@@ -565,6 +565,8 @@ critical points and switches branches, and writes into OUT (default results/<sce
   tracked.png        displacement of the tracked points against mu
   sequence.png       deformed shapes at the [output] sequence loads side by side
   folds.csv, folds.png  the geometry's designed folds: dihedral angle, hinge line per state
+  folding.gif        the plate folding along the path (unless [output] animation = false)
+  shape_mu*.stl, .ply   the deformed plate's closed surface (mm) at the [output] export loads
   run.json           scene file and hash, settings after defaults, versions, sizes, timings,
                      iterations and factorisations per phase (steps, failed steps,
                      critical points, switches, jumps)
