@@ -8,15 +8,15 @@
 
 # # A square with four corner holes (first paper, FIG. 3, first configuration)
 #
-# The 10 × 10 × 0.2 mm gel/film square of FIG. 2 (demos/square.py) with a 1 mm hole near
-# each corner, a rolled edge (rim) along the outline and around every hole. The paper: this
-# configuration folds along one of its two diagonals, "with equal probability". On a mesh
-# with the square's whole symmetry the two diagonals are exact mirror images, so the choice
-# is a pitchfork bifurcation: its two sides, followed with `--branch +` and `--branch -`,
-# fold along the two diagonals with equal energies.
+# The 10 × 10 × 0.2 mm gel/film square of FIG. 2 (demos/square.py) with a 1 mm hole near each
+# corner, a rolled edge (rim) along the outline and around every hole. The paper: this
+# configuration folds along one of its two diagonals, "with equal probability". On a mesh with
+# the square's whole symmetry the two diagonals are exact mirror images, so the choice is a
+# pitchfork bifurcation: its two sides, followed with `--branch +` and `--branch -`, fold
+# along the two diagonals with equal energies.
 #
-# Geometry and every value the paper leaves open: geometries/corner-holes-4.toml (hole
-# radius and position, rim width, thickness split, mesh). Units: mm, MPa, mJ, μ in kT.
+# Geometry and every value the paper leaves open: geometries/corner-holes-4.toml (hole radius
+# and position, rim width, thickness split, mesh). Units: mm, MPa, mJ, μ in kT.
 #
 # ## Running it
 #
@@ -28,9 +28,9 @@
 # raising or lowering the corner at (5, 5)), `HYDROFOLD_DEMO_OUT` the folder (default
 # `results/demo-corner-holes-4`).
 #
-# It writes what `hydrofold run` writes: `path.csv` and `tracked.png` (the four corners'
-# u_z, μ_c marked), `critical.json`, `folds.csv` and `folds.png` (the dihedral angle along
-# each diagonal), `sequence.png` (four μ side by side), VTX series for ParaView.
+# It writes what `hydrofold run` writes: `path.csv` and `tracked.png` (the four corners' u_z,
+# μ_c marked), `critical.json`, `folds.csv` and `folds.png` (the dihedral angle along each
+# diagonal), `sequence.png` (four μ side by side), `folding.gif`, VTX series for ParaView.
 
 # +
 from mpi4py import MPI
@@ -43,19 +43,19 @@ from hydrofold.run import run_scene
 
 # ## The run
 #
-# The scene (scenes/corner-holes-4.toml) lowers μ from −0.01 to −0.03 with the centre held
-# by a support that keeps both mirrors of the plate free (`midplanes`). At each critical
-# point the path is bracketed, the critical mode computed and the run switches onto the
-# stable branch; every state it keeps has no negative eigenvalue.
+# The scene (scenes/corner-holes-4.toml) lowers μ from −0.01 to −0.03 with the centre held by
+# a support that keeps both mirrors of the plate free (`midplanes`). At each critical point
+# the path is bracketed, the critical mode computed and the run switches onto the stable
+# branch; every state it keeps has no negative eigenvalue.
 
 scene, out = demo_scene("corner-holes-4")
 status = run_scene(scene, out)
 
 # ## Which diagonal folded
 #
-# `folds.csv` has, per state, the dihedral angle across each designed fold line (positive:
-# a valley seen from the film side). The diagonal that folded is the one with the larger
-# angle at the end; the other stays nearly flat.
+# `folds.csv` has, per state, the dihedral angle across each designed fold line (positive: a
+# valley seen from the film side). The diagonal that folded is the one with the larger angle
+# at the end; the other stays nearly flat.
 
 if MPI.COMM_WORLD.rank == 0:
     print(run_summary(out))

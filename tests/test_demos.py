@@ -89,6 +89,20 @@ SMALLEST = {
          for run in ("free", "axis90", "axis0")}),
 }
 
+#: The first paper's machines: their CI scenes stopped after two steps (meshing, the
+#: continuation and every output, serially and on 2 ranks; tests/test_machines.py checks
+#: how they fold).
+MACHINE_FILES = ["path.csv", "folds.csv", "folds.png", "tracked.png", "folding.gif",
+                 "run.json", "status.json"]
+for demo, tracked in [("corner_holes_4", "corner_pp"), ("corner_holes_2_adjacent", "corner_pp"),
+                      ("corner_holes_1", "corner_pp"), ("corner_holes_2_opposite", "corner_pp"),
+                      ("corner_holes_3", "corner_pp"), ("hole_row_straight", "corner_p"),
+                      ("hole_row_bent", "corner_p"), ("airplane", "wing_tip")]:
+    SMALLEST[demo] = SmallestRun(
+        {"HYDROFOLD_DEMO_CI": "1", "HYDROFOLD_DEMO_MU_END": "-0.0103"}, MACHINE_FILES,
+        {"path.csv": ["mu", "energy_mJ", f"{tracked}_uz_mm"], "folds.csv": ["angle_deg"]},
+        complete=["status.json"])
+
 #: The header every demo starts with (jupytext's light format).
 JUPYTEXT_HEADER = ("# ---\n# jupyter:\n#   jupytext:\n#     text_representation:\n"
                    "#       extension: .py\n#       format_name: light\n# ---\n")

@@ -1,0 +1,65 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+# ---
+
+# # A square with two corner holes on one side (first paper, FIG. 3, second configuration)
+#
+# The 10 × 10 × 0.2 mm gel/film square of FIG. 2 (demos/square.py) with 1 mm holes near the
+# two corners of one side (y = 5), rims along the outline and around both holes. The paper:
+# like the four holes, two folding diagonals "with equal probability". The pattern's mirror x
+# = 0 maps one diagonal onto the other, and the mesh keeps it: the choice is a pitchfork
+# bifurcation whose two sides (`--branch +` and `--branch -`) fold along the two diagonals
+# with equal energies.
+#
+# Geometry and every value the paper leaves open: geometries/corner-holes-2-adjacent.toml.
+# Units: mm, MPa, mJ, μ in kT.
+#
+# ## Running it
+#
+# `env/run python3 demos/corner_holes_2_adjacent.py` (the whole path to μ = −0.03, minutes:
+# benchmarks/RESULTS.md), or `hydrofold run corner-holes-2-adjacent`; on two ranks `env/run
+# mpirun
+# -n 2 python3 demos/corner_holes_2_adjacent.py`. Environment variables (hydrofold/demo.py):
+# `HYDROFOLD_DEMO_CI=1` runs the coarse CI scene, `HYDROFOLD_DEMO_MU_END` stops the path
+# earlier, `HYDROFOLD_DEMO_BRANCH=+` or `-` picks the side of each bifurcation (the one
+# raising or lowering the corner at (5, 5)), `HYDROFOLD_DEMO_OUT` the folder (default
+# `results/demo-corner-holes-2-adjacent`).
+#
+# It writes what `hydrofold run` writes: `path.csv` and `tracked.png` (the four corners' u_z,
+# μ_c marked), `critical.json`, `folds.csv` and `folds.png` (the dihedral angle along each
+# diagonal), `sequence.png` (four μ side by side), `folding.gif`, VTX series for ParaView.
+
+# +
+from mpi4py import MPI
+
+from hydrofold.demo import demo_scene
+from hydrofold.io.summary import final_fold_angles, run_summary
+from hydrofold.run import run_scene
+
+# -
+
+# ## The run
+#
+# The scene (scenes/corner-holes-2-adjacent.toml) lowers μ from −0.01 to −0.03 with the centre
+# held by a support that keeps both mirrors of the plate free (`midplanes`). At each critical
+# point the path is bracketed, the critical mode computed and the run switches onto the stable
+# branch; every state it keeps has no negative eigenvalue.
+
+scene, out = demo_scene("corner-holes-2-adjacent")
+status = run_scene(scene, out)
+
+# ## Which diagonal folded
+#
+# `folds.csv` has, per state, the dihedral angle across each designed fold line (positive: a
+# valley seen from the film side). The diagonal that folded is the one with the larger angle
+# at the end; the other stays nearly flat.
+
+if MPI.COMM_WORLD.rank == 0:
+    print(run_summary(out))
+    angles = final_fold_angles(out)
+    folded = max(angles, key=lambda name: abs(angles[name]))
+    print(f"folded along the {folded} ({angles[folded]:+.1f}°); results in {out}")

@@ -1,0 +1,146 @@
+"""The first paper's machines fold as designed: their CI scenes (scenes/*-ci.toml, the full
+scenes' meshes and paths stopped early), serially. What each checks is what the paper says
+the design does; where the model makes a choice the paper leaves open (which diagonal), the
+test holds the result benchmarks/RESULTS.md reports."""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.dolfinx
+
+
+@dataclass
+class Finished:
+    """A finished run: status.json, path.csv rows, critical.json and each fold's angles (°)
+    per state, in path order."""
+
+    out: Path
+    status: dict
+    rows: list[dict[str, str]]
+    critical: list[dict]
+    folds: dict[str, list[float]]
+
+    def column(self, name: str) -> list[float]:
+        return [float(r[name]) for r in self.rows]
+
+    def final_angle(self, fold: str) -> float:
+        return self.folds[fold][-1]
+
+
+@pytest.fixture(scope="module")
+def machine(shared_tmp):
+    """Run a scene (by name, with --set style overrides) into a fresh folder; once per
+    (name, overrides) in a module."""
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    done: dict = {}
+
+    def run(name: str, **overrides) -> Finished:
+        key = (name, tuple(sorted(overrides.items())))
+        if key not in done:
+            out = shared_tmp(name) / name
+            scene = load_scene(name, list(overrides.items()))
+            run_scene(scene, out, progress=False)
+            with open(out / "path.csv", newline="") as f:
+                rows = list(csv.DictReader(f))
+            folds: dict[str, list[float]] = {}
+            with open(out / "folds.csv", newline="") as f:
+                for r in csv.DictReader(f):
+                    folds.setdefault(r["fold"], []).append(float(r["angle_deg"]))
+            done[key] = Finished(out, json.loads((out / "status.json").read_text()), rows,
+                                 json.loads((out / "critical.json").read_text()), folds)
+        return done[key]
+
+    return run
+
+
+def assert_complete_and_stable(run: Finished) -> None:
+    assert run.status["state"] == "complete", run.status
+    assert all(int(r["negative_eigenvalues"]) == 0 for r in run.rows)
+
+
+def folded_diagonal(run: Finished) -> str:
+    """The diagonal with the larger final dihedral angle."""
+    return max(("diagonal", "antidiagonal"), key=lambda f: abs(run.final_angle(f)))
+
+
+# -- corner holes (FIG. 3) ----------------------------------------------------------------
+@pytest.mark.parametrize("name", ["corner-holes-4-ci", "corner-holes-2-adjacent-ci"])
+def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy(machine,
+                                                                                  name):
+    """Two diagonals "with equal probability": on a mesh with the pattern's mirror, the first
+    critical point is a simple pitchfork; its two sides (--branch + and -) fold along mirror
+    images of each other, with equal energies."""
+    plus, minus = machine(name, **{"loading.branch": "+"}), machine(
+        name, **{"loading.branch": "-"})
+    for run in (plus, minus):
+        assert_complete_and_stable(run)
+        first = run.critical[0]
+        assert first["kind"] == "bifurcation" and first["multiplicity"] == 1
+        assert first["switched"]
+    assert plus.critical[0]["mu_c"] == pytest.approx(minus.critical[0]["mu_c"], abs=1e-9)
+    assert plus.column("energy_mJ")[-1] == pytest.approx(minus.column("energy_mJ")[-1],
+                                                         rel=1e-8)
+    # Mirror images: the corner one raises, the other lowers, and the folds swap.
+    assert plus.column("corner_pp_uz_mm")[-1] > 0 > minus.column("corner_pp_uz_mm")[-1]
+    assert folded_diagonal(plus) != folded_diagonal(minus)
+    big = abs(plus.final_angle(folded_diagonal(plus)))
+    assert big > 10.0
+    assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=0.05)
+
+
+@pytest.mark.parametrize("name, diagonal", [
+    ("corner-holes-1-ci", "diagonal"),
+    ("corner-holes-2-opposite-ci", "diagonal"),
+    ("corner-holes-3-ci", "antidiagonal"),
+])
+def test_asymmetric_corner_holes_fold_along_one_diagonal_whatever_the_imperfection(
+        machine, name, diagonal):
+    """One "predetermined" folding line: the same diagonal folds, by nearly the same angle,
+    whichever way the small imperfection pushes."""
+    up = machine(name)
+    down = machine(name, **{"imperfection.force": [0.0, 0.0, -1e-9]})
+    for run in (up, down):
+        assert_complete_and_stable(run)
+        assert folded_diagonal(run) == diagonal
+        assert abs(run.final_angle(diagonal)) > 10.0
+    assert down.final_angle(diagonal) == pytest.approx(up.final_angle(diagonal), abs=1.0)
+
+
+# -- hole rows ------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["hole-row-straight-ci", "hole-row-bent-ci"])
+def test_a_row_of_holes_is_where_the_square_folds(machine, name):
+    """"Only folding along line is permitted": the dihedral across the row grows to tens of
+    degrees while lines across the panels stay nearly straight (their angle a small
+    fraction of the row's); the fitted hinge lies on the row."""
+    run = machine(name)
+    assert_complete_and_stable(run)
+    row = run.final_angle("row")
+    assert row < -15.0  # a mountain seen from the film side: the gel below shrinks
+    for panel in ("panel_right", "panel_left"):
+        assert abs(run.final_angle(panel)) < 0.2 * abs(row)
+    with open(run.out / "folds.csv", newline="") as f:
+        last = [r for r in csv.DictReader(f) if r["fold"] == "row"][-1]
+    assert abs(float(last["hinge_offset_mm"])) < 0.25
+
+
+# -- paper airplane (FIG. 5) ----------------------------------------------------------------
+def test_the_airplane_folds_a_valley_keel_and_two_mountain_wings(machine):
+    """Mountain and valley from the material alone: the keel's crease (gel on top) is a
+    valley, the wing creases (gel below) are mountains, both wings by the same angle (the
+    mesh keeps the mirror y = 0)."""
+    run = machine("airplane-ci")
+    assert_complete_and_stable(run)
+    keel, left, right = (run.final_angle(f) for f in ("keel", "wing_left", "wing_right"))
+    assert keel > 5.0 and left < -5.0
+    assert right == pytest.approx(left, abs=1e-6)
+    # Every state folds the same ways: the signs are set from the first step on.
+    assert all(k > 0 for k in run.folds["keel"][1:])
+    assert all(w < 0 for w in run.folds["wing_left"][1:])
