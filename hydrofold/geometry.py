@@ -347,6 +347,18 @@ class HoleRow:
     count: int = positive()
     radius: float = positive()
 
+    def __post_init__(self) -> None:
+        spacing = self.spacing()
+        if self.count > 1 and spacing <= 2.0 * self.radius:
+            raise ValueError(f"hole row {self.name!r} leaves no material between its holes: "
+                             f"centres {spacing:.4g} mm apart, diameter {2 * self.radius:.4g}"
+                             " mm (fewer holes, a smaller radius or a longer row)")
+
+    def spacing(self) -> float:
+        """Distance between neighbouring centres (mm; 0 for a single hole)."""
+        length = float(np.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1]))
+        return length / (self.count - 1) if self.count > 1 else 0.0
+
     def holes(self) -> list[Shape]:
         t = np.linspace(0.0, 1.0, self.count) if self.count > 1 else np.array([0.5])
         p0, p1 = np.asarray(self.start), np.asarray(self.end)

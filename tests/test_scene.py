@@ -73,6 +73,10 @@ def test_good_scene_loads_with_defaults(tmp_path):
          '[[holes]]\nkind = "circle"\nname = "a"\ncenter = [0.0, 0.0]\nradius = 1.0\n'
          '[[holes]]\nkind = "circle"\nname = "b"\ncenter = [1.5, 0.0]\nradius = 1.0\n',
          "holes 'a' and 'b' overlap"),
+        (SCENE, GEOMETRY.replace("structured = true", "structured = false") +
+         '[[hole_rows]]\nname = "row"\nstart = [0.0, -2.0]\nend = [0.0, 2.0]\ncount = 6\n'
+         'radius = 0.4\n', "hole row 'row' leaves no material between its holes: centres "
+         "0.8 mm apart, diameter 0.8 mm"),
         (SCENE.replace("mu_end = -0.011", "mu_end = -0.01"), GEOMETRY, "does not move"),
         (SCENE.replace('track = ["corner"]', 'track = ["tip"]'), GEOMETRY,
          "no point named ['tip']"),
