@@ -85,30 +85,54 @@ def add_shape(occ, shape: Shape) -> int:
 
 
 
-#: (2D algorithm, recombination algorithm) tried in turn until every face is a quadrilateral:
+#: gmsh's command-line options: one thread (the mesh is made on one rank).
+GMSH_ARGUMENTS = ["-nt", "1"]
+#: (2D algorithm, recombination algorithm) tried in turn until every cell is a hexahedron:
 #: frontal-Delaunay for quads with the full-quad blossom first; on a surface whose boundary
-#: the blossom cannot close with quadrilaterals only (an odd number of boundary edges, e.g.
-#: a mirrored wedge with narrow ligaments between holes) Delaunay or the simple full-quad
-#: recombination often can. Every attempt meshes the same sizes.
+#: the blossom cannot close with quadrilaterals only (e.g. a mirrored wedge with narrow
+#: ligaments between holes, or beam bands close to an outline) Delaunay or the simple
+#: full-quad recombination often can. Every attempt meshes the same sizes; a failed one
+#: can leave gmsh unable to mesh at all, so the next attempt restarts it.
 QUAD_ATTEMPTS = ((8, 3), (5, 3), (6, 2), (6, 3), (5, 2), (8, 2))
 
 
-def _generate_hexahedra(gmsh) -> None:
-    """Mesh the extruded model with hexahedra only (:data:`QUAD_ATTEMPTS`), or raise."""
+def _hexahedra_only(gmsh) -> str | None:
+    """None if the generated 3D mesh is all 8-node hexahedra, else what it is."""
+    types, _, _ = gmsh.model.mesh.getElements(3)
+    if len(types) and all(t == 5 for t in types):
+        return None
+    return f"element types {[int(t) for t in types]}"
+
+
+def build_hexahedral_model(geometry: PlateGeometry, gmsh) -> None:
+    """:func:`build_gmsh_model` with the first of :data:`QUAD_ATTEMPTS` that meshes
+    ``geometry`` with hexahedra only (in gmsh's current model, named after the geometry),
+    or a RuntimeError listing what each attempt gave."""
+    failures = []
+    terminal = gmsh.option.getNumber("General.Terminal")
     for algorithm, recombination in QUAD_ATTEMPTS:
-        gmsh.option.setNumber("Mesh.Algorithm", algorithm)
-        gmsh.option.setNumber("Mesh.RecombinationAlgorithm", recombination)
-        gmsh.model.mesh.generate(3)
-        types, _, _ = gmsh.model.mesh.getElements(3)
-        if all(t == 5 for t in types):  # 5: 8-node hexahedron
+        if failures:  # a failed attempt can leave gmsh unable to mesh: start it afresh
+            gmsh.finalize()
+            gmsh.initialize(GMSH_ARGUMENTS, interruptible=False)
+            gmsh.option.setNumber("General.Terminal", terminal)
+        gmsh.model.add(geometry.name)
+        try:
+            build_gmsh_model(geometry, gmsh, algorithm, recombination)
+        except ValueError:
+            raise
+        except Exception as err:  # gmsh raises a bare Exception ("Perfect Match failed")
+            failures.append(f"{algorithm}/{recombination}: {err}")
+            continue
+        problem = _hexahedra_only(gmsh)
+        if problem is None:
             return
-        gmsh.model.mesh.clear()
-    raise RuntimeError(f"gmsh produced non-hexahedral 3D elements (types {list(types)}) "
-                       f"with every algorithm of {QUAD_ATTEMPTS}; try another mesh.size or "
-                       "mesh.rim_size")
+        failures.append(f"{algorithm}/{recombination}: {problem}")
+    raise RuntimeError("gmsh made no all-hexahedral mesh (2D algorithm/recombination: "
+                       + "; ".join(failures) + "); try another mesh.size or mesh.rim_size")
 
 
-def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
+def build_gmsh_model(geometry: PlateGeometry, gmsh, algorithm: int = 8,
+                     recombination: int = 3) -> None:
     """Create the plate in the current gmsh model and mesh it (call on one rank)."""
     occ = gmsh.model.occ
     check_holes(geometry)
@@ -138,7 +162,9 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
         _refine_near_curves(geometry, gmsh, surfaces, paths)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
     gmsh.option.setNumber("Mesh.MeshSizeMin", min(geometry.mesh.rim_size or size / 2, size))
+    gmsh.option.setNumber("Mesh.Algorithm", algorithm)  # 8: frontal-Delaunay for quads
     gmsh.option.setNumber("Mesh.RecombineAll", 1)
+    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", recombination)  # 3: blossom
 
     # Extrude layer by layer; each layer is a structured stack of hexahedra.
     volumes = []
@@ -153,7 +179,7 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh) -> None:
     for i, (layer, vols) in enumerate(zip(geometry.layers, volumes)):
         gmsh.model.addPhysicalGroup(3, vols, tag=i + 1, name=layer.name)
     _tag_faces(geometry, gmsh, bottom, top)
-    _generate_hexahedra(gmsh)
+    gmsh.model.mesh.generate(3)
 
 
 def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:
@@ -369,14 +395,13 @@ def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
     """Mesh ``geometry`` with gmsh on rank 0 and distribute it; tag regions and rims."""
     import gmsh
 
-    gmsh.initialize(["-nt", "1"], interruptible=False)
+    gmsh.initialize(GMSH_ARGUMENTS, interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
         error = None
         if comm.rank == 0:
-            gmsh.model.add(geometry.name)
             try:
-                build_gmsh_model(geometry, gmsh)
+                build_hexahedral_model(geometry, gmsh)
             except ValueError as err:
                 error = str(err)
         error = comm.bcast(error, root=0)
