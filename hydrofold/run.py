@@ -55,7 +55,7 @@ from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.render import (
-    gather_deformed_grid,
+    DeformedGrid,
     plot_tracked,
     render_animation,
     render_sequence,
@@ -288,6 +288,7 @@ class _Outputs:
         self.animation = (_AnimationFrames(start, end, settings.output.animation_frames)
                           if settings.output.animation else None)
         self.fields = FieldWriter(solid, partial) if settings.output.fields else None
+        self.grid = DeformedGrid(solid.u)  # the drawing grid of snapshots and animation
 
     def label(self, load: float) -> str:
         """A state's load in file names: ``mu-0.01020``."""
@@ -312,18 +313,19 @@ class _Outputs:
             if self.fields is not None and (
                     (len(self.records) - 1) % settings.output.fields_every == 0):
                 self.fields.write(record.load)
-            for _ in _reached(self.sequence, record.load, self.direction, self.tolerance):
-                self.sequence_grids.append((record.load, gather_deformed_grid(solid.u)))
-            if _reached(self.snapshots, record.load, self.direction, self.tolerance):
-                grid = gather_deformed_grid(solid.u)
-                if self.comm.rank == 0:
-                    render_snapshot(self.partial / f"snapshot_{self.label(record.load)}.png",
-                                    grid, self.title(record.load))
+            in_sequence = _reached(self.sequence, record.load, self.direction, self.tolerance)
+            snapshot = _reached(self.snapshots, record.load, self.direction, self.tolerance)
+            grid = (self.grid.gather() if in_sequence or snapshot or self.animation is not None
+                    else None)  # collective: the same condition on every rank
+            if in_sequence:
+                self.sequence_grids.append((record.load, grid))
+            if snapshot and self.comm.rank == 0:
+                render_snapshot(self.partial / f"snapshot_{self.label(record.load)}.png",
+                                grid, self.title(record.load))
             if _reached(self.exports, record.load, self.direction, self.tolerance):
                 self.export_shape(record.load)
             if self.animation is not None:
-                with TIMINGS.measure("animation"):
-                    self.animation.offer(record, gather_deformed_grid(solid.u))
+                self.animation.offer(record, grid)
             self.write_tables()
 
     def export_shape(self, load: float) -> None:

@@ -299,4 +299,4 @@ def test_a_run_writes_the_folding_animation_and_the_exported_shapes(shared_tmp):
         assert stl == pytest.approx(ply, rel=1e-5)
         assert 0.9 * 10 * 1 * THICKNESS < ply < 1.1 * 10 * 1 * THICKNESS
     timings = json.loads((out / "run.json").read_text())["timings"]
-    assert timings["export"]["calls"] == 2 and timings["animation"]["calls"] == 5 + 1
+    assert timings["export"]["calls"] == 2 and timings["animation"]["calls"] == 1  # rendering

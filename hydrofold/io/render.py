@@ -19,34 +19,51 @@ ANIMATION_HOLD_S = 1.5
 ANIMATION_SIZE = (800, 600)
 
 
-def gather_deformed_grid(u: dolfinx.fem.Function):
-    """(cells, cell types, points, displacement) of the whole mesh on rank 0, else None.
+class DeformedGrid:
+    """Gathers a displacement's drawing grid on rank 0, state after state: the P1/Q1 space,
+    its vertices and cells (the same at every state) are made and gathered once, each
+    :meth:`gather` interpolates u to the vertices and gathers only those values."""
 
-    The displacement is interpolated to the mesh's vertices (P1/Q1) for drawing.
-    """
-    mesh = u.function_space.mesh
-    V1 = dolfinx.fem.functionspace(mesh, ("Lagrange", 1, (3,)))
-    u1 = dolfinx.fem.Function(V1)
-    u1.interpolate(u)
-    topology, cell_types, x = dolfinx.plot.vtk_mesh(V1)
-    n_owned = mesh.topology.index_map(mesh.topology.dim).size_local
-    per_cell = topology[0] + 1
-    local = (topology.reshape(-1, per_cell)[:n_owned], cell_types[:n_owned], x,
-             u1.x.array.reshape(-1, 3)[: len(x)])
-    parts = mesh.comm.gather(local, root=0)
-    if mesh.comm.rank != 0:
-        return None
-    cells, types, points, values, offset = [], [], [], [], 0
-    for topo, ctypes, pts, vals in parts:
-        shifted = topo.copy()
-        shifted[:, 1:] += offset
-        cells.append(shifted)
-        types.append(ctypes)
-        points.append(pts)
-        values.append(vals)
-        offset += len(pts)
-    return (np.concatenate(cells).ravel(), np.concatenate(types), np.concatenate(points),
-            np.concatenate(values))
+    def __init__(self, u: dolfinx.fem.Function) -> None:
+        mesh = u.function_space.mesh
+        self.u = u
+        self.V1 = dolfinx.fem.functionspace(mesh, ("Lagrange", 1, (3,)))
+        self.u1 = dolfinx.fem.Function(self.V1)
+        topology, cell_types, x = dolfinx.plot.vtk_mesh(self.V1)
+        self.comm = mesh.comm
+        self.n_points = len(x)
+        n_owned = mesh.topology.index_map(mesh.topology.dim).size_local
+        per_cell = topology[0] + 1
+        parts = self.comm.gather((topology.reshape(-1, per_cell)[:n_owned],
+                                  cell_types[:n_owned], x), root=0)
+        self.base = None
+        if self.comm.rank == 0:
+            cells, types, points, offset = [], [], [], 0
+            for topo, ctypes, pts in parts:
+                shifted = topo.copy()
+                shifted[:, 1:] += offset
+                cells.append(shifted)
+                types.append(ctypes)
+                points.append(pts)
+                offset += len(pts)
+            self.base = (np.concatenate(cells).ravel(), np.concatenate(types),
+                         np.concatenate(points))
+
+    def gather(self):
+        """(cells, cell types, points, displacement) of the whole mesh on rank 0, else None.
+        Collective."""
+        self.u1.interpolate(self.u)
+        values = self.comm.gather(self.u1.x.array.reshape(-1, 3)[: self.n_points].copy(),
+                                  root=0)
+        if self.comm.rank != 0:
+            return None
+        return (*self.base, np.concatenate(values))
+
+
+def gather_deformed_grid(u: dolfinx.fem.Function):
+    """(cells, cell types, points, displacement) of the whole mesh on rank 0, else None
+    (:class:`DeformedGrid` once; the displacement interpolated to the vertices, P1/Q1)."""
+    return DeformedGrid(u).gather()
 
 
 def _start_offscreen() -> None:
