@@ -144,3 +144,41 @@ def test_the_airplane_folds_a_valley_keel_and_two_mountain_wings(machine):
     # Every state folds the same ways: the signs are set from the first step on.
     assert all(k > 0 for k in run.folds["keel"][1:])
     assert all(w < 0 for w in run.folds["wing_left"][1:])
+
+
+# -- propeller (FIG. 7) ---------------------------------------------------------------------
+def handedness(run: Finished, geometry_name: str) -> list[int]:
+    """Per blade, +1 or -1: the fold's sign (mountain or valley) times the side to which its
+    line leans off the blade's axis (counter-clockwise from the outward axis: +1). A blade
+    folding its tip flap down along a line leaning one way turns its tip one way round."""
+    import numpy as np
+
+    from hydrofold.geometry import load_geometry
+
+    hands = []
+    for fold in load_geometry(geometry_name).folds:
+        a, b = np.asarray(fold.line[0]), np.asarray(fold.line[-1])
+        axis = (a + b) / np.linalg.norm(a + b)  # outward through the line's middle
+        direction = (b - a) * np.sign(np.dot(b - a, axis))  # the line, pointing outward
+        lean = np.sign(axis[0] * direction[1] - axis[1] * direction[0])
+        hands.append(int(np.sign(run.final_angle(fold.name)) * lean))
+    return hands
+
+
+def test_every_blade_folds_with_one_handedness_and_the_mirror_image_with_the_other(machine):
+    """"Blades are folded in right-handed direction": the three blades fold the same way
+    along their inclined hinges (the fitted hinge on the designed line), and the mirrored
+    design (geometries/propeller-left.toml) with the other handedness."""
+    hands = {}
+    for name in ("propeller", "propeller-left"):
+        run = machine(f"{name}-ci")
+        assert_complete_and_stable(run)
+        with open(run.out / "folds.csv", newline="") as f:
+            last = {r["fold"]: r for r in csv.DictReader(f)}  # the last state's rows
+        for k in range(3):
+            assert abs(run.final_angle(f"blade{k}")) > 5.0
+            assert abs(float(last[f"blade{k}"]["hinge_angle_deg"])) < 10.0
+            assert abs(float(last[f"blade{k}"]["hinge_offset_mm"])) < 0.3
+        hands[name] = handedness(run, name)
+        assert len(set(hands[name])) == 1, hands
+    assert hands["propeller"][0] == -hands["propeller-left"][0]
