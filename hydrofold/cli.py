@@ -133,7 +133,8 @@ def _run(args: argparse.Namespace) -> int:
     status = run_scene(scene, out, progress=not args.quiet)
     if MPI.COMM_WORLD.rank == 0:
         if status["state"] == "complete":
-            print(f"hydrofold run: {scene.name} complete; results in {out}")
+            stopped = f" (stopped: {status['stopped']})" if "stopped" in status else ""
+            print(f"hydrofold run: {scene.name} complete{stopped}; results in {out}")
         else:
             print(f"hydrofold run: {scene.name} failed: {status.get('reason')}; "
                   f"converged states and status.json in {out}", file=sys.stderr)

@@ -21,9 +21,13 @@ diffuses into the PEGDA; one equilibrium per output time). The load column is ``
 * ``sequence.png`` — the deformed shapes at the ``[output] sequence`` loads side by side
   (FIG. 2(b)), if the scene asks for them;
 * ``run.json`` — scene file and hash, parameters after defaults, versions, sizes, timings,
-  and ``work``: Newton, chord and descent iterations, factorisations and seconds per phase
-  of the path (steps, failed steps, critical points, switches, jumps);
-* ``status.json`` — ``complete`` or ``failed`` with the reason and the last converged load.
+  ``work``: Newton, chord and descent iterations, factorisations and seconds per phase
+  of the path (steps, failed steps, critical points, switches, jumps), and
+  ``self_contact``: the first state where the plate passes through itself
+  (:mod:`hydrofold.contact`, checked on every state until found; null if none);
+* ``status.json`` — ``complete`` or ``failed`` with the reason and the last converged load;
+  ``stopped`` says why a complete run ended before the path's end (``[output]
+  stop_at_self_contact``).
 
 The run writes into ``<out>.partial`` and moves it onto ``<out>`` at the end, so ``<out>``
 only ever holds a finished run (complete, or failed with its status and converged states).
@@ -47,6 +51,7 @@ import hydrofold
 from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
+from hydrofold.contact import BoundarySurface, SelfContact
 from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
@@ -63,7 +68,7 @@ from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, nearest_node
 from hydrofold.problem import Problem, build_problem
 from hydrofold.scene import EigenstretchLoading, GelLoading, Scene, WaterLoading, material_kind
-from hydrofold.solver.continuation import Continuation, ContinuationError
+from hydrofold.solver.continuation import Continuation, ContinuationError, StopPath
 from hydrofold.solver.settings import (
     ContinuationSettings,
     CriticalPoint,
@@ -194,7 +199,9 @@ class _Progress:
 
 class _Outputs:
     """What a run writes while it goes: every accepted state's row, tracked points,
-    measures, fields and snapshots, and the critical points (into the ``.partial`` folder)."""
+    measures, fields and snapshots, and the critical points (into the ``.partial`` folder);
+    and the first state where the plate passes through itself (``self_contact``, with
+    ``stop_reason`` set if the scene stops there)."""
 
     def __init__(self, scene: Scene, partial: Path, solid: SwellingSolid, load_name: str,
                  direction: float, extra: dict, comm: MPI.Comm) -> None:
@@ -220,6 +227,11 @@ class _Outputs:
         self.sequence = list(settings.output.sequence)
         self.sequence_grids: list[tuple[float, object]] = []  # (load, grid) on rank 0
         self.fields = FieldWriter(solid, partial) if settings.output.fields else None
+        self.surface = BoundarySurface(solid.mesh)
+        #: run.json's self_contact: the first self-penetrating state (None: none yet)
+        self.self_contact: dict | None = None
+        #: why the run stops at this state (None: it goes on)
+        self.stop_reason: str | None = None
 
     def on_state(self, record: StepRecord, solid: SwellingSolid) -> None:
         settings = self.scene.settings
@@ -247,6 +259,26 @@ class _Outputs:
                     render_snapshot(self.partial / f"snapshot_{label}.png", grid,
                                     f"{self.scene.name}: {self.load_name} = {record.load:.5g}")
             self.write_tables()
+        if self.self_contact is None:
+            with TIMINGS.measure("self-contact"):
+                found = self.surface.self_contact(solid.u)
+            if found is not None:
+                self.record_self_contact(record, found)
+
+    def record_self_contact(self, record: StepRecord, found: SelfContact) -> None:
+        """The first self-penetrating state: for run.json, one line on the screen (rank 0),
+        and the stop if the scene asks for it."""
+        self.self_contact = {self.load_name: record.load, "step": record.step,
+                             "kind": record.kind, "crossing_pairs": found.crossing_pairs,
+                             "where_mm": [list(p) for p in found.where_mm]}
+        at = f"{self.load_name} = {record.load:.6g} (step {record.step})"
+        stop = self.scene.settings.output.stop_at_self_contact
+        if stop:
+            self.stop_reason = f"self-contact at {at}"
+        if self.comm.rank == 0:
+            print(f"warning: the plate passes through itself at {at}: {found.describe()}; "
+                  f"the model has no contact{'; the run stops here' if stop else ''}",
+                  flush=True)
 
     def on_critical(self, point: CriticalPoint, modes) -> None:
         self.critical.append(point)
@@ -337,6 +369,8 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         def on_state(record: StepRecord, solid: SwellingSolid) -> None:
             outputs.on_state(record, solid)
             bar.update(record)
+            if outputs.stop_reason is not None:
+                raise StopPath(outputs.stop_reason)
 
         try:
             if actuation is not None:
@@ -346,6 +380,8 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                                                    outputs.on_critical)
             if failure is None:
                 status.update(state="complete")
+                if outputs.stop_reason is not None:
+                    status.update(stopped=outputs.stop_reason)
             else:
                 status.update(state="failed", reason=failure.reason,
                               **{f"last_converged_{load_name}": failure.last_load})
@@ -396,7 +432,8 @@ def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings,
 
 def _follow_water(actuation: SequentialActuation, loading: WaterLoading, on_state
                   ) -> tuple[PathFailure | None, int]:
-    """The dry plate (t = 0), then the equilibrium at each of the loading's times."""
+    """The dry plate (t = 0), then the equilibrium at each of the loading's times (until
+    ``on_state`` raises :class:`StopPath`)."""
     solid, minimiser = actuation.solid, actuation.newton
     iterations = 0
 
@@ -405,16 +442,20 @@ def _follow_water(actuation: SequentialActuation, loading: WaterLoading, on_stat
         return StepRecord(step=step, load=t, dload=dt, iterations=its, energy=energy,
                           negative_eigenvalues=0, kind=kind)
 
-    on_state(state(0, 0.0, 0.0, 0, "start"), solid)
-    previous = 0.0
-    for step, t in enumerate(loading.times, start=1):
-        try:
-            record = actuation.advance_to(t)
-        except ContinuationError as err:
-            return dataclasses.replace(err.failure, last_load=previous, step=step), iterations
-        iterations += record.newton_iterations
-        on_state(state(step, t, t - previous, record.newton_iterations, "time"), solid)
-        previous = t
+    try:
+        on_state(state(0, 0.0, 0.0, 0, "start"), solid)
+        previous = 0.0
+        for step, t in enumerate(loading.times, start=1):
+            try:
+                record = actuation.advance_to(t)
+            except ContinuationError as err:
+                return (dataclasses.replace(err.failure, last_load=previous, step=step),
+                        iterations)
+            iterations += record.newton_iterations
+            on_state(state(step, t, t - previous, record.newton_iterations, "time"), solid)
+            previous = t
+    except StopPath:
+        pass  # the run's outputs know why
     return None, iterations
 
 
@@ -490,6 +531,7 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
         "size": info,
         "timings": TIMINGS.as_dict(),
         "work": TIMINGS.work_dict(),
+        "self_contact": outputs.self_contact if outputs is not None else None,
     }
     _write_json(partial / "run.json", run, comm)
     _write_json(partial / "status.json", status, comm)

@@ -220,6 +220,8 @@ class Output:
     sequence: list[float] = field(default_factory=list)
     fields: bool = True  # VTX time series of displacement, J and stress
     fields_every: int = positive(1)  # write every n-th path state
+    #: end the run (complete) at the first state where the plate passes through itself
+    stop_at_self_contact: bool = False
 
 
 @dataclass(frozen=True)

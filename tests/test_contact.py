@@ -156,3 +156,103 @@ def test_a_strip_rolled_past_a_full_turn_passes_through_itself():
     assert found is not None
     (xa, _, _), (xb, _, _) = found.where_mm
     assert abs(abs(xa - xb) - 2 * np.pi * 0.87 * CLOSING_RADIUS) < 1.0
+
+
+# -- a run that stops there ------------------------------------------------------------------
+RING_STRIP = """
+name = "ring-strip"
+outline = { kind = "rectangle", width = 10.0, height = 1.0 }
+points = { tip = [5.0, 0.0] }
+[mesh]
+size = 0.5
+structured = true
+[[layers]]
+name = "gel"
+material = "gel"
+thickness = 0.1
+[[layers]]
+name = "film"
+material = "film"
+thickness = 0.1
+"""
+
+RING_SCENE = """
+name = "ring-strip"
+geometry = "ring-strip.toml"
+[loading]
+mu_start = -0.01
+mu_end = -0.04
+step = 1e-3
+max_step = 2e-3
+[support]
+kind = "rigid"
+[output]
+track = ["tip"]
+fields = false
+stop_at_self_contact = true
+"""
+
+
+@pytest.mark.dolfinx
+@pytest.mark.mpi
+def test_a_run_stops_where_the_strip_closes_into_a_ring(shared_tmp, capsys):
+    """A rimless 10 mm strip bends into a ring as mu falls; where its ends pass through each
+    other (about mu = -0.0195 on this coarse grid, the tip moved 4 mm) the run stops,
+    complete, with the state kept and reported in status.json, run.json and on the
+    screen."""
+    import csv
+    import json
+
+    from mpi4py import MPI
+
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    folder = shared_tmp("ring")
+    if MPI.COMM_WORLD.rank == 0:
+        (folder / "ring-strip.toml").write_text(RING_STRIP)
+        (folder / "scene.toml").write_text(RING_SCENE)
+    MPI.COMM_WORLD.barrier()
+    out = folder / "out"
+    status = run_scene(load_scene(str(folder / "scene.toml")), out, progress=False)
+    with open(out / "path.csv", newline="") as f:
+        last = list(csv.DictReader(f))[-1]
+    found = json.loads((out / "run.json").read_text())["self_contact"]
+    assert status == json.loads((out / "status.json").read_text())
+    assert status["state"] == "complete"
+    at = f"mu = {float(last['mu']):.6g} (step {last['step']})"
+    assert status["stopped"] == f"self-contact at {at}"
+    assert found["mu"] == pytest.approx(float(last["mu"]), rel=1e-9) and found["mu"] > -0.04
+    assert found["step"] == int(last["step"]) and found["crossing_pairs"] > 0
+    (xa, _, _), (xb, _, _) = found["where_mm"]
+    assert abs(xa) > 4 and abs(xb) > 4 and xa * xb < 0  # the two ends
+    assert float(last["tip_ux_mm"]) < -3.0  # the tip has come round under the centre
+    if MPI.COMM_WORLD.rank == 0:
+        lines = [line for line in capsys.readouterr().out.splitlines() if "warning" in line]
+        assert len(lines) == 1
+        assert lines[0].startswith(f"warning: the plate passes through itself at {at}")
+
+
+@pytest.mark.dolfinx
+def test_a_water_path_stops_at_the_state_its_callback_stops():
+    """The water path's own loop (no Continuation) ends where on_state raises StopPath,
+    with no failure and the states before it kept (stand-ins for the plate, no mesh)."""
+    from types import SimpleNamespace
+
+    from hydrofold.run import _follow_water
+    from hydrofold.solver.continuation import StopPath
+
+    actuation = SimpleNamespace(
+        solid=SimpleNamespace(stress_scale=1.0),
+        newton=SimpleNamespace(assemble_energy=lambda: 0.0),
+        advance_to=lambda t: SimpleNamespace(newton_iterations=3))
+    seen = []
+
+    def on_state(record, solid):
+        seen.append(record.load)
+        if record.load == 20.0:
+            raise StopPath("self-contact at time_s = 20")
+
+    failure, iterations = _follow_water(actuation, SimpleNamespace(times=[10.0, 20.0, 30.0]),
+                                        on_state)
+    assert failure is None and iterations == 6 and seen == [0.0, 10.0, 20.0]

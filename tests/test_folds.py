@@ -162,6 +162,7 @@ def test_a_run_writes_the_fold_angles_of_its_designed_folds(shared_tmp):
     """A rimless strip bends from the start, its gel (bottom) shrinking: a mountain seen from
     the top, growing; folds.csv has a row per state and fold, folds.png is written."""
     import csv
+    import json
 
     from mpi4py import MPI
 
@@ -185,3 +186,5 @@ def test_a_run_writes_the_fold_angles_of_its_designed_folds(shared_tmp):
     assert angles[0] == pytest.approx(0.0, abs=1e-9)
     assert 0 > angles[1] > angles[2]
     assert (out / "folds.png").stat().st_size > 0
+    run = json.loads((out / "run.json").read_text())
+    assert run["self_contact"] is None  # bent a little: far from closing on itself

@@ -85,6 +85,8 @@ def test_good_scene_loads_with_defaults(tmp_path):
          "'pinned' is not one of rigid, mirror, midplanes, symmetry, clamp"),
         (SCENE.replace('geometry = "plate.toml"', 'geometry = "nowhere.toml"'), GEOMETRY,
          "no such file"),
+        (SCENE + "stop_at_self_contact = 'yes'\n", GEOMETRY,
+         "output.stop_at_self_contact: expected bool, got 'yes'"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):

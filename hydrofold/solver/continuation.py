@@ -63,6 +63,12 @@ class ContinuationError(RuntimeError):
         self.failure = failure
 
 
+class StopPath(Exception):
+    """Raised by an ``on_state`` callback to end the path at the state it was just given:
+    :meth:`Continuation.run` returns, the solid at that state, with the exception's message
+    as :attr:`PathResult.stopped` (and no failure)."""
+
+
 class _StepFailed(Exception):
     """Internal: the path cannot go on (becomes :attr:`PathResult.failure`)."""
 
@@ -76,7 +82,8 @@ class Continuation:
 
     ``load``: what is stepped (default: the solid's own ``load``, see the module docstring).
     ``on_state(record, solid)`` is called after every converged state that lies on the path
-    (also after a branch switch), ``on_critical(point, modes)`` for every critical point.
+    (also after a branch switch; it may raise :class:`StopPath` to end the path there),
+    ``on_critical(point, modes)`` for every critical point.
     ``length_scale`` (mm) sets the size of the branch-switching perturbation;
     ``switch_directions(modes)`` gives the pushes (default: the sum of the modes, ± it).
     :meth:`run` may be called again (e.g. after the load's target moved).
@@ -284,6 +291,8 @@ class Continuation:
         except _StepFailed as failed:
             last = self.records[-1].load if self.records else None
             self.result.failure = PathFailure(str(failed), last, failed.step)
+        except StopPath as stop:
+            self.result.stopped = str(stop)
         return self.result
 
     def _follow(self, start_converged: bool) -> None:

@@ -173,12 +173,14 @@ class PathFailure:
 @dataclass
 class PathResult:
     """What one path did: its accepted states, critical points and, if it stopped short,
-    why. ``iterations`` counts every Newton, chord and descent iteration, failed attempts
-    included."""
+    why: ``failure`` (it could not go on) or ``stopped`` (its ``on_state`` callback ended it,
+    :class:`~hydrofold.solver.continuation.StopPath`). ``iterations`` counts every Newton,
+    chord and descent iteration, failed attempts included."""
 
     records: list[StepRecord] = field(default_factory=list)
     critical_points: list[CriticalPoint] = field(default_factory=list)
     failure: PathFailure | None = None
+    stopped: str | None = None
     iterations: int = 0
     newton_iterations: int = 0  # of these, full Newton (an assembly and factorisation each)
     chord_iterations: int = 0  # and chord (a residual and triangular solves each)
@@ -186,4 +188,4 @@ class PathResult:
     @property
     def converged(self) -> bool:
         """True when the path reached its end."""
-        return self.failure is None
+        return self.failure is None and self.stopped is None
