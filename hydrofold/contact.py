@@ -34,11 +34,13 @@ within a cell (small against the thickness on the meshes used) is not seen, so a
 shallower than it may be missed, and a surface creased within one cell (neighbouring
 triangles crossing) is not detected.
 
-**Time** (measured 2026-12-18, serial, the 2-core machine's other core busy with another
-run): a 10 × 10 × 0.2 mm plate on a 0.08 mm grid, one cell per layer (47 628 vertices;
-32 252 on the boundary, 64 500 triangles), flat or rolled into a tube: 0.25–0.3 s per state
-for the test (:func:`crossing_pairs`: 0.15 s broad phase, 0.1 s edge tests) and 0.07 s to
-interpolate and gather the surface, 0.3–0.35 s in all.
+**Time** (``benchmarks/contact_cost.py``, 2026-12-18, the 2-core machine busy with another
+simulation, load 3–4): a 10 × 10 × 0.2 mm plate on a 0.08 mm grid, one cell per layer
+(47 628 vertices; 32 252 on the boundary, 64 500 triangles), flat, rolled into a tube or
+into an overlapping spiral: :meth:`BoundarySurface.self_contact` takes 0.21–0.33 s per state
+serially (:func:`crossing_pairs` about 0.2 s of it: the k-d tree and box filter 0.14 s, the
+edge tests 0.06 s) and 0.42–0.86 s on 2 ranks (the test runs on rank 0 while the other rank
+waits in the broadcast, still taking a core).
 
 **Parallel.** Each rank sends its owned boundary facets (global node numbers, reference and
 deformed corner positions) to rank 0, which runs the test and broadcasts the answer.
@@ -128,15 +130,18 @@ def triangles_cross(corners_a: np.ndarray, corners_b: np.ndarray) -> np.ndarray:
     :data:`TOLERANCE` times the cube of the pair's extent count as zero, so touching and
     coplanar triangles (of a flat face, or of a strip of a cylinder along its axis) do not
     cross."""
-    both = np.concatenate([corners_a, corners_b], axis=1)
-    extent = np.max(both.max(axis=1) - both.min(axis=1), axis=1)
+    low = np.minimum(_corner_min(corners_a), _corner_min(corners_b))
+    high = np.maximum(_corner_max(corners_a), _corner_max(corners_b))
+    extent = np.maximum(np.maximum(high[:, 0] - low[:, 0], high[:, 1] - low[:, 1]),
+                        high[:, 2] - low[:, 2])
     tolerance = TOLERANCE * extent**3
     a0, a1, a2 = (corners_a[:, k][:, None, :] for k in range(3))
     b0, b1, b2 = (corners_b[:, k][:, None, :] for k in range(3))
     side_of_a = _signs(orientation(a0, a1, a2, corners_b), tolerance[:, None])
     side_of_b = _signs(orientation(b0, b1, b2, corners_a), tolerance[:, None])
     # a triangle wholly on one side of the other's plane cannot cross it
-    straddle = ((np.abs(side_of_a.sum(axis=1)) < 3) & (np.abs(side_of_b.sum(axis=1)) < 3))
+    straddle = ((np.abs(side_of_a[:, 0] + side_of_a[:, 1] + side_of_a[:, 2]) < 3)
+                & (np.abs(side_of_b[:, 0] + side_of_b[:, 1] + side_of_b[:, 2]) < 3))
     crossing = np.zeros(len(corners_a), dtype=bool)
     k = np.flatnonzero(straddle)
     crossing[k] = (_edges_through(corners_a[k], corners_b[k], side_of_b[k], tolerance[k])
@@ -148,18 +153,29 @@ def candidate_pairs(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """Pairs (k, 2) of triangles (indices into ``triangles``, rows of ``points`` indices)
     that share no vertex and whose bounding boxes overlap: the broad phase."""
     corners = points[triangles]
-    centroids = corners.mean(axis=1)
-    reach = float(np.max(np.linalg.norm(corners - centroids[:, None, :], axis=2)))
+    centroids = (corners[:, 0] + corners[:, 1] + corners[:, 2]) / 3.0
+    reach = np.sqrt(max(float(np.max(np.sum((corners[:, k] - centroids) ** 2, axis=1)))
+                        for k in range(3)))
     pairs = cKDTree(centroids).query_pairs(2.0 * reach * (1 + 1e-9), output_type="ndarray")
     if len(pairs) == 0:
         return pairs.reshape(0, 2)
-    low, high = corners.min(axis=1).T.copy(), corners.max(axis=1).T.copy()  # (3, m)
+    low, high = _corner_min(corners).T.copy(), _corner_max(corners).T.copy()  # (3, m)
     i, j = pairs[:, 0], pairs[:, 1]
     boxes_overlap = np.ones(len(pairs), dtype=bool)
     for axis in range(3):  # one contiguous column at a time: 3x faster than (k, 3) arrays
         boxes_overlap &= (low[axis][i] <= high[axis][j]) & (low[axis][j] <= high[axis][i])
     pairs = pairs[boxes_overlap]
     return pairs[~_share_a_vertex(triangles, pairs)]
+
+
+def _corner_min(corners: np.ndarray) -> np.ndarray:
+    """The lower corner (n, 3) of each triangle's bounding box (corners (n, 3, 3))."""
+    return np.minimum(np.minimum(corners[:, 0], corners[:, 1]), corners[:, 2])
+
+
+def _corner_max(corners: np.ndarray) -> np.ndarray:
+    """The upper corner (n, 3) of each triangle's bounding box (corners (n, 3, 3))."""
+    return np.maximum(np.maximum(corners[:, 0], corners[:, 1]), corners[:, 2])
 
 
 def _share_a_vertex(triangles: np.ndarray, pairs: np.ndarray) -> np.ndarray:
