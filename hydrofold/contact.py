@@ -30,9 +30,10 @@ if their bounding boxes overlap and they share no vertex; the edge tests then ru
 pairs, vectorised.
 
 **Limits.** The surface is piecewise flat between the vertices: the Q2 displacement's bulge
-within a cell (small against the thickness on the meshes used) is not seen, so an overlap
-shallower than it may be missed, and a surface creased within one cell (neighbouring
-triangles crossing) is not detected.
+within a cell is not seen, so an overlap shallower than it may be missed, and a surface
+creased within one cell (neighbouring triangles crossing) is not detected. A quarter or half
+model (``[support] kind = "symmetry"``) is checked as meshed: an overlap with its mirror
+images is not seen.
 
 **Time** (``benchmarks/contact_cost.py``, 2026-12-18, the 2-core machine busy with another
 simulation, load 3–4): a 10 × 10 × 0.2 mm plate on a 0.08 mm grid, one cell per layer
