@@ -139,7 +139,8 @@ def _run(args: argparse.Namespace) -> int:
         if (out / "status.json").exists():
             print(f"hydrofold run: {run_summary(out)}")
         if status["state"] == "complete":
-            print(f"hydrofold run: {scene.name} complete; results in {out}")
+            stopped = f" (stopped: {status['stopped']})" if "stopped" in status else ""
+            print(f"hydrofold run: {scene.name} complete{stopped}; results in {out}")
         else:
             print(f"hydrofold run: {scene.name} failed: {status.get('reason')}; "
                   f"converged states and status.json in {out}", file=sys.stderr)

@@ -252,6 +252,9 @@ class Output:
     export: list[float] = field(default_factory=list)
     export_formats: list[str] = choices_list(EXPORT_FORMATS, EXPORT_FORMATS)
 
+    #: end the run (complete) at the first state where the plate passes through itself
+    stop_at_self_contact: bool = False
+
     def __post_init__(self) -> None:
         if self.export and not self.export_formats:
             raise ValueError(f"export_formats: empty, so the export loads {self.export} "

@@ -95,6 +95,8 @@ def test_good_scene_loads_with_defaults(tmp_path):
             'track = ["corner"]', "track = []"), GEOMETRY, "branch_point: not set"),
         (SCENE.replace("mu_end = -0.011", "mu_end = -0.011\nbranch = '-'\n"
                        "branch_point = 'tip'"), GEOMETRY, "branch_point: no point named 'tip'"),
+        (SCENE + "stop_at_self_contact = 'yes'\n", GEOMETRY,
+         "output.stop_at_self_contact: expected bool, got 'yes'"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):
