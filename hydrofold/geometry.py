@@ -513,6 +513,13 @@ class Rim:
     def is_beam(self) -> bool:
         return self.section is not None
 
+    def half_width(self) -> float:
+        """How far the rim reaches to each side of its curve (mm): a band's
+        ``width`` (cells within it of the curve), a beam's half section width."""
+        if self.section is None:
+            return self.width
+        return self.section.radius if self.section.kind == "circle" else self.section.width / 2
+
     def band_section(self, thickness: float) -> Section:
         """A band's cross-section: a rectangle of its width through the stack."""
         return Section(kind="rectangle", width=self.width, height=thickness)
@@ -687,6 +694,7 @@ class PlateGeometry:
                     raise ValueError(f"rims[{j}].path: a rim on a path is embedded in an "
                                      "unstructured mesh (mesh.structured and "
                                      "mesh.conform_regions must be false)")
+        self._check_path_gaps()
         self._check_folds()
         self._check_symmetry()
 
@@ -785,6 +793,24 @@ class PlateGeometry:
         if name == "holes":
             return np.min([sides[h.name](xy) for h in self.all_holes()], axis=0)
         return sides[name](np.atleast_2d(xy)[:, :2])
+
+    def _check_path_gaps(self) -> None:
+        """Two rims on paths (a hinge between a pair of beams) either overlap or leave a gap
+        of plate between them at least the mesh size there (``mesh.rim_size``): a narrower
+        gap is not resolved by the mesh, its stiffness would be the mesh's choice."""
+        fine = self.mesh.rim_size or self.mesh.size / 2
+        paths = [(j, np.asarray(rim.path, dtype=float), rim.half_width())
+                 for j, rim in enumerate(self.rims) if rim.path is not None]
+        for n, (i, a, wa) in enumerate(paths):
+            for j, b, wb in paths[n + 1:]:
+                centres = min(np.min(polyline_distance(a, b, closed=False)),
+                              np.min(polyline_distance(b, a, closed=False)))
+                gap = centres - wa - wb
+                if 0 < gap < fine * (1 - 1e-9):
+                    raise ValueError(
+                        f"rims[{i}].path and rims[{j}].path leave a gap of {gap:.3g} mm of "
+                        f"plate between them, narrower than the mesh there (mesh.rim_size = "
+                        f"{fine:.3g} mm): move them apart or refine mesh.rim_size")
 
     def _check_path(self, path: np.ndarray, where: str) -> None:
         """An open beam path lies inside the plate: not outside the outline, not crossing or

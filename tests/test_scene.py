@@ -77,6 +77,11 @@ def test_good_scene_loads_with_defaults(tmp_path):
          '[[hole_rows]]\nname = "row"\nstart = [0.0, -2.0]\nend = [0.0, 2.0]\ncount = 6\n'
          'radius = 0.4\n', "hole row 'row' leaves no material between its holes: centres "
          "0.8 mm apart, diameter 0.8 mm"),
+        (SCENE, GEOMETRY.replace("structured = true", "structured = false") +
+         '[[rims]]\npath = [[-2.0, 0.0], [2.0, 0.0]]\nwidth = 0.25\n'
+         '[[rims]]\npath = [[-2.0, 0.6], [2.0, 0.6]]\nwidth = 0.25\n',
+         "rims[1].path and rims[2].path leave a gap of 0.1 mm of plate between them, "
+         "narrower than the mesh there (mesh.rim_size = 1.25 mm)"),
         (SCENE.replace("mu_end = -0.011", "mu_end = -0.01"), GEOMETRY, "does not move"),
         (SCENE.replace('track = ["corner"]', 'track = ["tip"]'), GEOMETRY,
          "no point named ['tip']"),
