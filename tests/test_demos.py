@@ -97,7 +97,9 @@ MACHINE_FILES = ["path.csv", "folds.csv", "folds.png", "tracked.png", "folding.g
 for demo, tracked in [("corner_holes_4", "corner_pp"), ("corner_holes_2_adjacent", "corner_pp"),
                       ("corner_holes_1", "corner_pp"), ("corner_holes_2_opposite", "corner_pp"),
                       ("corner_holes_3", "corner_pp"), ("hole_row_straight", "corner_p"),
-                      ("hole_row_bent", "corner_p"), ("airplane", "wing_tip")]:
+                      ("hole_row_bent", "corner_p"), ("airplane", "wing_tip"),
+                      ("butterfly", "upper_tip"), ("propeller", "tip0_left"),
+                      ("flower_gel", "tip0")]:
     SMALLEST[demo] = SmallestRun(
         {"HYDROFOLD_DEMO_CI": "1", "HYDROFOLD_DEMO_MU_END": "-0.0103"}, MACHINE_FILES,
         {"path.csv": ["mu", "energy_mJ", f"{tracked}_uz_mm"], "folds.csv": ["angle_deg"]},
