@@ -72,7 +72,7 @@ def folded_diagonal(run: Finished) -> str:
 
 
 # -- corner holes (FIG. 3) ----------------------------------------------------------------
-@pytest.mark.parametrize("name", ["corner-holes-4-ci", "corner-holes-2-adjacent-ci"])
+@pytest.mark.parametrize("name", ["corner-holes-4-ci"])
 def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy(machine,
                                                                                   name):
     """Two diagonals "with equal probability": on a mesh with the pattern's mirror, the first
@@ -94,6 +94,22 @@ def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy
     big = abs(plus.final_angle(folded_diagonal(plus)))
     assert big > 10.0
     assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=0.05)
+
+
+def test_two_adjacent_corner_holes_keep_their_mirror_to_the_ci_end(machine):
+    """Holes at the two corners of one side: no critical point before mu = -0.0112 (the
+    pitchfork that breaks the mirror x = 0 comes at mu = -0.01925, benchmarks/RESULTS.md,
+    beyond a CI-size run); until then the state is exactly mirror-symmetric, corner for
+    corner, and both diagonals fold alike."""
+    run = machine("corner-holes-2-adjacent-ci")
+    assert_complete_and_stable(run)
+    assert run.critical == []
+    for a, b in (("corner_pp", "corner_mp"), ("corner_pm", "corner_mm")):
+        assert run.column(f"{a}_uz_mm")[-1] == pytest.approx(run.column(f"{b}_uz_mm")[-1],
+                                                             abs=1e-9)
+    assert run.final_angle("diagonal") == pytest.approx(run.final_angle("antidiagonal"),
+                                                        abs=1e-6)
+    assert run.final_angle("diagonal") < -2.0
 
 
 @pytest.mark.parametrize("name", ["corner-holes-1-ci", "corner-holes-2-opposite-ci",
