@@ -43,7 +43,7 @@ def machine(shared_tmp):
     done: dict = {}
 
     def run(name: str, **overrides) -> Finished:
-        key = (name, tuple(sorted(overrides.items())))
+        key = (name, repr(sorted(overrides.items())))  # values may be lists
         if key not in done:
             out = shared_tmp(name) / name
             scene = load_scene(name, list(overrides.items()))
