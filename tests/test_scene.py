@@ -148,3 +148,15 @@ def test_a_rim_without_cells_is_refused(tmp_path):
     scene = load_scene(str(write(tmp_path)))
     with pytest.raises(ValueError, match=r"rims\[0\] \(on outline, 0.5 mm wide\) gets no cell"):
         mesh_plate(scene.geometry, MPI.COMM_WORLD)
+
+
+def test_run_branch_option_needs_a_point_to_decide_the_side(tmp_path, capsys):
+    """`hydrofold run --branch +` sets [loading] branch; a scene that tracks no point and
+    names no branch_point is refused before anything runs."""
+    path = write(tmp_path, SCENE.replace('track = ["corner"]', "track = []"))
+    out = tmp_path / "results"
+    assert main(["run", str(path), "--branch", "+", "--out", str(out), "--quiet"]) == 2
+    assert "branch_point: not set (branch = '+' needs one" in capsys.readouterr().err
+    assert not out.exists()
+    scene = load_scene(str(write(tmp_path)), [("loading.branch", "-")])
+    assert scene.settings.loading.branch == "-"
