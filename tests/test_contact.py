@@ -7,6 +7,7 @@ import pytest
 
 from hydrofold.contact import crossing_pairs, quads_to_triangles, triangles_cross
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape
+from tests.strips import run_strip
 
 LAYERS = [Layer("gel", "gel", 0.1), Layer("film", "film", 0.1)]
 LENGTH, WIDTH, THICKNESS = 10.0, 1.0, 0.2  # mm
@@ -159,23 +160,6 @@ def test_a_strip_rolled_past_a_full_turn_passes_through_itself():
 
 
 # -- a run that stops there ------------------------------------------------------------------
-RING_STRIP = """
-name = "ring-strip"
-outline = { kind = "rectangle", width = 10.0, height = 1.0 }
-points = { tip = [5.0, 0.0] }
-[mesh]
-size = 0.5
-structured = true
-[[layers]]
-name = "gel"
-material = "gel"
-thickness = 0.1
-[[layers]]
-name = "film"
-material = "film"
-thickness = 0.1
-"""
-
 RING_SCENE = """
 name = "ring-strip"
 geometry = "ring-strip.toml"
@@ -205,16 +189,8 @@ def test_a_run_stops_where_the_strip_closes_into_a_ring(shared_tmp, capsys):
 
     from mpi4py import MPI
 
-    from hydrofold.run import run_scene
-    from hydrofold.scene import load_scene
-
-    folder = shared_tmp("ring")
-    if MPI.COMM_WORLD.rank == 0:
-        (folder / "ring-strip.toml").write_text(RING_STRIP)
-        (folder / "scene.toml").write_text(RING_SCENE)
-    MPI.COMM_WORLD.barrier()
-    out = folder / "out"
-    status = run_scene(load_scene(str(folder / "scene.toml")), out, progress=False)
+    status, out = run_strip(shared_tmp("ring"), "ring-strip", RING_SCENE,
+                            'points = { tip = [5.0, 0.0] }')
     with open(out / "path.csv", newline="") as f:
         last = list(csv.DictReader(f))[-1]
     found = json.loads((out / "run.json").read_text())["self_contact"]

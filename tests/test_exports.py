@@ -9,6 +9,7 @@ import pytest
 from hydrofold.config import ConfigError
 from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape
 from hydrofold.scene import Output, scene_file
+from tests.strips import run_strip
 
 LAYERS = [Layer("gel", "gel", 0.1), Layer("film", "film", 0.1)]
 THICKNESS = 0.2  # mm, the two layers
@@ -211,22 +212,6 @@ def test_the_frames_are_spread_by_load_with_every_jump_and_the_last_state():
 
 
 # -- a run -----------------------------------------------------------------------------------
-STRIP = """
-name = "exported-strip"
-outline = { kind = "rectangle", width = 10.0, height = 1.0 }
-[mesh]
-size = 0.5
-structured = true
-[[layers]]
-name = "gel"
-material = "gel"
-thickness = 0.1
-[[layers]]
-name = "film"
-material = "film"
-thickness = 0.1
-"""
-
 SCENE = """
 name = "exported-strip"
 geometry = "exported-strip.toml"
@@ -258,20 +243,10 @@ def test_a_run_writes_the_folding_animation_and_the_exported_shapes(shared_tmp):
     import json
 
     import meshio
-    from mpi4py import MPI
     from PIL import Image
 
-    from hydrofold.run import run_scene
-    from hydrofold.scene import load_scene
-
-    folder = shared_tmp("exports")
-    if MPI.COMM_WORLD.rank == 0:
-        (folder / "exported-strip.toml").write_text(STRIP)
-        (folder / "scene.toml").write_text(SCENE)
-    MPI.COMM_WORLD.barrier()
-    out = folder / "out"
-    assert run_scene(load_scene(str(folder / "scene.toml")), out, progress=False)[
-        "state"] == "complete"
+    status, out = run_strip(shared_tmp("exports"), "exported-strip", SCENE)
+    assert status["state"] == "complete"
     with open(out / "path.csv", newline="") as f:
         assert len(list(csv.DictReader(f))) == 5
     with Image.open(out / "folding.gif") as gif:

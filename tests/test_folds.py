@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from hydrofold.geometry import Fold, Layer, MeshSize, PlateGeometry, Shape, signed_side
+from tests.strips import run_strip
 
 LAYERS = [Layer("gel", "gel", 0.1), Layer("film", "film", 0.1)]
 
@@ -122,23 +123,10 @@ def test_a_flat_plate_has_a_zero_fold_angle_and_no_hinge():
     assert np.isnan(state.hinge_angle_deg) and np.isnan(state.hinge_offset_mm)
 
 
-STRIP = """
-name = "folded-strip"
-outline = { kind = "rectangle", width = 10.0, height = 1.0 }
-points = { tip = [5.0, 0.0] }
-folds = [{ name = "middle", line = [[0.0, -0.5], [0.0, 0.5]], sides = [[-3.0, 0.0], [3.0, 0.0]] }]
-[mesh]
-size = 0.5
-structured = true
-[[layers]]
-name = "gel"
-material = "gel"
-thickness = 0.1
-[[layers]]
-name = "film"
-material = "film"
-thickness = 0.1
-"""
+#: The strip's designed fold, across its middle.
+STRIP_FOLD = ('folds = [{ name = "middle", line = [[0.0, -0.5], [0.0, 0.5]], '
+              'sides = [[-3.0, 0.0], [3.0, 0.0]] }]')
+STRIP_POINTS = 'points = { tip = [5.0, 0.0] }'
 
 SCENE = """
 name = "folded-strip"
@@ -164,19 +152,9 @@ def test_a_run_writes_the_fold_angles_of_its_designed_folds(shared_tmp):
     import csv
     import json
 
-    from mpi4py import MPI
-
-    from hydrofold.run import run_scene
-    from hydrofold.scene import load_scene
-
-    folder = shared_tmp("folds")
-    if MPI.COMM_WORLD.rank == 0:
-        (folder / "folded-strip.toml").write_text(STRIP)
-        (folder / "scene.toml").write_text(SCENE)
-    MPI.COMM_WORLD.barrier()
-    out = folder / "out"
-    assert run_scene(load_scene(str(folder / "scene.toml")), out, progress=False)[
-        "state"] == "complete"
+    status, out = run_strip(shared_tmp("folds"), "folded-strip", SCENE,
+                            f"{STRIP_POINTS}\n{STRIP_FOLD}")
+    assert status["state"] == "complete"
     with open(out / "path.csv", newline="") as f:
         states = list(csv.DictReader(f))
     with open(out / "folds.csv", newline="") as f:
