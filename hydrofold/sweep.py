@@ -14,7 +14,6 @@ jumps, and tracked displacements at the ``--at`` loads. FE-free (the runs are su
 
 from __future__ import annotations
 
-import csv
 import itertools
 import json
 import subprocess
@@ -29,7 +28,7 @@ import numpy as np
 
 from hydrofold.config import ConfigError
 from hydrofold.io import atomic
-from hydrofold.io.tables import write_csv
+from hydrofold.io.tables import read_rows, write_csv
 from hydrofold.scene import load_scene
 
 
@@ -146,17 +145,12 @@ def _run_point(scene: str, point: SweepPoint, out: Path) -> str:
     return json.loads(status.read_text())["state"] if status.exists() else "failed"
 
 
-def _path_rows(folder: Path) -> list[dict[str, str]]:
-    with open(folder / "path.csv", newline="") as f:
-        return list(csv.DictReader(f))
-
-
 def point_summary(folder: Path, at: Sequence[float]) -> dict[str, Any]:
     """What sweep.csv says of one finished run."""
     status = json.loads((folder / "status.json").read_text())
     critical = json.loads((folder / "critical.json").read_text()) if (
         folder / "critical.json").exists() else []
-    rows = _path_rows(folder) if (folder / "path.csv").exists() else []
+    rows = read_rows(folder / "path.csv")
     load_name = next((k[:-2] for k in (critical[0] if critical else {}) if k.endswith("_c")),
                      None) or (list(rows[0])[2] if rows else "load")
     summary: dict[str, Any] = {

@@ -8,16 +8,10 @@ folds.csv, run.json, status.json); NumPy only.
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
-
-def _rows(path: Path) -> list[dict[str, str]]:
-    if not path.exists():
-        return []
-    with open(path, newline="", encoding="utf-8") as f:
-        return list(csv.DictReader(f))
+from hydrofold.io.tables import read_rows
 
 
 def _critical_text(points: list[dict], load_name: str) -> str:
@@ -32,7 +26,7 @@ def _critical_text(points: list[dict], load_name: str) -> str:
 def final_fold_angles(out: str | Path) -> dict[str, float]:
     """Each designed fold's dihedral angle (°) at the last state of ``out``/folds.csv
     (empty without folds)."""
-    rows = _rows(Path(out) / "folds.csv")
+    rows = read_rows(Path(out) / "folds.csv")
     if not rows:
         return {}
     last = rows[-1]["step"], rows[-1]["kind"]
@@ -45,8 +39,8 @@ def run_summary(out: str | Path) -> str:
     diagonal -71.3°, antidiagonal +2.0°; 612 s``."""
     out = Path(out)
     status = json.loads((out / "status.json").read_text(encoding="utf-8"))
-    path = _rows(out / "path.csv")
-    load_name = next((k for k in ("mu", "stretch", "time_s") if path and k in path[0]), "load")
+    path = read_rows(out / "path.csv")
+    load_name = list(path[0])[2] if path else "load"  # step, kind, the load, ...
     parts = [f"{status.get('scene', out.name)} {status['state']}"]
     if path:
         loads = [float(r[load_name]) for r in path]

@@ -26,6 +26,15 @@ class _Comm(Protocol):
     rank: int
 
 
+def read_rows(path: str | Path) -> list[dict[str, str]]:
+    """The rows of a CSV file with a header, as dicts of strings ([] if there is no file)."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
 def csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]],
              float_format: str = ".8g") -> str:
     """The CSV text of ``header`` and ``rows``: floats (Python or NumPy) formatted with
