@@ -1,6 +1,8 @@
 """Layered plates as data: shapes in the plane, holes, rims, regions, layers, mesh sizes.
 
-Pure NumPy (no gmsh, no dolfinx), so scene and geometry files are checked on any Python;
+NumPy and shapely (no gmsh, no dolfinx), so scene and geometry files are checked on any
+Python; containment, overlaps and distances go through shapely. Outlines, holes, region
+shapes and beam paths may come from drawings (:mod:`hydrofold.drawing`).
 :mod:`hydrofold.mesh` turns a :class:`PlateGeometry` into a dolfinx mesh. Lengths in mm.
 
 A plate is a 2D outline with holes, extruded into a stack of layers (bottom first).
@@ -40,8 +42,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+import shapely
 
 from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
+from hydrofold.drawing import resolve_drawings
 from hydrofold.symmetry import image_misfit, mirror_group
 
 RIM_TAG = 100
@@ -161,6 +165,10 @@ class Shape:
             corners = self.polyline()
             if len(corners) < 3:
                 raise ValueError(f"{label}: needs at least 3 points, got {len(corners)}")
+            polygon = shapely.Polygon(corners)
+            if not shapely.is_valid(polygon):
+                raise ValueError(f"{label}: its sides cross or touch each other "
+                                 f"({shapely.is_valid_reason(polygon)})")
             if abs(signed_area(corners)) <= 0:
                 raise ValueError(f"{label}: points enclose no area")
 
@@ -293,15 +301,19 @@ def _point_list(points: np.ndarray) -> list[tuple[float, float]]:
 
 def signed_area(p: np.ndarray) -> float:
     """Signed area (mm²) of the polygon with corners ``p`` (k × 2), positive counter-clockwise."""
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    ring = shapely.LinearRing(p)
+    return shapely.area(shapely.Polygon(ring)) * (1.0 if shapely.is_ccw(ring) else -1.0)
+
+
+def shapely_curve(poly: np.ndarray, closed: bool = True) -> shapely.Geometry:
+    """A polyline (k, 2, mm) as a shapely ring (closed, k >= 3) or line string."""
+    return shapely.LinearRing(poly) if closed and len(poly) > 2 else shapely.LineString(poly)
 
 
 def polyline_distance(poly: np.ndarray, xy: np.ndarray, closed: bool = True) -> np.ndarray:
     """Distance of points (n, 2) to a closed (or open) polyline (k, 2), mm."""
-    a = poly if closed else poly[:-1]
-    b = np.roll(poly, -1, axis=0) if closed else poly[1:]
-    return np.min(np.linalg.norm(_gaps_to_segments(a, b, xy), axis=2), axis=1)
+    points = shapely.points(np.atleast_2d(xy)[:, :2])
+    return shapely.distance(shapely_curve(poly, closed), points)
 
 
 def _gaps_to_segments(a: np.ndarray, b: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -310,30 +322,6 @@ def _gaps_to_segments(a: np.ndarray, b: np.ndarray, xy: np.ndarray) -> np.ndarra
     ap = xy[:, None, :] - a[None, :, :]  # (n, m, 2)
     t = np.clip(np.einsum("nmk,mk->nm", ap, ab) / np.einsum("mk,mk->m", ab, ab), 0.0, 1.0)
     return xy[:, None, :] - (a[None] + t[..., None] * ab[None])
-
-
-def _crosses(path: np.ndarray, ring: np.ndarray, tol: float) -> bool:
-    """Whether a segment of the open polyline ``path`` crosses a side of the closed
-    polyline ``ring`` strictly inside both (by more than ``tol``; a negative ``tol`` counts
-    touching too)."""
-    p, q = path[:-1], path[1:]
-    a, b = ring, np.roll(ring, -1, axis=0)
-
-    def cross(u, v):
-        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-    d = q - p
-    e = b - a
-    denom = cross(d[:, None], e[None])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = cross(a[None] - p[:, None], e[None]) / denom
-        s = cross(a[None] - p[:, None], d[:, None]) / denom
-    length = np.linalg.norm(d, axis=1)[:, None]
-    margin_t = tol / np.where(length > 0, length, 1.0)
-    margin_s = tol / np.maximum(np.linalg.norm(e, axis=1), 1e-300)[None]
-    hit = ((denom != 0) & (t > margin_t) & (t < 1 - margin_t)
-           & (s > margin_s) & (s < 1 - margin_s))
-    return bool(np.any(hit))
 
 
 @dataclass(frozen=True)
@@ -803,8 +791,8 @@ class PlateGeometry:
                  for j, rim in enumerate(self.rims) if rim.path is not None]
         for n, (i, a, wa) in enumerate(paths):
             for j, b, wb in paths[n + 1:]:
-                centres = min(np.min(polyline_distance(a, b, closed=False)),
-                              np.min(polyline_distance(b, a, closed=False)))
+                centres = shapely.distance(shapely_curve(a, closed=False),
+                                           shapely_curve(b, closed=False))
                 gap = centres - wa - wb
                 if 0 < gap < fine * (1 - 1e-9):
                     raise ValueError(
@@ -815,16 +803,14 @@ class PlateGeometry:
     def _check_path(self, path: np.ndarray, where: str) -> None:
         """An open beam path lies inside the plate: not outside the outline, not crossing or
         touching a hole (it may end on the outline)."""
-        outline = self.outline.polyline()
         tol = 1e-9 * np.sqrt(self.outline.area())
-        inside = points_inside(outline, path) | (self.outline.distance(path) < tol)
-        if not np.all(inside) or _crosses(path, outline, tol):
+        line = shapely_curve(path, closed=False)
+        if not shapely.covers(shapely.buffer(shapely.Polygon(self.outline.polyline()), tol),
+                              line):
             raise ValueError(f"{where}: the path leaves the plate (every point and segment "
                              "must lie inside the outline)")
         for hole in self.all_holes():
-            ring = hole.polyline()
-            if (np.any(points_inside(ring, path)) or _crosses(path, ring, -tol)
-                    or np.min(polyline_distance(path, ring, closed=False)) < tol):
+            if shapely.distance(line, shapely.Polygon(hole.polyline())) < tol:
                 raise ValueError(f"{where}: the path crosses or touches hole {hole.name!r}")
 
     @property
@@ -877,34 +863,24 @@ def path_facet_tag(rim: int) -> int:
 
 
 def points_inside(poly: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Even-odd point-in-polygon test of points (n, 2) against a closed polyline (k, 2), mm;
-    a boolean per point."""
-    x, y = xy[:, 0][:, None], xy[:, 1][:, None]
-    x0, y0 = poly[:, 0][None], poly[:, 1][None]
-    x1, y1 = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
-    crosses = (y0 > y) != (y1 > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_cross = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-    return np.count_nonzero(crosses & (x < x_cross), axis=1) % 2 == 1
+    """Whether points (n, 2) lie strictly inside the polygon with corners ``poly`` (k, 2),
+    mm; a boolean per point."""
+    return shapely.contains_xy(shapely.Polygon(poly), xy[:, 0], xy[:, 1])
 
 
 def check_holes(geometry: PlateGeometry) -> None:
     """Each hole lies strictly inside the outline, and holes neither overlap nor touch."""
-    outline = geometry.outline.polyline()
+    plate = shapely.Polygon(geometry.outline.polyline())
     holes = geometry.all_holes()
+    shapes = [shapely.Polygon(hole.polyline()) for hole in holes]
     tol = 1e-6 * np.sqrt(geometry.outline.area())
-    for hole in holes:
-        ring = hole.polyline()
-        if (not np.all(points_inside(outline, ring))
-                or np.min(geometry.outline.distance(ring)) < tol):
+    for hole, shape in zip(holes, shapes):
+        if not shapely.contains(plate, shape) or shapely.distance(plate.exterior, shape) < tol:
             raise ValueError(f"hole {hole.name!r} is not inside the outline (it cuts or "
                              "touches it)")
-    for i, a in enumerate(holes):
-        ring_a = a.polyline()
-        for b in holes[i + 1:]:
-            ring_b = b.polyline()
-            if (np.any(points_inside(ring_a, ring_b)) or np.any(points_inside(ring_b, ring_a))
-                    or np.min(b.distance(ring_a)) < tol):
+    for i, (a, shape_a) in enumerate(zip(holes, shapes)):
+        for b, shape_b in zip(holes[i + 1:], shapes[i + 1:]):
+            if shapely.distance(shape_a, shape_b) < tol:
                 raise ValueError(f"holes {a.name!r} and {b.name!r} overlap or touch")
 
 
@@ -935,6 +911,12 @@ def side_distances(geometry: PlateGeometry) -> dict[str, Callable[[np.ndarray], 
 GEOMETRIES = Path(__file__).resolve().parent.parent / "geometries"
 
 
+def geometry_table(path: Path) -> dict:
+    """A geometry file's table, its drawing references (:mod:`hydrofold.drawing`) replaced
+    by the points they stand for."""
+    return resolve_drawings(load_toml(path), path)
+
+
 def load_geometry(name_or_path: str | Path, size: float | None = None) -> PlateGeometry:
     """Read a geometry file (keys: the fields of :class:`PlateGeometry`): a path, or a name
     such as ``"s-strip"`` (no ``.toml``, no folder), looked up in the source tree's
@@ -948,7 +930,7 @@ def load_geometry(name_or_path: str | Path, size: float | None = None) -> PlateG
             available = ", ".join(sorted(p.stem for p in GEOMETRIES.glob("*.toml")))
             raise ConfigError(f"no geometry named {str(name_or_path)!r} in {GEOMETRIES}; "
                               f"available: {available}")
-    geometry = from_table(PlateGeometry, load_toml(path), str(path))
+    geometry = from_table(PlateGeometry, geometry_table(path), str(path))
     if size is None:
         return geometry
     if not size > 0:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import dolfinx
 import numpy as np
+import shapely
 from mpi4py import MPI
 
 from hydrofold import compat
@@ -31,6 +32,7 @@ from hydrofold.geometry import (
     path_facet_tag,
     points_inside,
     polyline_distance,
+    shapely_curve,
     side_distances,
     signed_area,
 )
@@ -230,11 +232,11 @@ def _refine_near_curves(geometry: PlateGeometry, gmsh, surfaces, paths: list[int
         gmsh.model.mesh.field.setAsBackgroundMesh(thr)
     if geometry.regions and not geometry.mesh.conform_regions:
         # Region boundaries that are not mesh lines: a distance to their polylines.
-        rings = [region.shape.polyline(512) for region in geometry.regions]
+        boundaries = shapely.MultiLineString([shapely_curve(region.shape.polyline(512))
+                                              for region in geometry.regions])
         gmsh.model.mesh.setSizeCallback(
             lambda dim, tag, x, y, z, lc: min(lc, _threshold(
-                min(float(polyline_distance(ring, np.array([[x, y]]))[0]) for ring in rings),
-                fine, size, band)))
+                shapely.distance(boundaries, shapely.Point(x, y)), fine, size, band)))
     elif not curves:
         return
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)

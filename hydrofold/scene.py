@@ -25,7 +25,7 @@ from hydrofold.config import (
     load_toml,
     positive,
 )
-from hydrofold.geometry import PlateGeometry, check_holes
+from hydrofold.geometry import PlateGeometry, check_holes, geometry_table
 from hydrofold.materials import (
     DEFAULT_MATERIALS,
     EigenstrainParameters,
@@ -396,7 +396,7 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
     settings = scene_file(apply(load_toml(path), scene_overrides, str(path)), str(path))
     geometry_path = (path.parent / settings.geometry).resolve()
     geometry = from_table(PlateGeometry,
-                          apply(load_toml(geometry_path), geometry_overrides,
+                          apply(geometry_table(geometry_path), geometry_overrides,
                                 str(geometry_path)), str(geometry_path))
     if overrides:
         raw += repr(list(overrides)).encode()
