@@ -29,13 +29,18 @@ OPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O3", "-g0"]}
 #: JIT options of :class:`EnergyMinimiser`'s ``extra_energy`` forms.
 UNOPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O1", "-g0"]}
 
-#: Newton with the critical-point line search (a secant on the directional derivative of Π,
-#: i.e. a line search on the energy; backtracking on |R| stalls next to bifurcations: measured
-#: on the Euler strip, where it never converged off the unstable branch), direct solves by
-#: MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the residual norm.
+#: Newton, direct solves by MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the
+#: residual norm. Line search: full Newton steps first (``basic``); a solve that fails so
+#: starts again from the same state with the critical-point line search (``cp``, a secant on
+#: the directional derivative of Π, i.e. a line search on the energy; backtracking on |R|
+#: stalls next to bifurcations: measured on the Euler strip, where it never converged off
+#: the unstable branch). From the continuation's predictions full steps converge in fewer
+#: iterations, each with one residual assembly less: corner-holes-1-ci took 114 s against
+#: 155 s with cp alone, hole-row-straight-ci 78 s against 104 s, the same states (energies
+#: to 10 digits; 2026-12-18). A line search given in the options is used alone.
 DEFAULT_OPTIONS: dict[str, object] = {
     "snes_type": "newtonls",
-    "snes_linesearch_type": "cp",
+    "snes_linesearch_type": "basic",
     "snes_rtol": 1e-10,
     "snes_atol": 1e-12,
     "snes_stol": 0.0,
@@ -59,6 +64,8 @@ DEFAULT_OPTIONS: dict[str, object] = {
 #: residual rising for four of them) keeps going under this rule (2026-12-17).
 STAGNATION_WINDOW = 6
 STAGNATION_DECREASE = 0.9
+#: The line search of the second attempt of a solve that failed with full Newton steps.
+FALLBACK_LINESEARCH = "cp"
 
 
 @dataclass
@@ -147,6 +154,10 @@ class EnergyMinimiser:
         self.x = u.x.petsc_vec.copy()
 
         self.prefix = prefix
+        #: The line search of a second attempt after a failed solve (None: no second attempt,
+        #: when the options choose the line search).
+        self.fallback_linesearch = (None if "snes_linesearch_type" in (options or {})
+                                    else FALLBACK_LINESEARCH)
         set_options(prefix, {**DEFAULT_OPTIONS, **(options or {})})
         comm = V.mesh.comm
         self.snes = PETSc.SNES().create(comm)
@@ -240,7 +251,43 @@ class EnergyMinimiser:
     # -- public ----------------------------------------------------------------------------
     def solve(self, max_iterations: int | None = None, rtol: float | None = None) -> SolveResult:
         """Run Newton from the current ``u``; ``u`` holds the last iterate afterwards.
-        ``max_iterations`` and ``rtol`` override snes_max_it and snes_rtol for this solve."""
+        ``max_iterations`` and ``rtol`` override snes_max_it and snes_rtol for this solve. A
+        solve that fails with full Newton steps runs again from the same start with the
+        :data:`FALLBACK_LINESEARCH`; the result counts the iterations of both."""
+        start = self.u.x.petsc_vec.copy()
+        first = self._solve_once(max_iterations, rtol)
+        if first.converged or self.fallback_linesearch is None:
+            start.destroy()
+            return first
+        self.set_u(start)
+        start.destroy()
+        first_type = self._linesearch()
+        self._set_linesearch(self.fallback_linesearch)
+        try:
+            second = self._solve_once(max_iterations, rtol)
+        finally:
+            self._set_linesearch(first_type)
+        return SolveResult(
+            converged=second.converged,
+            reason=f"{first_type} {first.reason}, then {self.fallback_linesearch} "
+                   f"{second.reason}",
+            iterations=first.iterations + second.iterations,
+            residual_norms=first.residual_norms + second.residual_norms,
+        )
+
+    def _linesearch(self) -> str:
+        return PETSc.Options(self.prefix).getString("snes_linesearch_type", "")
+
+    def _set_linesearch(self, kind: str) -> None:
+        """Switch the line search through the options (petsc4py has no line search object):
+        SNES reads its options again, so its tolerances (atol set by the continuation) are
+        put back."""
+        tolerances = self.snes.getTolerances()
+        PETSc.Options(self.prefix)["snes_linesearch_type"] = kind
+        self.snes.setFromOptions()
+        self.snes.setTolerances(*tolerances)
+
+    def _solve_once(self, max_iterations: int | None, rtol: float | None) -> SolveResult:
         self.u.x.petsc_vec.copy(self.x)
         self.snes.setConvergenceHistory(reset=True)
         defaults = self.snes.getTolerances()  # rtol, atol, stol, max_it
@@ -301,13 +348,14 @@ class EnergyMinimiser:
         return SolveResult(converged, f"chord {reason}", len(norms) - 1, norms)
 
     def describe(self) -> dict[str, str]:
-        """The solver PETSc actually set up (to catch options that did not apply); petsc4py
-        cannot query the line search, so that one is the requested option."""
+        """The solver PETSc actually set up (to catch options that did not apply): the line
+        search as SNES has it, then the fallback of a failed solve."""
         pc = self.snes.getKSP().getPC()
         return {
             "prefix": self.prefix,
             "snes": self.snes.getType(),
-            "linesearch": PETSc.Options(self.prefix).getString("snes_linesearch_type", ""),
+            "linesearch": ", then ".join(filter(None, [self._linesearch(),
+                                                      self.fallback_linesearch])),
             "ksp": self.snes.getKSP().getType(),
             "pc": pc.getType(),
             "factor_solver": pc.getFactorSolverType() or "",
