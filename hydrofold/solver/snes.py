@@ -29,18 +29,13 @@ OPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O3", "-g0"]}
 #: JIT options of :class:`EnergyMinimiser`'s ``extra_energy`` forms.
 UNOPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O1", "-g0"]}
 
-#: Newton, direct solves by MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the
-#: residual norm. Line search: full Newton steps first (``basic``); a solve that fails so
-#: starts again from the same state with the critical-point line search (``cp``, a secant on
-#: the directional derivative of Π, i.e. a line search on the energy; backtracking on |R|
-#: stalls next to bifurcations: measured on the Euler strip, where it never converged off
-#: the unstable branch). From the continuation's predictions full steps converge in fewer
-#: iterations, each with one residual assembly less: corner-holes-1-ci took 114 s against
-#: 155 s with cp alone, hole-row-straight-ci 78 s against 104 s, the same states (energies
-#: to 10 digits; 2026-12-18). A line search given in the options is used alone.
+#: Newton with the critical-point line search (a secant on the directional derivative of Π,
+#: i.e. a line search on the energy; backtracking on |R| stalls next to bifurcations: measured
+#: on the Euler strip, where it never converged off the unstable branch), direct solves by
+#: MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the residual norm.
 DEFAULT_OPTIONS: dict[str, object] = {
     "snes_type": "newtonls",
-    "snes_linesearch_type": "basic",
+    "snes_linesearch_type": "cp",
     "snes_rtol": 1e-10,
     "snes_atol": 1e-12,
     "snes_stol": 0.0,
@@ -64,8 +59,16 @@ DEFAULT_OPTIONS: dict[str, object] = {
 #: residual rising for four of them) keeps going under this rule (2026-12-17).
 STAGNATION_WINDOW = 6
 STAGNATION_DECREASE = 0.9
-#: The line search of the second attempt of a solve that failed with full Newton steps.
-FALLBACK_LINESEARCH = "cp"
+#: ``EnergyMinimiser.solve(full_steps_first=True)``: Newton without a line search
+#: (``basic``), and if that fails, again from the same start with the options' line search.
+#: From a continuation's prediction full steps converge in fewer iterations, each with one
+#: residual assembly less than ``cp``'s: corner-holes-1-ci took 114 s against 155 s with cp
+#: alone, hole-row-straight-ci 78 s against 104 s, with the same states (energies to 10
+#: digits; 2026-12-18). But full steps also converge to the unstable states next to the
+#: prediction, where the energy line search moves off them (the imperfect square: past mu_c
+#: on the unstable side instead of rising with its imperfection): so only for solves whose
+#: stability is checked (the continuation's path steps with ``check_stability``).
+FULL_STEPS = "basic"
 
 
 @dataclass
@@ -154,10 +157,9 @@ class EnergyMinimiser:
         self.x = u.x.petsc_vec.copy()
 
         self.prefix = prefix
-        #: The line search of a second attempt after a failed solve (None: no second attempt,
-        #: when the options choose the line search).
-        self.fallback_linesearch = (None if "snes_linesearch_type" in (options or {})
-                                    else FALLBACK_LINESEARCH)
+        #: Whether the options leave the line search to hydrofold (then ``solve`` may try
+        #: full Newton steps first).
+        self.own_linesearch = "snes_linesearch_type" not in (options or {})
         set_options(prefix, {**DEFAULT_OPTIONS, **(options or {})})
         comm = V.mesh.comm
         self.snes = PETSc.SNES().create(comm)
@@ -249,28 +251,31 @@ class EnergyMinimiser:
         return pairs
 
     # -- public ----------------------------------------------------------------------------
-    def solve(self, max_iterations: int | None = None, rtol: float | None = None) -> SolveResult:
+    def solve(self, max_iterations: int | None = None, rtol: float | None = None,
+              full_steps_first: bool = False) -> SolveResult:
         """Run Newton from the current ``u``; ``u`` holds the last iterate afterwards.
-        ``max_iterations`` and ``rtol`` override snes_max_it and snes_rtol for this solve. A
-        solve that fails with full Newton steps runs again from the same start with the
-        :data:`FALLBACK_LINESEARCH`; the result counts the iterations of both."""
+        ``max_iterations`` and ``rtol`` override snes_max_it and snes_rtol for this solve.
+        ``full_steps_first``: try Newton without a line search first (:data:`FULL_STEPS`;
+        only where the state's stability is checked afterwards), and if it fails run again
+        from the same start with the options' line search; the result counts both."""
+        if not (full_steps_first and self.own_linesearch):
+            return self._solve_once(max_iterations, rtol)
         start = self.u.x.petsc_vec.copy()
-        first = self._solve_once(max_iterations, rtol)
-        if first.converged or self.fallback_linesearch is None:
+        line_search = self._linesearch()
+        self._set_linesearch(FULL_STEPS)
+        try:
+            first = self._solve_once(max_iterations, rtol)
+        finally:
+            self._set_linesearch(line_search)
+        if first.converged:
             start.destroy()
             return first
         self.set_u(start)
         start.destroy()
-        first_type = self._linesearch()
-        self._set_linesearch(self.fallback_linesearch)
-        try:
-            second = self._solve_once(max_iterations, rtol)
-        finally:
-            self._set_linesearch(first_type)
+        second = self._solve_once(max_iterations, rtol)
         return SolveResult(
             converged=second.converged,
-            reason=f"{first_type} {first.reason}, then {self.fallback_linesearch} "
-                   f"{second.reason}",
+            reason=f"{FULL_STEPS} {first.reason}, then {line_search} {second.reason}",
             iterations=first.iterations + second.iterations,
             residual_norms=first.residual_norms + second.residual_norms,
         )
@@ -348,14 +353,15 @@ class EnergyMinimiser:
         return SolveResult(converged, f"chord {reason}", len(norms) - 1, norms)
 
     def describe(self) -> dict[str, str]:
-        """The solver PETSc actually set up (to catch options that did not apply): the line
-        search as SNES has it, then the fallback of a failed solve."""
+        """The solver PETSc actually set up (to catch options that did not apply); petsc4py
+        cannot query the line search, so that one is the requested option."""
         pc = self.snes.getKSP().getPC()
         return {
             "prefix": self.prefix,
             "snes": self.snes.getType(),
-            "linesearch": ", then ".join(filter(None, [self._linesearch(),
-                                                      self.fallback_linesearch])),
+            "linesearch": self._linesearch(),
+            # where the stability is checked (the continuation's path steps)
+            "full_steps_first": FULL_STEPS if self.own_linesearch else "",
             "ksp": self.snes.getKSP().getType(),
             "pc": pc.getType(),
             "factor_solver": pc.getFactorSolverType() or "",
