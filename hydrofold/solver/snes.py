@@ -63,11 +63,12 @@ STAGNATION_DECREASE = 0.9
 #: (``basic``), and if that fails, again from the same start with the options' line search.
 #: From a continuation's prediction full steps converge in fewer iterations, each with one
 #: residual assembly less than ``cp``'s: corner-holes-1-ci took 114 s against 155 s with cp
-#: alone, hole-row-straight-ci 78 s against 104 s, with the same states (energies to 10
-#: digits; 2026-12-18). But full steps also converge to the unstable states next to the
-#: prediction, where the energy line search moves off them (the imperfect square: past mu_c
-#: on the unstable side instead of rising with its imperfection): so only for solves whose
-#: stability is checked (the continuation's path steps with ``check_stability``).
+#: alone (idle machine, 2026-12-18), with the same states (energies to 10 digits, mu_c
+#: within the bisection tolerance). But full steps also converge to a state next to the
+#: prediction that the energy line search moves off: the imperfect square (no stability
+#: check) went on past mu_c with its corner going down, 3.7e-6 mJ above the state cp finds
+#: there, where its corner rises with the imperfection. So only for solves whose stability
+#: is checked afterwards (the continuation's path steps with ``check_stability``).
 FULL_STEPS = "basic"
 
 
