@@ -47,6 +47,10 @@ def load_toml(path: str | Path) -> dict[str, Any]:
         raise ConfigError(f"{path}: no such file") from None
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"{path}: not valid TOML: {err}") from None
+    except UnicodeDecodeError as err:
+        bad = err.object[err.start:err.start + 1]
+        raise ConfigError(f"{path}: not UTF-8 text (byte {err.start}: {bad!r}); TOML files "
+                          "are UTF-8") from None
 
 
 def _type_name(tp: Any) -> str:

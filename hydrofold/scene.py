@@ -34,6 +34,7 @@ from hydrofold.materials import (
 )
 from hydrofold.overrides import apply, split_overrides
 from hydrofold.solver.settings import BlendControl, ContinuationSettings, StepControl
+from hydrofold.swelling import free_swelling_stretch
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 
@@ -432,6 +433,14 @@ def _check_loading(loading: Loading, used: dict, geometry: PlateGeometry, path: 
     swelling = [n for n, m in used.items() if isinstance(m, EigenstrainParameters)]
     if isinstance(loading, GelLoading) and not gels:
         raise ConfigError(f"{path}: no layer or rim is made of a gel, so mu drives nothing")
+    if isinstance(loading, GelLoading):
+        for name in gels:
+            for key in ("mu_start", "mu_end"):
+                try:
+                    free_swelling_stretch(getattr(loading, key), used[name].Nv, used[name].chi)
+                except ValueError as err:  # beyond the gel's last free-swelling state
+                    raise ConfigError(f"{path}: [loading].{key}: the gel {name!r} has no "
+                                      f"equilibrium there ({err})") from None
     if not isinstance(loading, GelLoading) and gels:
         raise ConfigError(f"{path}: [loading] kind = eigenstretch/water drives eigenstrain "
                           f"materials; gels {gels} need kind = \"mu\"")

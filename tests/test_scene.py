@@ -102,6 +102,15 @@ def test_good_scene_loads_with_defaults(tmp_path):
                        "branch_point = 'tip'"), GEOMETRY, "branch_point: no point named 'tip'"),
         (SCENE + "stop_at_self_contact = 'yes'\n", GEOMETRY,
          "output.stop_at_self_contact: expected bool, got 'yes'"),
+        # Above the gel's last free-swelling state (mu = 1.66e-4 for Nv = 0.001, chi = 0.1)
+        # there is no equilibrium: refused before the run, not run until killed.
+        (SCENE.replace("mu_end = -0.011", "mu_end = 1e300"), GEOMETRY,
+         "[loading].mu_end: the gel 'gel' has no equilibrium there (free swelling: no "
+         "stable equilibrium for mu = [1e+300]"),
+        (SCENE.replace("mu_start = -0.01", "mu_start = 0.001"), GEOMETRY,
+         "[loading].mu_start: the gel 'gel' has no equilibrium there"),
+        (SCENE.replace("mu_end = -0.011", "mu_end = nan"), GEOMETRY,
+         "[loading].mu_end: the gel 'gel' has no equilibrium there (mu must be finite"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):
@@ -115,6 +124,16 @@ def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message
     assert stderr.startswith("hydrofold run: error:") and message in stderr
     assert stderr.count("\n") == 1  # one line, no traceback
     assert not out.exists() and not (tmp_path / "results.partial").exists()
+
+
+def test_a_file_that_is_not_utf8_is_named(tmp_path, capsys):
+    path = write(tmp_path)
+    path.write_bytes(path.read_bytes().replace(b'name = "plate"', b'name = "pl\xe4te"'))
+    with pytest.raises(ConfigError, match=rf"{path}: not UTF-8 text \(byte 11: b'\\xe4'\)"):
+        load_scene(str(path))
+    assert main(["run", str(path), "--out", str(tmp_path / "results"), "--quiet"]) == 2
+    stderr = capsys.readouterr().err
+    assert str(path) in stderr and stderr.count("\n") == 1
 
 
 def test_unknown_scene_name_lists_the_available_ones(capsys):
