@@ -292,7 +292,8 @@ def resolve_drawings(table: dict[str, Any], source: Path) -> dict[str, Any]:
             holes += [dict(s, name=n) for s, n in zip(shapes, names)]
         table["holes"] = holes
     for key, field in (("regions", "shape"), ("rims", "path")):
-        for i, item in enumerate(table.get(key) or []):
+        items = table.get(key)
+        for i, item in enumerate(items if isinstance(items, list) else []):
             if not (isinstance(item, dict) and _is_reference(item.get(field))):
                 continue
             where = f"{source}.{key}[{i}].{field}"

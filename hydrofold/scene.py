@@ -363,7 +363,7 @@ def _loading(table: dict, where: str) -> Loading:
     """The ``[loading]`` table as the dataclass of its ``kind`` (default ``mu``)."""
     values = dict(table)
     kind = values.pop("kind", "mu")
-    if kind not in LOADINGS:
+    if not isinstance(kind, str) or kind not in LOADINGS:
         raise ConfigError(f"{where}.kind: {kind!r} is not one of {', '.join(LOADINGS)}")
     return from_table(LOADINGS[kind], values, where)
 
