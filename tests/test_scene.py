@@ -110,7 +110,7 @@ def test_good_scene_loads_with_defaults(tmp_path):
         (SCENE.replace("mu_start = -0.01", "mu_start = 0.001"), GEOMETRY,
          "[loading].mu_start: the gel 'gel' has no equilibrium there"),
         (SCENE.replace("mu_end = -0.011", "mu_end = nan"), GEOMETRY,
-         "[loading].mu_end: the gel 'gel' has no equilibrium there (mu must be finite"),
+         "loading.mu_end: expected a finite number, got nan"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):
