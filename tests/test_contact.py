@@ -2,6 +2,8 @@
 (NumPy only), then strips folded and rolled by hand (a prescribed displacement), where it is
 known whether the plate passes through itself."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -196,8 +198,12 @@ def test_a_run_stops_where_the_strip_closes_into_a_ring(shared_tmp, capsys):
     found = json.loads((out / "run.json").read_text())["self_contact"]
     assert status == json.loads((out / "status.json").read_text())
     assert status["state"] == "complete"
-    at = f"mu = {float(last['mu']):.6g} (step {last['step']})"
-    assert status["stopped"] == f"self-contact at {at}"
+    # status.json's mu is the state's, to 6 digits; path.csv's is rounded on its own (a
+    # tie such as -0.01940625 may round either way between the two).
+    stopped = re.fullmatch(r"self-contact at mu = (\S+) \(step (\d+)\)", status["stopped"])
+    assert stopped and int(stopped[2]) == int(last["step"])
+    assert float(stopped[1]) == pytest.approx(float(last["mu"]), rel=1e-5)
+    at = f"mu = {stopped[1]} (step {last['step']})"
     assert found["mu"] == pytest.approx(float(last["mu"]), rel=1e-9) and found["mu"] > -0.04
     assert found["step"] == int(last["step"]) and found["crossing_pairs"] > 0
     (xa, _, _), (xb, _, _) = found["where_mm"]
