@@ -110,7 +110,9 @@ def _svg_curves(path: Path, drawing: Drawing) -> list[Curve]:
     scale = drawing.scale or _svg_scale(document, viewport, path)
     shapes = ([e for e in element.select() if isinstance(e, svg.Shape)]
               if isinstance(element, svg.Group) else [element])
-    tol = drawing.tolerance / scale
+    # The curves are flattened where svgelements has them, in px: the tolerance in px.
+    px_per_unit = min(abs(viewport.a), abs(viewport.d)) or 1.0
+    tol = drawing.tolerance / scale * px_per_unit
     curves = []
     for shape in shapes:
         for points, closed in _svg_subpaths(svg.Path(shape), to_user, tol):
@@ -135,7 +137,8 @@ def _svg_scale(document: Any, viewport: Any, path: Path) -> float:
 
 
 def _svg_subpaths(path: Any, to_user: Any, tol: float) -> list[tuple[np.ndarray, bool]]:
-    """Each subpath of an svgelements Path as flattened points (user units) and closed."""
+    """Each subpath of an svgelements Path (in px) flattened to ``tol`` (px), as points in
+    user units and whether it is closed."""
     import svgelements as svg
 
     subpaths: list[tuple[list, bool]] = []

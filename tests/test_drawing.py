@@ -74,6 +74,23 @@ def test_curves_are_flattened_within_the_tolerance(tmp_path, tolerance):
     assert len(xy) <= 4 * needed
 
 
+@pytest.mark.parametrize("units", [20, 2000])  # viewBox widths: 2 mm and 0.02 mm a unit
+def test_the_tolerance_is_in_mm_whatever_the_drawings_units(tmp_path, units):
+    k = units / 20
+    (tmp_path / "fine.svg").write_text(
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="40mm" height="40mm" '
+        f'viewBox="0 0 {units} {units}"><circle id="c" cx="{5 * k}" cy="{5 * k}" '
+        f'r="{2 * k}"/></svg>')
+    path = tmp_path / "fine.toml"
+    path.write_text('name = "fine"\noutline = { kind = "drawing", file = "fine.svg", id = "c", '
+                    'tolerance = 0.05 }\n' + LAYERS)
+    xy = np.asarray(load_geometry(path).outline.points) - [10.0, -10.0]
+    angles = np.arctan2(xy[:, 1], xy[:, 0])
+    turns = np.diff(np.unwrap(np.append(angles, angles[0])))
+    assert np.max(4.0 * (1 - np.cos(np.abs(turns) / 2))) <= 0.05
+    assert len(xy) <= 4 * np.pi / np.arccos(1 - 0.05 / 4.0)
+
+
 def test_a_group_gives_one_hole_per_shape_with_its_transform(tmp_path):
     body = ('outline = { kind = "drawing", file = "plate.svg", id = "plate" }\n'
             'holes = [{ kind = "drawing", name = "h", file = "plate.svg", id = "row" }]')
