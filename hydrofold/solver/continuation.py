@@ -176,7 +176,7 @@ class Continuation:
             self.result.chord_iterations += chord.iterations
             if chord.converged:
                 return chord
-        result = self.minimiser.solve(full_steps_first=s.check_stability)
+        result = self.minimiser.solve()
         self.result.iterations += result.iterations
         self.result.newton_iterations += result.iterations
         if chord is not None:

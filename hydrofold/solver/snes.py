@@ -59,17 +59,6 @@ DEFAULT_OPTIONS: dict[str, object] = {
 #: residual rising for four of them) keeps going under this rule (2026-12-17).
 STAGNATION_WINDOW = 6
 STAGNATION_DECREASE = 0.9
-#: ``EnergyMinimiser.solve(full_steps_first=True)``: Newton without a line search
-#: (``basic``), and if that fails, again from the same start with the options' line search.
-#: From a continuation's prediction full steps converge in fewer iterations, each with one
-#: residual assembly less than ``cp``'s: corner-holes-1-ci took 114 s against 155 s with cp
-#: alone (idle machine, 2026-12-18), with the same states (energies to 10 digits, mu_c
-#: within the bisection tolerance). But full steps also converge to a state next to the
-#: prediction that the energy line search moves off: the imperfect square (no stability
-#: check) went on past mu_c with its corner going down, 3.7e-6 mJ above the state cp finds
-#: there, where its corner rises with the imperfection. So only for solves whose stability
-#: is checked afterwards (the continuation's path steps with ``check_stability``).
-FULL_STEPS = "basic"
 
 
 @dataclass
@@ -158,9 +147,6 @@ class EnergyMinimiser:
         self.x = u.x.petsc_vec.copy()
 
         self.prefix = prefix
-        #: Whether the options leave the line search to hydrofold (then ``solve`` may try
-        #: full Newton steps first).
-        self.own_linesearch = "snes_linesearch_type" not in (options or {})
         set_options(prefix, {**DEFAULT_OPTIONS, **(options or {})})
         comm = V.mesh.comm
         self.snes = PETSc.SNES().create(comm)
@@ -252,48 +238,9 @@ class EnergyMinimiser:
         return pairs
 
     # -- public ----------------------------------------------------------------------------
-    def solve(self, max_iterations: int | None = None, rtol: float | None = None,
-              full_steps_first: bool = False) -> SolveResult:
+    def solve(self, max_iterations: int | None = None, rtol: float | None = None) -> SolveResult:
         """Run Newton from the current ``u``; ``u`` holds the last iterate afterwards.
-        ``max_iterations`` and ``rtol`` override snes_max_it and snes_rtol for this solve.
-        ``full_steps_first``: try Newton without a line search first (:data:`FULL_STEPS`;
-        only where the state's stability is checked afterwards), and if it fails run again
-        from the same start with the options' line search; the result counts both."""
-        if not (full_steps_first and self.own_linesearch):
-            return self._solve_once(max_iterations, rtol)
-        start = self.u.x.petsc_vec.copy()
-        line_search = self._linesearch()
-        self._set_linesearch(FULL_STEPS)
-        try:
-            first = self._solve_once(max_iterations, rtol)
-        finally:
-            self._set_linesearch(line_search)
-        if first.converged:
-            start.destroy()
-            return first
-        self.set_u(start)
-        start.destroy()
-        second = self._solve_once(max_iterations, rtol)
-        return SolveResult(
-            converged=second.converged,
-            reason=f"{FULL_STEPS} {first.reason}, then {line_search} {second.reason}",
-            iterations=first.iterations + second.iterations,
-            residual_norms=first.residual_norms + second.residual_norms,
-        )
-
-    def _linesearch(self) -> str:
-        return PETSc.Options(self.prefix).getString("snes_linesearch_type", "")
-
-    def _set_linesearch(self, kind: str) -> None:
-        """Switch the line search through the options (petsc4py has no line search object):
-        SNES reads its options again, so its tolerances (atol set by the continuation) are
-        put back."""
-        tolerances = self.snes.getTolerances()
-        PETSc.Options(self.prefix)["snes_linesearch_type"] = kind
-        self.snes.setFromOptions()
-        self.snes.setTolerances(*tolerances)
-
-    def _solve_once(self, max_iterations: int | None, rtol: float | None) -> SolveResult:
+        ``max_iterations`` and ``rtol`` override snes_max_it and snes_rtol for this solve."""
         self.u.x.petsc_vec.copy(self.x)
         self.snes.setConvergenceHistory(reset=True)
         defaults = self.snes.getTolerances()  # rtol, atol, stol, max_it
@@ -360,9 +307,7 @@ class EnergyMinimiser:
         return {
             "prefix": self.prefix,
             "snes": self.snes.getType(),
-            "linesearch": self._linesearch(),
-            # where the stability is checked (the continuation's path steps)
-            "full_steps_first": FULL_STEPS if self.own_linesearch else "",
+            "linesearch": PETSc.Options(self.prefix).getString("snes_linesearch_type", ""),
             "ksp": self.snes.getKSP().getType(),
             "pc": pc.getType(),
             "factor_solver": pc.getFactorSolverType() or "",

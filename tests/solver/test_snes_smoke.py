@@ -42,29 +42,6 @@ def neo_hookean_block(shear: float, n: int = 4):
     return u, energy, bcs
 
 
-def test_full_steps_first_fall_back_to_the_line_search_and_keep_the_tolerances():
-    """Full Newton steps first; a solve that fails so (here: one iteration allowed) starts
-    again from the same state with the energy line search, and the programmatic atol
-    survives the switches of line search."""
-    u, energy, bcs = neo_hookean_block(shear=0.3)
-    solver = EnergyMinimiser(energy, u, bcs, prefix="fallback_")
-    solver.snes.setTolerances(atol=3e-11)
-    before = solver.snes.getTolerances()
-    start = u.x.array.copy()
-    failed = solver.solve(max_iterations=1, full_steps_first=True)
-    assert not failed.converged
-    assert failed.reason.startswith("basic DIVERGED_MAX_IT, then cp DIVERGED_MAX_IT")
-    assert failed.iterations == 2
-    assert solver.snes.getTolerances() == before
-    assert solver.describe()["linesearch"] == "cp"
-    u.x.array[:] = start
-    full = solver.solve(full_steps_first=True)
-    assert full.converged and full.reason.startswith("CONVERGED")
-    fixed = EnergyMinimiser(energy, u, bcs, prefix="fixed_",
-                            options={"snes_linesearch_type": "cp"})
-    assert not fixed.own_linesearch and fixed.describe()["full_steps_first"] == ""
-
-
 def test_neo_hookean_converges_quadratically():
     u, energy, bcs = neo_hookean_block(shear=0.3)
     solver = EnergyMinimiser(energy, u, bcs, prefix="smoke_", options={"snes_rtol": 1e-12})
