@@ -242,17 +242,50 @@ def _is_reference(value: Any) -> bool:
     return isinstance(value, dict) and value.get("kind") == "drawing"
 
 
-def _closed_shapes(drawing: Drawing, base: Path, where: str) -> list[dict]:
-    curves = read_curves(drawing, base)
+def _read(value: dict, base: Path, where: str) -> tuple[Drawing, list[Curve]]:
+    """The reference at ``where`` and its curves; any problem is a ConfigError there."""
+    drawing = from_table(Drawing, value, where)
+    try:
+        return drawing, read_curves(drawing, base)
+    except ValueError as err:
+        raise ConfigError(f"{where}: {err}") from None
+
+
+def _polygons(value: dict, base: Path, where: str) -> tuple[Drawing, list[dict]]:
+    """The reference at ``where`` and its curves as polygon tables (all must be closed)."""
+    drawing, curves = _read(value, base, where)
     open_ = [i for i, c in enumerate(curves) if not c.closed or len(c.points) < 3]
     if open_:
-        raise ValueError(f"{drawing.what} in {drawing.file}: curve {open_[0]} is open; "
-                         f"{where.rsplit('.', 1)[-1]} needs closed curves")
-    return [{"kind": "polygon", "points": c.points.tolist()} for c in curves]
+        raise ConfigError(f"{where}: {drawing.what} in {drawing.file}: curve {open_[0]} is "
+                          f"open; {where.rsplit('.', 1)[-1]} needs closed curves")
+    return drawing, [{"kind": "polygon", "points": c.points.tolist()} for c in curves]
 
 
-def _reference(value: dict, where: str) -> Drawing:
-    return from_table(Drawing, value, where)
+def _one_polygon(value: dict, base: Path, where: str) -> dict:
+    drawing, shapes = _polygons(value, base, where)
+    if len(shapes) != 1:
+        raise ConfigError(f"{where}: {drawing.what} in {drawing.file} holds {len(shapes)} "
+                          "curves; one is needed here")
+    return dict(shapes[0], name=drawing.name) if drawing.name else shapes[0]
+
+
+def _holes(value: dict, base: Path, where: str) -> list[dict]:
+    """One hole per curve: ``name``, or ``name0``, ``name1``, ... for several."""
+    drawing, shapes = _polygons(value, base, where)
+    if not drawing.name:
+        raise ConfigError(f"{where}: a hole from a drawing needs a name")
+    names = ([drawing.name] if len(shapes) == 1
+             else [f"{drawing.name}{k}" for k in range(len(shapes))])
+    return [dict(shape, name=name) for shape, name in zip(shapes, names)]
+
+
+def _path(value: dict, base: Path, where: str) -> list:
+    drawing, curves = _read(value, base, where)
+    if len(curves) != 1 or curves[0].closed:
+        raise ConfigError(f"{where}: {drawing.what} in {drawing.file} must be one open curve "
+                          f"(a beam path), got {len(curves)} curves"
+                          + (", closed" if curves[0].closed else ""))
+    return curves[0].points.tolist()
 
 
 def resolve_drawings(table: dict[str, Any], source: Path) -> dict[str, Any]:
@@ -262,55 +295,17 @@ def resolve_drawings(table: dict[str, Any], source: Path) -> dict[str, Any]:
     path by its point list."""
     base = source.parent
     table = dict(table)
-
-    def one(value: dict, where: str) -> dict:
-        drawing = _reference(value, where)
-        try:
-            shapes = _closed_shapes(drawing, base, where)
-        except ValueError as err:
-            raise ConfigError(f"{where}: {err}") from None
-        if len(shapes) != 1:
-            raise ConfigError(f"{where}: {drawing.what} in {drawing.file} holds "
-                              f"{len(shapes)} curves; one is needed here")
-        return dict(shapes[0], name=drawing.name) if drawing.name else shapes[0]
-
     if _is_reference(table.get("outline")):
-        table["outline"] = one(table["outline"], f"{source}.outline")
+        table["outline"] = _one_polygon(table["outline"], base, f"{source}.outline")
     if isinstance(table.get("holes"), list):
-        holes = []
-        for i, hole in enumerate(table["holes"]):
-            if not _is_reference(hole):
-                holes.append(hole)
-                continue
-            where = f"{source}.holes[{i}]"
-            drawing = _reference(hole, where)
-            if not drawing.name:
-                raise ConfigError(f"{where}: a hole from a drawing needs a name")
-            try:
-                shapes = _closed_shapes(drawing, base, where)
-            except ValueError as err:
-                raise ConfigError(f"{where}: {err}") from None
-            names = ([drawing.name] if len(shapes) == 1
-                     else [f"{drawing.name}{k}" for k in range(len(shapes))])
-            holes += [dict(s, name=n) for s, n in zip(shapes, names)]
-        table["holes"] = holes
-    for key, field in (("regions", "shape"), ("rims", "path")):
+        table["holes"] = [
+            expanded
+            for i, hole in enumerate(table["holes"])
+            for expanded in (_holes(hole, base, f"{source}.holes[{i}]")
+                             if _is_reference(hole) else [hole])]
+    for key, field, read in (("regions", "shape", _one_polygon), ("rims", "path", _path)):
         items = table.get(key)
         for i, item in enumerate(items if isinstance(items, list) else []):
-            if not (isinstance(item, dict) and _is_reference(item.get(field))):
-                continue
-            where = f"{source}.{key}[{i}].{field}"
-            if field == "shape":
-                item[field] = one(item[field], where)
-                continue
-            drawing = _reference(item[field], where)
-            try:
-                curves = read_curves(drawing, base)
-            except ValueError as err:
-                raise ConfigError(f"{where}: {err}") from None
-            if len(curves) != 1 or curves[0].closed:
-                raise ConfigError(f"{where}: {drawing.what} in {drawing.file} must be one "
-                                  f"open curve (a beam path), got {len(curves)} curves"
-                                  + (", closed" if curves[0].closed else ""))
-            item[field] = curves[0].points.tolist()
+            if isinstance(item, dict) and _is_reference(item.get(field)):
+                item[field] = read(item[field], base, f"{source}.{key}[{i}].{field}")
     return table
