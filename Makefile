@@ -2,9 +2,13 @@
 RUN := env/run
 MPI_RANKS ?= 2
 
-.PHONY: test test-serial test-mpi test-light demo bootstrap lint docker-check
+.PHONY: test test-env test-serial test-mpi test-light demo bootstrap lint docker-check
 
-test: test-serial test-mpi
+test: test-env test-serial test-mpi
+
+# From the host: paths named outside the repository are shared with the environment.
+test-env:
+	env/check-paths
 
 test-serial:
 	$(RUN) python3 -m pytest -p no:cacheprovider
