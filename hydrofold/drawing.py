@@ -14,6 +14,8 @@ to what the drawing states (an SVG's ``width`` in mm, cm, in, pt or pc with a ``
 a DXF's ``$INSUNITS``); a drawing that states no physical size needs ``scale``. SVG y points
 down the page, so it is flipped (y_mm = −(y − origin_y) × scale); DXF y points up.
 ``origin`` (drawing units) is the drawing point that becomes the plate's (0, 0).
+``mirror = true`` reflects the curves about the plate's y axis (x → −x): the mirror-image
+design from the same drawing.
 :func:`resolve_drawings` replaces every reference of a geometry table by plain points before
 the table is read, so the rest of hydrofold sees polygons and point lists only.
 """
@@ -50,6 +52,7 @@ class Drawing:
     scale: float | None = None  # mm per drawing unit; default: the drawing's own units
     origin: tuple[float, float] = (0.0, 0.0)  # drawing units
     tolerance: float = 0.01  # mm: largest gap between a curve and its flattened polyline
+    mirror: bool = False  # reflect about the plate's y axis (x -> -x)
 
     def __post_init__(self) -> None:
         suffix = Path(self.file).suffix.lower()
@@ -89,6 +92,8 @@ def read_curves(drawing: Drawing, base: Path) -> list[Curve]:
     curves = read(path, drawing)
     if not curves:
         raise ValueError(f"{drawing.what}: {path.name} has no curve there")
+    if drawing.mirror:
+        curves = [Curve(c.points * np.array([-1.0, 1.0]), c.closed) for c in curves]
     return curves
 
 

@@ -46,7 +46,7 @@ import shapely
 
 from hydrofold.config import ConfigError, choice, from_table, load_toml, positive
 from hydrofold.drawing import resolve_drawings
-from hydrofold.symmetry import image_misfit, mirror_group
+from hydrofold.symmetry import SymmetryGroup, image_misfit, in_wedge, symmetry_group
 
 RIM_TAG = 100
 REGION_TAG = 1000
@@ -602,9 +602,11 @@ class MeshSize:
     #: lines, so every cell lies on one side of each region boundary.
     conform_regions: bool = False
     #: Unstructured meshes only: mirror lines through the origin ("x=0", "y=0", "y=x",
-    #: "y=-x" or the line's angle in degrees) whose group (:mod:`hydrofold.symmetry`) the
-    #: mesh keeps exactly: one wedge between two mirrors is meshed and its mesh copied onto
-    #: the other wedges. The plate (outline, holes, regions, rims) must have that symmetry.
+    #: "y=-x" or the line's angle in degrees), or one "C<n>" (the turns by 360/n degrees,
+    #: for a chiral plate), whose group (:mod:`hydrofold.symmetry`) the mesh keeps exactly:
+    #: one wedge (between two mirrors; for C_n the 360/n degrees centred on +y) is meshed
+    #: and its mesh copied onto the other wedges. The plate (outline, holes, regions, rims
+    #: and rim paths) must have that symmetry.
     symmetry: list[str | float] = field(default_factory=list)
 
     def __post_init__(self) -> None:
@@ -618,7 +620,7 @@ class MeshSize:
                              "keeps the plate's symmetry by itself): set mesh.structured = "
                              "false or drop mesh.symmetry")
         if self.symmetry:
-            mirror_group(self.symmetry)  # a finite group, or a clear error
+            symmetry_group(self.symmetry)  # a finite group, or a clear error
 
 
 @dataclass(frozen=True)
@@ -692,12 +694,11 @@ class PlateGeometry:
         rim's curves onto themselves."""
         if not self.mesh.symmetry:
             return
-        if any(rim.path is not None for rim in self.rims):
-            raise ValueError("mesh.symmetry: rims on paths are not supported on a symmetric "
-                             "mesh yet")
-        tol = 1e-9 * math.sqrt(self.outline.area())
+        tol = self.symmetry_tolerance()
         holes = self.all_holes()
-        for g in mirror_group(self.mesh.symmetry).elements[1:]:
+        group = symmetry_group(self.mesh.symmetry)
+        self._check_symmetric_paths(group, tol)
+        for g in group.elements[1:]:
             if image_misfit(self.outline.polyline(1024), [self.outline], g) > tol:
                 raise ValueError(f"mesh.symmetry: the outline is not symmetric under the {g}")
             for hole in holes:
@@ -710,10 +711,40 @@ class PlateGeometry:
                     raise ValueError(f"mesh.symmetry: region {region.name!r} has no image "
                                      f"of the same materials under the {g}")
             for j, rim in enumerate(self.rims):
+                if rim.path is not None:
+                    continue
                 points = np.concatenate([self.curve_points(c) for c in rim.curves])
                 if np.max(rim.distance(self, points @ g.matrix.T)) > tol:
                     raise ValueError(f"mesh.symmetry: rims[{j}] (curves {rim.curves}) is not "
                                      f"symmetric under the {g}")
+
+    def symmetry_tolerance(self) -> float:
+        """How close (mm) a point's image under ``mesh.symmetry`` must come to the plate."""
+        return 1e-9 * math.sqrt(self.outline.area())
+
+    def _check_symmetric_paths(self, group: SymmetryGroup, tol: float) -> None:
+        """Every rim on a path has, under each element of ``group``, an image that is the
+        path of a rim alike (the same width or section, placement and material), and some
+        rim of its orbit lies in the fundamental wedge (it is embedded there and copied)."""
+        rims = [(j, rim, np.asarray(rim.path, dtype=float)) for j, rim in enumerate(self.rims)
+                if rim.path is not None]
+        for j, rim, path in rims:
+            alike = [p for _, r, p in rims if (r.width, r.section, r.placement, r.material)
+                     == (rim.width, rim.section, rim.placement, rim.material)
+                     and len(p) == len(path)]
+            images = [path @ g.matrix.T for g in group.elements]
+            for g, image in zip(group.elements[1:], images[1:]):
+                if not any(np.max(np.abs(image - p)) < tol
+                           or np.max(np.abs(image[::-1] - p)) < tol for p in alike):
+                    raise ValueError(f"mesh.symmetry: rims[{j}].path has no image under the "
+                                     f"{g} (a rim on a path of the same width or section "
+                                     "and material, its points mapped in order or reversed)")
+            if not any(in_wedge(group, image, tol) for image in images):
+                raise ValueError(
+                    f"mesh.symmetry: rims[{j}].path crosses the edge of the meshed wedge "
+                    f"(between {group.start:g} and {group.start + group.opening:g} degrees "
+                    "from +x) and so does every image of it; a path on a symmetric mesh must "
+                    "have one image inside that wedge")
 
     def curve_points(self, name: str) -> np.ndarray:
         """Points (k, 2, mm) along the named curve (:meth:`curve_names`)."""

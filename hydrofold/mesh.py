@@ -4,7 +4,8 @@ The 2D mesh is all-quadrilateral, so every layer is a structured stack of hexahe
 (``cells`` through its thickness); hexahedral Q2 elements bend without locking in thin
 layers. Structured meshes: a transfinite grid on a rectangle, the symmetric sector mesh of
 :func:`_sector_surfaces` on a convex polygon. With ``mesh.symmetry`` an unstructured mesh
-(holes allowed) keeps the group of its mirror lines exactly (:func:`_symmetric_surfaces`).
+(holes allowed) keeps the group of its mirror lines or rotations exactly
+(:func:`_symmetric_surfaces`).
 With ``mesh.conform_regions`` the regions' boundaries are mesh lines. Cells are tagged by
 layer, region and rim, facets by face name, with the tag values of :mod:`hydrofold.geometry`.
 Lengths in mm.
@@ -36,7 +37,7 @@ from hydrofold.geometry import (
     side_distances,
     signed_area,
 )
-from hydrofold.symmetry import cos_sin, mirror_group, wedge_polygon
+from hydrofold.symmetry import cos_sin, in_wedge, symmetry_group, wedge_polygon
 
 
 @dataclass
@@ -160,6 +161,8 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh, algorithm: int = 8,
     elif geometry.mesh.structured:
         _structured_rectangle(geometry, gmsh, surface)
     paths = _embed_paths(geometry, occ, gmsh, surfaces)
+    if geometry.mesh.symmetry:
+        _copy_wedge_meshes(geometry, gmsh, surfaces)
     if not geometry.mesh.structured:
         _refine_near_curves(geometry, gmsh, surfaces, paths)
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
@@ -186,20 +189,44 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh, algorithm: int = 8,
 
 def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:
     """Make the rims' open paths lines of the 2D mesh (so the extruded mesh has faces along
-    them: a beam's, a band's edge follows them better); returns their gmsh curves."""
-    paths = [rim.path for rim in geometry.rims if rim.path is not None]
+    them: a beam's, a band's edge follows them better); returns their gmsh curves. On a
+    symmetric mesh (one surface per wedge, the fundamental one first) the paths in the
+    fundamental wedge are embedded there, their images in the images of the wedge, each
+    image periodic with its original (gmsh copies the wedge's mesh with its lines)."""
+    paths = [np.asarray(rim.path, dtype=float) for rim in geometry.rims if rim.path is not None]
     if not paths:
         return []
-    if len(surfaces) != 1:
-        raise ValueError("rims: a rim on a path needs a plate meshed as one surface "
-                         "(mesh.structured and mesh.conform_regions cannot embed it)")
-    curves = []
-    for path in paths:
-        tags = [occ.addPoint(x, y, 0.0) for x, y in path]
-        curves += [occ.addLine(a, b) for a, b in zip(tags[:-1], tags[1:])]
+    elements = [None]
+    if geometry.mesh.symmetry:
+        group = symmetry_group(geometry.mesh.symmetry)
+        tol = geometry.symmetry_tolerance()
+        paths = [p for p in paths if in_wedge(group, p, tol)]
+        elements = group.elements
+    if len(surfaces) != len(elements):
+        raise ValueError("rims: a rim on a path needs a plate meshed as one surface per "
+                         "wedge (mesh.structured and mesh.conform_regions cannot embed it)")
+    wedge_curves = []
+    for g in elements:
+        curves = []
+        for path in paths:
+            image = path if g is None else path @ g.matrix.T
+            tags = [occ.addPoint(x, y, 0.0) for x, y in image]
+            curves += [occ.addLine(a, b) for a, b in zip(tags[:-1], tags[1:])]
+        wedge_curves.append(curves)
     occ.synchronize()
-    gmsh.model.mesh.embed(1, curves, 2, surfaces[0][1])
-    return curves
+    for (_, surface), curves in zip(surfaces, wedge_curves):
+        gmsh.model.mesh.embed(1, curves, 2, surface)
+    for g, curves in zip(elements[1:], wedge_curves[1:]):
+        gmsh.model.mesh.setPeriodic(1, curves, wedge_curves[0], _affine(g))
+    return [c for curves in wedge_curves for c in curves]
+
+
+def _affine(g) -> list[float]:
+    """The 4 × 4 affine map (row-major, as gmsh's setPeriodic takes it) of the in-plane
+    group element ``g``."""
+    affine = np.eye(4)
+    affine[:2, :2] = g.matrix
+    return affine.ravel().tolist()
 
 
 def _refine_near_curves(geometry: PlateGeometry, gmsh, surfaces, paths: list[int]) -> None:
@@ -263,13 +290,13 @@ def _split_by_regions(geometry: PlateGeometry, occ, surface: int) -> list[tuple[
 
 def _symmetric_surfaces(geometry: PlateGeometry, plate: list[tuple[int, int]], occ, gmsh
                         ) -> list[tuple[int, int]]:
-    """The plate's surfaces as wedges of its mirror group (``mesh.symmetry``): the part of
+    """The plate's surfaces as wedges of its symmetry group (``mesh.symmetry``): the part of
     ``plate`` inside the fundamental wedge, and its images under the other elements
-    (occ.rotate and occ.mirror keep circles exact), glued by a fragment, each image's mesh a
-    periodic copy of the fundamental part's (``setPeriodic`` with the element's affine map;
-    gmsh takes reflections too). Returns every wedge's surfaces, the fundamental ones first;
-    the model is synchronised."""
-    group = mirror_group(geometry.mesh.symmetry)
+    (occ.rotate and occ.mirror keep circles exact), glued by a fragment (each image's mesh is
+    made a copy of the fundamental part's by :func:`_copy_wedge_meshes`). Returns every
+    wedge's surfaces, wedge by wedge in the order of the group's elements, the fundamental
+    ones first; the model is synchronised."""
+    group = symmetry_group(geometry.mesh.symmetry)
     radius = 2.0 * float(np.max(np.linalg.norm(geometry.outline.polyline(1024), axis=1)))
     corners = [occ.addPoint(x, y, 0.0) for x, y in wedge_polygon(group, radius)]
     lines = [occ.addLine(corners[i], corners[(i + 1) % len(corners)])
@@ -296,13 +323,18 @@ def _symmetric_surfaces(geometry: PlateGeometry, plate: list[tuple[int, int]], o
     if any(len(piece) != 1 for piece in glued):
         raise ValueError("mesh.symmetry: the wedges' images overlap")
     tag = {dt: piece[0] for dt, piece in zip(flat, glued)}
-    for g, image in zip(group.elements[1:], wedges[1:]):
-        affine = np.eye(4)
-        affine[:2, :2] = g.matrix
-        for source, target in zip(fundamental, image):
-            gmsh.model.mesh.setPeriodic(2, [tag[target][1]], [tag[source][1]],
-                                        affine.ravel().tolist())
     return [tag[dt] for dt in flat]
+
+
+def _copy_wedge_meshes(geometry: PlateGeometry, gmsh, surfaces) -> None:
+    """Make each wedge's surfaces (``surfaces`` of :func:`_symmetric_surfaces`) periodic
+    copies of the fundamental ones, with the group element's affine map (gmsh takes
+    reflections too); after the paths are embedded, so that their lines are copied."""
+    elements = symmetry_group(geometry.mesh.symmetry).elements
+    count = len(surfaces) // len(elements)
+    for k, g in enumerate(elements[1:], start=1):
+        for source, target in zip(surfaces[:count], surfaces[k * count:(k + 1) * count]):
+            gmsh.model.mesh.setPeriodic(2, [target[1]], [source[1]], _affine(g))
 
 
 def _structured_rectangle(geometry: PlateGeometry, gmsh, surface: int) -> None:

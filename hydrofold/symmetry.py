@@ -1,17 +1,21 @@
-"""Mirror symmetry of a plate: the group its mirror lines generate, and whether the plate has it.
+"""Symmetry of a plate: the group its mirror lines (or its n-fold rotation) generate, and
+whether the plate has it.
 
 A geometry's ``mesh.symmetry`` lists mirror lines through the origin, as ``"x=0"``, ``"y=0"``,
 ``"y=x"``, ``"y=-x"`` or the line's direction in degrees from +x. They generate a finite
-dihedral group D_n (n mirrors 180/n degrees apart and the rotations by multiples of 360/n);
-:mod:`hydrofold.mesh` meshes one fundamental wedge between two adjacent mirrors and copies
-its mesh onto the images of the wedge, so the mesh has the group's symmetry exactly and a
-symmetric equilibrium path stays symmetric to round-off (its bifurcations are clean). NumPy
+dihedral group D_n (n mirrors 180/n degrees apart and the rotations by multiples of 360/n).
+A chiral plate (a propeller) has rotations only: ``["C3"]`` is the cyclic group C_n of the
+turns by multiples of 360/n about the origin. :mod:`hydrofold.mesh` meshes one fundamental
+wedge (between two adjacent mirrors; for C_n the wedge of 360/n degrees centred on +y) and
+copies its mesh onto the images of the wedge, so the mesh has the group's symmetry exactly and
+a symmetric equilibrium path stays symmetric to round-off (its bifurcations are clean). NumPy
 only: the geometry files are checked with it.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -36,13 +40,42 @@ class GroupElement:
 
 
 @dataclass(frozen=True)
-class MirrorGroup:
-    """The dihedral group of a set of mirror lines: its elements (the identity first) and
-    the fundamental wedge between the directions ``start`` and ``start + opening`` (deg)."""
+class SymmetryGroup:
+    """A dihedral or cyclic group: its elements (the identity first) and the fundamental
+    wedge between the directions ``start`` and ``start + opening`` (deg). For a dihedral
+    group the wedge's sides lie on mirrors; for a cyclic one its second side is the first
+    turned by ``opening``."""
 
     elements: list[GroupElement]
     start: float
     opening: float
+
+
+#: ``"C<n>"``: the cyclic group of the turns by multiples of 360/n degrees.
+CYCLIC = re.compile(r"^[Cc](\d+)$")
+
+
+def symmetry_group(spec: Sequence[str | float]) -> SymmetryGroup:
+    """The group of a ``mesh.symmetry`` list: mirror lines (:func:`mirror_group`) or one
+    ``"C<n>"`` (:func:`rotation_group`). Raises ValueError for anything else."""
+    cyclic = [CYCLIC.match(s.replace(" ", "")) for s in spec if isinstance(s, str)]
+    cyclic = [m for m in cyclic if m]
+    if not cyclic:
+        return mirror_group(spec)
+    if len(spec) != 1:
+        raise ValueError(f"mesh.symmetry: {list(spec)}: a rotation group \"C<n>\" stands "
+                         "alone (mirror lines generate their rotations themselves)")
+    return rotation_group(int(cyclic[0].group(1)))
+
+
+def rotation_group(n: int) -> SymmetryGroup:
+    """C_n: the turns by multiples of 360/n degrees about the origin; the fundamental wedge
+    of 360/n degrees is centred on +y."""
+    if not 2 <= n <= 360:
+        raise ValueError(f"mesh.symmetry: \"C{n}\": the rotation order must be 2 ... 360")
+    elements = [GroupElement("rotation", k * 360.0 / n, rotation(k * 360.0 / n))
+                for k in range(n)]
+    return SymmetryGroup(elements, 90.0 - 180.0 / n, 360.0 / n)
 
 
 def mirror_angle(spec: str | float) -> float:
@@ -83,7 +116,7 @@ def reflection(degrees: float) -> np.ndarray:
     return np.array([[c, s], [s, -c]])
 
 
-def mirror_group(mirrors: Sequence[str | float]) -> MirrorGroup:
+def mirror_group(mirrors: Sequence[str | float]) -> SymmetryGroup:
     """The dihedral group the ``mirrors`` generate (["x=0", "y=x"] gives all of D4: four
     mirrors, four rotations). Raises ValueError when they generate no finite group."""
     angles = {round(mirror_angle(m), 9) % 180.0 for m in mirrors}
@@ -107,7 +140,7 @@ def mirror_group(mirrors: Sequence[str | float]) -> MirrorGroup:
     elements = [GroupElement("rotation", k * 360.0 / n, rotation(k * 360.0 / n))
                 for k in range(n)]
     elements += [GroupElement("reflection", a, reflection(a)) for a in ordered]
-    return MirrorGroup(elements, ordered[0], opening)
+    return SymmetryGroup(elements, ordered[0], opening)
 
 
 def image_misfit(curve: np.ndarray, candidates: Sequence, element: GroupElement) -> float:
@@ -117,10 +150,10 @@ def image_misfit(curve: np.ndarray, candidates: Sequence, element: GroupElement)
     return min(float(np.max(c.distance(mapped))) for c in candidates)
 
 
-def wedge_polygon(group: MirrorGroup, radius: float) -> list[tuple[float, float]]:
+def wedge_polygon(group: SymmetryGroup, radius: float) -> list[tuple[float, float]]:
     """Corners of a polygon that holds the disk sector of ``radius`` between the group's
-    fundamental directions, its two straight sides exactly on the mirror lines (a half
-    plane's straight side for D1)."""
+    fundamental directions, its two straight sides exactly on the mirror lines (for C_n the
+    second is the first turned by 360/n; a half plane's straight side for D1 and C2)."""
     m = max(1, math.ceil(group.opening / 45.0))
     outer = radius / math.cos(math.radians(group.opening / (2 * m)))
     arc = []
@@ -131,3 +164,15 @@ def wedge_polygon(group: MirrorGroup, radius: float) -> list[tuple[float, float]
     if abs(group.opening - 180.0) < 1e-9:
         return arc
     return [(0.0, 0.0), *arc]
+
+
+def in_wedge(group: SymmetryGroup, points: np.ndarray, tol: float = 1e-9) -> bool:
+    """Whether all ``points`` (k × 2, mm) lie in the group's closed fundamental wedge (to
+    ``tol`` mm)."""
+    points = np.asarray(points, dtype=float)
+    first = np.array(cos_sin(group.start))
+    last = np.array(cos_sin(group.start + group.opening))
+    inside = first[0] * points[:, 1] - first[1] * points[:, 0] > -tol
+    if group.opening < 180.0 - 1e-9:
+        inside &= points[:, 0] * last[1] - points[:, 1] * last[0] > -tol
+    return bool(np.all(inside))

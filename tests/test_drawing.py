@@ -161,16 +161,29 @@ def test_a_dxf_polyline_with_bulges_is_flattened_along_its_arcs(tmp_path):
 
 
 def test_the_propeller_from_its_drawing_is_the_propeller_as_typed():
-    """geometries/propeller.svg holds the outline that was the polygon of one period
-    repeated three times, and the beams that were typed to 4 decimals."""
+    """geometries/propeller.svg holds the outline that is the polygon of one period
+    repeated three times (its hub corner exactly on the hub circle), and the beams that
+    were typed to 4 decimals."""
     geometry = load_geometry("propeller")
-    period = [[2.0, 1.5], [2.0, 9.0], [-2.0, 9.0], [-2.0, 1.5], [-2.165, 1.25]]
+    hub = 2.5 * np.cos(np.radians(30.0))
+    period = [[2.0, 1.5], [2.0, 9.0], [-2.0, 9.0], [-2.0, 1.5], [-hub, 1.25]]
     typed = Shape(kind="polygon", points=period, repeat=3).polyline()
     assert np.allclose(geometry.outline.polyline(), typed, atol=1e-10)
     beams = [rim.path for rim in geometry.rims if rim.path is not None]
     assert np.allclose(beams[0], [[-0.57, 3.907], [1.429, 6.4058]])
     assert np.allclose(beams[2], [[-3.0986, -2.4472], [-6.2621, -1.9654]], atol=1e-4)
     assert np.allclose(beams[5], [[5.8577, -4.0402], [4.6932, -1.0596]][::-1], atol=1e-4)
+
+
+def test_a_mirrored_drawing_gives_the_mirror_image():
+    """propeller-left reads propeller.svg with mirror = true: x -> -x, point for point."""
+    right, left = load_geometry("propeller"), load_geometry("propeller-left")
+    flip = np.array([-1.0, 1.0])
+    assert np.array_equal(np.asarray(left.outline.points), np.asarray(right.outline.points) * flip)
+    paths = [(a.path, b.path) for a, b in zip(right.rims, left.rims) if a.path is not None]
+    assert len(paths) == 6
+    for a, b in paths:
+        assert np.array_equal(np.asarray(b), np.asarray(a) * flip)
 
 
 @pytest.mark.parametrize("reference, message", [

@@ -185,8 +185,9 @@ def handedness(run: Finished, geometry_name: str) -> list[int]:
 
 
 def test_every_blade_folds_with_one_handedness_and_the_mirror_image_with_the_other(machine):
-    """"Blades are folded in right-handed direction": the three blades fold the same way
-    along their inclined hinges (the fitted hinge on the designed line), and the mirrored
+    """"Blades are folded in right-handed direction": the three blades fold the same way,
+    by the same angle, along their inclined hinges (the fitted hinge on the designed line),
+    and the mirrored
     design (geometries/propeller-left.toml) with the other handedness."""
     hands = {}
     for name in ("propeller", "propeller-left"):
@@ -194,8 +195,10 @@ def test_every_blade_folds_with_one_handedness_and_the_mirror_image_with_the_oth
         assert_complete_and_stable(run)
         with open(run.out / "folds.csv", newline="") as f:
             last = {r["fold"]: r for r in csv.DictReader(f)}  # the last state's rows
-        for k in range(3):
+        for k in range(3):  # alike: the mesh keeps the design's three-fold rotation
             assert abs(run.final_angle(f"blade{k}")) > 5.0
+            assert run.final_angle(f"blade{k}") == pytest.approx(run.final_angle("blade0"),
+                                                                 abs=1e-4)
             assert abs(float(last[f"blade{k}"]["hinge_angle_deg"])) < 10.0
             assert abs(float(last[f"blade{k}"]["hinge_offset_mm"])) < 0.3
         hands[name] = handedness(run, name)
