@@ -36,14 +36,27 @@ class ElasticConstants:
         self.lmbda = dolfinx.fem.Constant(mesh, material.lame_lambda)
 
 
-def gel_mixing_and_network(Fd: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.Expr:
-    """W(Fd, mu) per *dry* volume in MPa, Fd the deformation gradient from the dry state."""
-    J = ufl.det(Fd)
-    I1 = ufl.tr(Fd.T * Fd)
+def gel_dry_energy(I1: ufl.core.expr.Expr, J: ufl.core.expr.Expr, c: GelConstants,
+                   mu: ufl.core.expr.Expr | None = None) -> ufl.core.expr.Expr:
+    """W per *dry* volume in MPa from the invariants I1 = tr FdᵀFd and J = det Fd of the
+    deformation gradient Fd from the dry state, at ``mu`` (default ``c.mu``)."""
+    mu = c.mu if mu is None else mu
     network = 0.5 * c.Nv * (I1 - 3 - 2 * ufl.ln(J))
     mixing = -((J - 1) * ufl.ln(J / (J - 1)) + c.chi / J)
-    chemical = -c.mu * (J - 1)
+    chemical = -mu * (J - 1)
     return c.kT_over_v * (network + mixing + chemical)
+
+
+def gel_mixing_and_network(Fd: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.Expr:
+    """W(Fd, mu) per *dry* volume in MPa, Fd the deformation gradient from the dry state."""
+    return gel_dry_energy(ufl.tr(Fd.T * Fd), ufl.det(Fd), c)
+
+
+def gel_energy_invariants(I1: ufl.core.expr.Expr, J: ufl.core.expr.Expr, c: GelConstants,
+                          mu: ufl.core.expr.Expr | None = None) -> ufl.core.expr.Expr:
+    """Gel free energy per reference volume (MPa) from the invariants I1 = tr FᵀF and
+    J = det F of F from the reference (swollen at mu0): W(λ0 F, mu) / λ0³."""
+    return gel_dry_energy(c.lam0**2 * I1, c.lam0**3 * J, c, mu) / c.lam0**3
 
 
 def gel_energy_density(F: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.Expr:
@@ -51,10 +64,15 @@ def gel_energy_density(F: ufl.core.expr.Expr, c: GelConstants) -> ufl.core.expr.
     return gel_mixing_and_network(c.lam0 * F, c) / c.lam0**3
 
 
+def neo_hookean_invariants(I1: ufl.core.expr.Expr, J: ufl.core.expr.Expr,
+                           c: ElasticConstants) -> ufl.core.expr.Expr:
+    """ψ = G/2 (I1 − 3 − 2 ln J) + λ/2 (ln J)², MPa, from I1 = tr FᵀF and J = det F."""
+    return 0.5 * c.G * (I1 - 3 - 2 * ufl.ln(J)) + 0.5 * c.lmbda * ufl.ln(J) ** 2
+
+
 def neo_hookean_energy_density(F: ufl.core.expr.Expr, c: ElasticConstants) -> ufl.core.expr.Expr:
     """ψ = G/2 (I1 − 3 − 2 ln J) + λ/2 (ln J)², MPa."""
-    J = ufl.det(F)
-    return 0.5 * c.G * (ufl.tr(F.T * F) - 3 - 2 * ufl.ln(J)) + 0.5 * c.lmbda * ufl.ln(J) ** 2
+    return neo_hookean_invariants(ufl.tr(F.T * F), ufl.det(F), c)
 
 
 # -- elastic solids swelling by a prescribed eigenstretch (PEGDA/PPGDMA bilayers) ------------

@@ -137,6 +137,42 @@ def build_hexahedral_model(geometry: PlateGeometry, gmsh) -> None:
 def build_gmsh_model(geometry: PlateGeometry, gmsh, algorithm: int = 8,
                      recombination: int = 3) -> None:
     """Create the plate in the current gmsh model and mesh it (call on one rank)."""
+    surfaces = _plate_surfaces(geometry, gmsh, algorithm)
+    gmsh.option.setNumber("Mesh.RecombineAll", 1)
+    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", recombination)  # 3: blossom
+
+    # Extrude layer by layer; each layer is a structured stack of hexahedra.
+    occ = gmsh.model.occ
+    volumes = []
+    bottom = surfaces
+    top = bottom
+    for layer in geometry.layers:
+        out = occ.extrude(top, 0, 0, layer.thickness, numElements=[layer.cells], recombine=True)
+        volumes.append([t for d, t in out if d == 3])
+        top = [out[k - 1] for k, (d, _) in enumerate(out) if d == 3]  # each volume's top
+    occ.synchronize()
+
+    for i, (layer, vols) in enumerate(zip(geometry.layers, volumes)):
+        gmsh.model.addPhysicalGroup(3, vols, tag=i + 1, name=layer.name)
+    _tag_faces(geometry, gmsh, bottom, top)
+    gmsh.model.mesh.generate(3)
+
+
+def build_triangle_model(geometry: PlateGeometry, gmsh) -> None:
+    """The plate's flat mid-surface in the current gmsh model, meshed with triangles (the
+    plate model, :mod:`hydrofold.plate`): the same surfaces, symmetry, embedded paths and
+    sizes as the solid's mesh, one physical surface (tag 1). Call on one rank."""
+    if geometry.mesh.structured:
+        raise ValueError("mesh.structured: the plate model meshes with triangles; use an "
+                         "unstructured mesh (with mesh.symmetry to keep the plate's symmetry)")
+    surfaces = _plate_surfaces(geometry, gmsh, algorithm=6)
+    gmsh.model.addPhysicalGroup(2, [t for _, t in surfaces], tag=1, name="plate")
+    gmsh.model.mesh.generate(2)
+
+
+def _plate_surfaces(geometry: PlateGeometry, gmsh, algorithm: int) -> list[tuple[int, int]]:
+    """The plate's flat surfaces (holes cut, split by regions or symmetry wedges, paths
+    embedded) with their mesh sizes and 2D ``algorithm`` set; the model is synchronised."""
     occ = gmsh.model.occ
     check_holes(geometry)
     surface = add_shape(occ, geometry.outline)
@@ -168,23 +204,7 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh, algorithm: int = 8,
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
     gmsh.option.setNumber("Mesh.MeshSizeMin", min(geometry.mesh.rim_size or size / 2, size))
     gmsh.option.setNumber("Mesh.Algorithm", algorithm)  # 8: frontal-Delaunay for quads
-    gmsh.option.setNumber("Mesh.RecombineAll", 1)
-    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", recombination)  # 3: blossom
-
-    # Extrude layer by layer; each layer is a structured stack of hexahedra.
-    volumes = []
-    bottom = surfaces
-    top = bottom
-    for layer in geometry.layers:
-        out = occ.extrude(top, 0, 0, layer.thickness, numElements=[layer.cells], recombine=True)
-        volumes.append([t for d, t in out if d == 3])
-        top = [out[k - 1] for k, (d, _) in enumerate(out) if d == 3]  # each volume's top
-    occ.synchronize()
-
-    for i, (layer, vols) in enumerate(zip(geometry.layers, volumes)):
-        gmsh.model.addPhysicalGroup(3, vols, tag=i + 1, name=layer.name)
-    _tag_faces(geometry, gmsh, bottom, top)
-    gmsh.model.mesh.generate(3)
+    return surfaces
 
 
 def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:

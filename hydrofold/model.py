@@ -237,8 +237,11 @@ class SwellingSolid:
 
 
 def nearest_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]) -> np.ndarray:
-    """Coordinates of the displacement node nearest to ``point``, identical on every rank."""
+    """Coordinates of the displacement node nearest to ``point``, identical on every rank
+    (``V`` may be a subspace: the plate's displacement in its mixed space)."""
     comm = V.mesh.comm
+    if V.component():
+        V, _ = V.collapse()
     coords, _ = owned_nodes(V)
     if len(coords):
         distances = np.linalg.norm(coords - np.asarray(point, dtype=float), axis=1)

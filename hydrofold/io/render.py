@@ -94,7 +94,7 @@ def _add_deformed(plotter, grid_data, title: str, clim=None, bounds=None) -> Non
                      cmap="viridis", show_edges=False, clim=clim)
     plotter.add_text(title, font_size=12)
     plotter.view_isometric(bounds=bounds)
-    plotter.camera.zoom(1.2)
+    plotter.camera.zoom(1.0)  # the bounds fill the frame; more crops a wide shape
 
 
 def _deformed_points(grid_data) -> np.ndarray:
