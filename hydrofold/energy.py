@@ -27,6 +27,25 @@ class GelConstants:
         self.mu = dolfinx.fem.Constant(mesh, gel.mu0)
 
 
+class ChemicalPotential:
+    """The ambient chemical potential mu (by kT) that every gel of ``gel_constants`` sees: a
+    base of the solids (:class:`~hydrofold.model.SwellingSolid`,
+    :class:`~hydrofold.plate.PlateSolid`)."""
+
+    gel_constants: dict[str, GelConstants]
+
+    @property
+    def mu(self) -> float:
+        """Ambient chemical potential (by kT) seen by every gel (nan without a gel)."""
+        values = {float(c.mu.value) for c in self.gel_constants.values()}
+        return values.pop() if values else float("nan")
+
+    @mu.setter
+    def mu(self, value: float) -> None:
+        for constants in self.gel_constants.values():
+            constants.mu.value = value
+
+
 class ElasticConstants:
     """The neo-Hookean shear modulus G and Lamé λ (MPa) as fem.Constant on a mesh."""
 

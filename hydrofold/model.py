@@ -20,6 +20,7 @@ from mpi4py import MPI
 from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.energy import (
     BeamConstants,
+    ChemicalPotential,
     EigenstrainConstants,
     ElasticConstants,
     GelConstants,
@@ -53,7 +54,7 @@ class BeamRim:
     face_height: float  # mm
 
 
-class SwellingSolid:
+class SwellingSolid(ChemicalPotential):
     """Displacement field, total energy and loading parameter of a swelling solid.
 
     Parameters
@@ -181,17 +182,6 @@ class SwellingSolid:
     def swelling_ratio(self, name: str) -> ufl.core.expr.Expr:
         """Volume relative to the dry polymer, J = λ0³ det F = 1 + vC (gel regions)."""
         return self.gel_constants[name].lam0 ** 3 * ufl.det(self._F)
-
-    @property
-    def mu(self) -> float:
-        """Ambient chemical potential (by kT) seen by every gel."""
-        values = {float(c.mu.value) for c in self.gel_constants.values()}
-        return values.pop() if values else float("nan")
-
-    @mu.setter
-    def mu(self, value: float) -> None:
-        for constants in self.gel_constants.values():
-            constants.mu.value = value
 
     @property
     def load(self) -> float:

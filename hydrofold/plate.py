@@ -45,6 +45,7 @@ from mpi4py import MPI
 
 from hydrofold import compat
 from hydrofold.energy import (
+    ChemicalPotential,
     ElasticConstants,
     GelConstants,
     gel_energy_invariants,
@@ -157,7 +158,7 @@ def _stack_tags(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh) -> dolfinx.mes
     return dolfinx.mesh.meshtags(mesh, tdim, cells, values)
 
 
-class PlateSolid:
+class PlateSolid(ChemicalPotential):
     """Mid-surface displacement and transverse stretches, total energy and load (mu) of a
     layered plate.
 
@@ -284,16 +285,6 @@ class PlateSolid:
             return lambda I1, J: gel_energy_invariants(I1, J, c, mu)
         c = self.elastic_constants[material]
         return lambda I1, J: neo_hookean_invariants(I1, J, c)
-
-    @property
-    def mu(self) -> float:
-        values = {float(c.mu.value) for c in self.gel_constants.values()}
-        return values.pop() if values else float("nan")
-
-    @mu.setter
-    def mu(self, value: float) -> None:
-        for c in self.gel_constants.values():
-            c.mu.value = value
 
     @property
     def load(self) -> float:
