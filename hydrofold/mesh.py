@@ -161,10 +161,12 @@ def build_gmsh_model(geometry: PlateGeometry, gmsh, algorithm: int = 8,
 def build_triangle_model(geometry: PlateGeometry, gmsh) -> None:
     """The plate's flat mid-surface in the current gmsh model, meshed with triangles (the
     plate model, :mod:`hydrofold.plate`): the same surfaces, symmetry, embedded paths and
-    sizes as the solid's mesh, one physical surface (tag 1). Call on one rank."""
+    sizes as the solid's mesh, one physical surface (tag 1), in a new gmsh model named after
+    the geometry. Call on one rank."""
     if geometry.mesh.structured:
         raise ValueError("mesh.structured: the plate model meshes with triangles; use an "
                          "unstructured mesh (with mesh.symmetry to keep the plate's symmetry)")
+    gmsh.model.add(geometry.name)
     surfaces = _plate_surfaces(geometry, gmsh, algorithm=6)
     gmsh.model.addPhysicalGroup(2, [t for _, t in surfaces], tag=1, name="plate")
     gmsh.model.mesh.generate(2)
@@ -447,6 +449,23 @@ def _tag_faces(geometry: PlateGeometry, gmsh, bottom, top) -> None:
 def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
                verbose: bool = False) -> PlateMesh:
     """Mesh ``geometry`` with gmsh on rank 0 and distribute it; tag regions and rims."""
+    # A beam on a path is an integral over interior facets: they need both cells on every
+    # rank that holds one.
+    ghosts = (dolfinx.mesh.GhostMode.shared_facet
+              if any(rim.path is not None for rim in geometry.rims)
+              else dolfinx.mesh.GhostMode.none)
+    mesh, cell_tags, facet_tags = distribute_gmsh(geometry, build_hexahedral_model, comm,
+                                                  gdim=3, ghost_mode=ghosts, verbose=verbose)
+    cell_tags, materials = _tag_cells(geometry, mesh, cell_tags)
+    facet_tags = _tag_path_facets(geometry, mesh, facet_tags)
+    return PlateMesh(geometry, mesh, cell_tags, facet_tags, materials, geometry.facet_tags())
+
+
+def distribute_gmsh(geometry: PlateGeometry, build, comm: MPI.Comm, gdim: int,
+                    ghost_mode: dolfinx.mesh.GhostMode, verbose: bool = False
+                    ) -> compat.GmshMesh:
+    """Run ``build(geometry, gmsh)`` on rank 0 (a ValueError there is raised on every rank)
+    and distribute the gmsh model it makes as a dolfinx mesh with its tags."""
     import gmsh
 
     gmsh.initialize(GMSH_ARGUMENTS, interruptible=False)
@@ -455,24 +474,16 @@ def mesh_plate(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD,
         error = None
         if comm.rank == 0:
             try:
-                build_hexahedral_model(geometry, gmsh)
+                build(geometry, gmsh)
             except ValueError as err:
                 error = str(err)
         error = comm.bcast(error, root=0)
         if error:
             raise ValueError(error)
-        # A beam on a path is an integral over interior facets: they need both cells on
-        # every rank that holds one.
-        ghosts = (dolfinx.mesh.GhostMode.shared_facet
-                  if any(rim.path is not None for rim in geometry.rims)
-                  else dolfinx.mesh.GhostMode.none)
-        mesh, cell_tags, facet_tags = compat.mesh_from_gmsh(gmsh.model, comm, rank=0, gdim=3,
-                                                            ghost_mode=ghosts)
+        return compat.mesh_from_gmsh(gmsh.model, comm, rank=0, gdim=gdim,
+                                     ghost_mode=ghost_mode)
     finally:
         gmsh.finalize()
-    cell_tags, materials = _tag_cells(geometry, mesh, cell_tags)
-    facet_tags = _tag_path_facets(geometry, mesh, facet_tags)
-    return PlateMesh(geometry, mesh, cell_tags, facet_tags, materials, geometry.facet_tags())
 
 
 def facet_corners(mesh: dolfinx.mesh.Mesh, facets: np.ndarray) -> np.ndarray:

@@ -38,12 +38,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import basix.ufl
 import dolfinx
 import numpy as np
 import ufl
 from mpi4py import MPI
 
-from hydrofold import compat
 from hydrofold.energy import (
     ChemicalPotential,
     ElasticConstants,
@@ -116,27 +116,10 @@ def mesh_midsurface(geometry: PlateGeometry, comm: MPI.Comm = MPI.COMM_WORLD) ->
     """Mesh ``geometry``'s flat mid-surface with triangles (gmsh on rank 0, the sizes and
     symmetry of its ``mesh`` settings), distributed with shared-facet ghosts (the interior
     penalty integrates over interior facets), and tag each cell by its stack."""
-    import gmsh
+    from hydrofold.mesh import build_triangle_model, distribute_gmsh
 
-    from hydrofold.mesh import GMSH_ARGUMENTS, build_triangle_model
-
-    gmsh.initialize(GMSH_ARGUMENTS, interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        error = None
-        if comm.rank == 0:
-            try:
-                gmsh.model.add(geometry.name)
-                build_triangle_model(geometry, gmsh)
-            except ValueError as err:
-                error = str(err)
-        error = comm.bcast(error, root=0)
-        if error:
-            raise ValueError(error)
-        mesh = compat.mesh_from_gmsh(gmsh.model, comm, rank=0, gdim=2,
-                                     ghost_mode=dolfinx.mesh.GhostMode.shared_facet).mesh
-    finally:
-        gmsh.finalize()
+    mesh = distribute_gmsh(geometry, build_triangle_model, comm, gdim=2,
+                           ghost_mode=dolfinx.mesh.GhostMode.shared_facet).mesh
     return MidSurface(geometry, mesh, _stack_tags(geometry, mesh), stacks(geometry))
 
 
@@ -178,8 +161,6 @@ class PlateSolid(ChemicalPotential):
 
     def __init__(self, surface: MidSurface, materials: Mapping[str, PlateMaterial],
                  settings: PlateSettings = PlateSettings()) -> None:
-        import basix.ufl
-
         used = sorted({s.material for stack in surface.stacks.values() for s in stack})
         missing = sorted(set(used) - set(materials))
         if missing:
