@@ -159,7 +159,8 @@ def _sweep(args: argparse.Namespace) -> int:
         name, out, failed = run_sweep(args.scene, settings,
                                       Path(args.out) if args.out else None, jobs=args.jobs,
                                       shard=parse_shard(args.shard), at=args.at,
-                                      progress=not args.quiet, zipped=args.zip)
+                                      progress=not args.quiet, zipped=args.zip,
+                                      track=args.track)
     except (ConfigError, ValueError) as err:
         raise CliError(str(err)) from None
     print(f"hydrofold sweep: {name}: sweep.csv and sweep.png in {out}"
@@ -583,8 +584,10 @@ log in OUT/logs/. Every variant is checked before anything runs (a key that does
 a value of the wrong type: exit 2). A finished point is never run again: rerun the same
 command to resume an interrupted sweep. --shard I/N runs every N-th point (a cluster job
 array: N jobs, one folder). After each point OUT/sweep.csv (settings, state, first critical
-load and type, jumps, tracked u_z at the --at loads) and OUT/sweep.png (first critical load
-against the first key) are rewritten from all finished points. Example:
+load and type, jumps, the --track columns of path.csv (default: every tracked u_z) at the
+--at loads, and with designed folds each fold's angle at the end and at the --at loads and
+the fold selected) and OUT/sweep.png (first critical load against the first key) are
+rewritten from all finished points. Example:
   hydrofold sweep square --set geometry.rims.0.width=0.25,0.5,1.0 --set loading.mu_end=-0.0106
 Exit status 0 all points complete, 1 some failed, 2 bad input."""
 
@@ -696,6 +699,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "combination (e.g. a thickness split with a fixed total)")
     sweep.add_argument("--at", type=float, action="append", default=[], metavar="LOAD",
                        help="also report tracked displacements at this load; repeatable")
+    sweep.add_argument("--track", action="append", default=[], metavar="COLUMN",
+                       help="path.csv column to report at the --at loads, e.g. "
+                            "corner_uz_mm (default: every tracked u_z); repeatable")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(func=_sweep)
 

@@ -9,7 +9,10 @@ resumes where it stopped; ``--shard I/N`` runs the points with index ≡ I − 1
 cluster job array can spread a sweep over N jobs writing into one folder. After every
 finished point ``sweep.csv`` and ``sweep.png`` are rewritten (atomically) from all finished
 points found: the settings, the state, the first critical load and type, the number of
-jumps, and tracked displacements at the ``--at`` loads. FE-free (the runs are subprocesses).
+jumps, the path.csv columns chosen by ``--track`` (default: every tracked u_z) at the
+``--at`` loads and, for a geometry with designed folds, each fold's angle at the end and at
+the ``--at`` loads and the fold selected (the largest |angle| at the end). FE-free (the runs
+are subprocesses).
 """
 
 from __future__ import annotations
@@ -89,22 +92,37 @@ def parse_shard(text: str | None) -> tuple[int, int]:
     return i - 1, n
 
 
-def check_points(scene: str, points: list[SweepPoint]) -> str:
-    """Load every variant (no meshing): the first bad one raises; returns the scene name."""
+def check_points(scene: str, points: list[SweepPoint], track: Sequence[str] = ()) -> str:
+    """Load every variant (no meshing): the first bad one raises, as does a ``track`` column
+    that a variant's path.csv would not have; returns the scene name."""
     name = ""
     for point in points:
-        name = load_scene(scene, point.settings).name
+        loaded = load_scene(scene, point.settings)
+        name = loaded.name
+        columns = path_columns(loaded.settings.output.track)
+        bad = [c for c in track if c not in columns]
+        if bad:
+            raise ConfigError(f"--track {', '.join(bad)}: not a path.csv column of {name}; "
+                              f"one of {', '.join(columns)}")
     return name
+
+
+def path_columns(points: Sequence[str]) -> list[str]:
+    """The path.csv columns a sweep can report at a load, for the tracked ``points``."""
+    return ["energy_mJ", "lowest_eigenvalue_MPa_per_mm2",
+            *(f"{p}_{c}_mm" for p in points for c in ("ux", "uy", "uz"))]
 
 
 def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path | None = None,
               jobs: int = 1, shard: tuple[int, int] = (0, 1), at: Sequence[float] = (),
-              progress: bool = True, zipped: bool = False) -> tuple[str, Path, int]:
+              progress: bool = True, zipped: bool = False, track: Sequence[str] = ()
+              ) -> tuple[str, Path, int]:
     """Check every point, then run the sweep's (shard of) unfinished ones into ``out``
     (default results/<scene name>-sweep); returns the scene name, ``out`` and how many of
-    the shard's points failed. ``zipped``: see :func:`sweep_points`."""
+    the shard's points failed. ``zipped``: see :func:`sweep_points`; ``track``: the
+    path.csv columns reported at the ``at`` loads (default: every ``*_uz_mm``)."""
     points = sweep_points(settings, zipped)
-    name = check_points(scene, points)
+    name = check_points(scene, points, track)
     out = out if out is not None else Path("results") / f"{name}-sweep"
     out.mkdir(parents=True, exist_ok=True)
     _check_same_sweep(out, scene, points)
@@ -116,9 +134,9 @@ def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path |
         futures = {pool.submit(_run_point, scene, p, out): p for p in todo}
         for future in as_completed(futures):
             failed += future.result() != "complete"
-            write_summary(out, points, settings, at)
+            write_summary(out, points, settings, at, track)
             bar.advance(futures[future])
-    write_summary(out, points, settings, at)
+    write_summary(out, points, settings, at, track)
     return name, out, failed
 
 
@@ -145,8 +163,10 @@ def _run_point(scene: str, point: SweepPoint, out: Path) -> str:
     return json.loads(status.read_text())["state"] if status.exists() else "failed"
 
 
-def point_summary(folder: Path, at: Sequence[float]) -> dict[str, Any]:
-    """What sweep.csv says of one finished run."""
+def point_summary(folder: Path, at: Sequence[float], track: Sequence[str] = ()
+                  ) -> dict[str, Any]:
+    """What sweep.csv says of one finished run: ``track`` columns (default every
+    ``*_uz_mm``) at the ``at`` loads, and its folds (:func:`fold_summary`)."""
     status = json.loads((folder / "status.json").read_text())
     critical = json.loads((folder / "critical.json").read_text()) if (
         folder / "critical.json").exists() else []
@@ -160,13 +180,35 @@ def point_summary(folder: Path, at: Sequence[float]) -> dict[str, Any]:
         "critical_points": len(critical),
         "jumps": sum(r["kind"] == "jump" for r in rows),
     }
-    tracked = [k for k in (rows[0] if rows else {}) if k.endswith("_uz_mm")]
+    tracked = list(track) or [k for k in (rows[0] if rows else {}) if k.endswith("_uz_mm")]
     loads = np.array([float(r[load_name]) for r in rows]) if rows else np.array([])
     for target in at:
         for column in tracked:
             values = np.array([float(r[column]) for r in rows])
             summary[f"{column}_at_{target:g}"] = _value_at(loads, values, target)
+    if (folder / "folds.csv").exists():
+        summary.update(fold_summary(read_rows(folder / "folds.csv"), load_name, at))
     return summary
+
+
+def fold_summary(rows: list[dict[str, str]], load_name: str, at: Sequence[float]
+                 ) -> dict[str, Any]:
+    """From folds.csv's rows: the fold selected (largest |angle| at the last state), each
+    fold's angle (degrees) there and at the ``at`` loads."""
+    if not rows:
+        return {}
+    names = list(dict.fromkeys(r["fold"] for r in rows))
+    summary: dict[str, Any] = {}
+    final = {}
+    for name in names:
+        mine = [r for r in rows if r["fold"] == name]
+        loads = np.array([float(r[load_name]) for r in mine])
+        angles = np.array([float(r["angle_deg"]) for r in mine])
+        final[name] = float(angles[-1])
+        summary[f"{name}_angle_deg_end"] = final[name]
+        for target in at:
+            summary[f"{name}_angle_deg_at_{target:g}"] = _value_at(loads, angles, target)
+    return {"selected_fold": max(final, key=lambda n: abs(final[n])), **summary}
 
 
 def _value_at(loads: np.ndarray, values: np.ndarray, target: float) -> float | str:
@@ -179,7 +221,8 @@ def _value_at(loads: np.ndarray, values: np.ndarray, target: float) -> float | s
     return float(values[hits[0]]) if len(hits) else ""
 
 
-def write_summary(out: Path, points: list[SweepPoint], settings, at: Sequence[float]) -> None:
+def write_summary(out: Path, points: list[SweepPoint], settings, at: Sequence[float],
+                  track: Sequence[str] = ()) -> None:
     """sweep.csv and sweep.png from every finished point in ``out``."""
     keys = [key for key, _ in settings]
     rows, header = [], ["index", *keys]
@@ -187,7 +230,7 @@ def write_summary(out: Path, points: list[SweepPoint], settings, at: Sequence[fl
         folder = out / "points" / point.folder_name
         if not (folder / "status.json").exists():
             continue
-        summary = point_summary(folder, at)
+        summary = point_summary(folder, at, track)
         for column in summary:
             if column not in header:
                 header.append(column)

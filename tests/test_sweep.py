@@ -10,7 +10,7 @@ import pytest
 
 from hydrofold.config import ConfigError
 from hydrofold.overrides import parse_setting
-from hydrofold.sweep import check_points, parse_shard, sweep_points
+from hydrofold.sweep import check_points, fold_summary, parse_shard, sweep_points
 
 
 def test_settings_parse_as_toml_scalars():
@@ -57,6 +57,26 @@ def test_shards():
 def test_a_bad_variant_stops_the_sweep_before_it_runs(setting, message):
     with pytest.raises(ConfigError, match=message):
         check_points("euler-strip", sweep_points([parse_setting(setting, multiple=True)]))
+
+
+def test_a_track_column_the_path_would_not_have_is_refused():
+    points = sweep_points([("geometry.outline.width", [10.0])])
+    assert check_points("euler-strip", points, ["middle_uz_mm", "middle_ux_mm"])
+    with pytest.raises(ConfigError, match=r"--track corner_uz_mm: not a path.csv column of "
+                                          r"euler-strip; one of .*middle_uz_mm"):
+        check_points("euler-strip", points, ["corner_uz_mm"])
+
+
+def test_the_fold_selected_is_the_largest_at_the_end():
+    rows = [{"mu": mu, "fold": fold, "angle_deg": angle} for mu, fold, angle in [
+        ("-0.01", "diagonal", "0.0"), ("-0.01", "antidiagonal", "0.0"),
+        ("-0.02", "diagonal", "-10.0"), ("-0.02", "antidiagonal", "4.0"),
+        ("-0.03", "diagonal", "-20.0"), ("-0.03", "antidiagonal", "30.0")]]
+    summary = fold_summary(rows, "mu", [-0.015])
+    assert summary["selected_fold"] == "antidiagonal"
+    assert summary["diagonal_angle_deg_end"] == -20.0
+    assert summary["antidiagonal_angle_deg_at_-0.015"] == pytest.approx(2.0)
+    assert fold_summary([], "mu", []) == {}
 
 
 def _sweep(out, *extra):

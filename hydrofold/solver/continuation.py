@@ -46,6 +46,7 @@ from hydrofold.timing import TIMINGS
 SNAP_CHECK_ITERATIONS = 10
 
 
+
 class LoadParameter(Protocol):
     """What the path steps: a scalar ``load`` and the form of ∂(Π/S)/∂load."""
 
@@ -348,10 +349,9 @@ class Continuation:
                     failure = (f"step {step}: Newton failed at {s.load_name} = {load_try:.8g} "
                                f"({result.reason}, {result.iterations} iterations) {why}")
                     with TIMINGS.phase("jumps"):
-                        jumped = self._jump_past_fold(
-                            step, load, x_old, sign, failure,
-                            fold_only=h >= s.min_step and branch_end is None,
-                            load_c=branch_end)
+                        jumped = self._jump_past_fold(step, load, x_old, sign, failure,
+                                                      may_wait=h >= s.min_step,
+                                                      load_c=branch_end)
                     if jumped is not None:
                         x_old.destroy()
                         load, inertia = jumped
@@ -541,6 +541,30 @@ class Continuation:
         found.destroy()
         return snapped
 
+    def _same_branch(self, load: float, x: PETSc.Vec) -> bool:
+        """Whether the state a jump's descent found (the current one) lies on the branch of
+        ``x`` (the state at ``load`` it started from) rather than a distant one: Newton at
+        ``load`` from it, within :data:`SNAP_CHECK_ITERATIONS`, comes back to within a tenth
+        of its distance from ``x``. (A descent started just before a fold, where the branch
+        still goes on, ends on it a little further along: that is a step, not a snap.) The
+        state is restored afterwards."""
+        found = self.u.copy()
+        load_found = self.parameter.load
+        self._set_state(load, found)
+        result = self.minimiser.solve(max_iterations=SNAP_CHECK_ITERATIONS)
+        self.result.iterations += result.iterations
+        self.result.newton_iterations += result.iterations
+        back, away = self.u.copy(), found.copy()
+        back.axpy(-1.0, x)
+        away.axpy(-1.0, x)
+        same = bool(result.converged and back.norm(PETSc.NormType.INFINITY)
+                    <= 0.1 * away.norm(PETSc.NormType.INFINITY))
+        self._set_state(load_found, found)
+        self.analysis.update()
+        for v in (found, back, away):
+            v.destroy()
+        return same
+
     def _near_fold(self, load: float) -> bool:
         """Whether the last state (at ``load``) looks like the approach to a fold: its lowest
         eigenvalue (positive) below 5 % of the largest lowest eigenvalue on its branch (the
@@ -549,9 +573,49 @@ class Continuation:
             return False
         if self._jump_tried_at == load:
             return False
+        return self._close_to_end()
+
+    def _close_to_end(self) -> bool:
+        """Whether the last state's lowest eigenvalue (positive) is below 5 % of the largest
+        lowest eigenvalue on its branch."""
         lowest = self.records[-1].lowest_eigenvalue
         largest = _largest_lowest_eigenvalue(self._branch_rows())
         return bool(lowest > 0 and np.isfinite(largest) and lowest < 0.05 * largest)
+
+    def _eigenvalue_shape(self) -> str | None:
+        """How the lowest eigenvalue λ of the branch's last three states falls towards zero,
+        whichever fits better: "limit point" when λ² is linear in the load (next to a fold
+        λ goes as the square root of the distance), "bifurcation" when λ is (the end of a
+        subcritical pitchfork's side branch, see :meth:`_branch_end_ahead`). The fit is the
+        ratio of the slopes over the two intervals. None unless the three λ are positive,
+        falling and below half the branch's largest lowest eigenvalue (a larger one may
+        belong to another mode than the one that vanishes)."""
+        rows = self._branch_rows()
+        largest = _largest_lowest_eigenvalue(rows)
+        branch = [r for r in rows if r.kind == "step"][:3]
+        loads = np.array([r.load for r in branch])
+        values = np.array([r.lowest_eigenvalue for r in branch])
+        if not (len(branch) == 3 and np.all(values > 0) and np.all(values < 0.5 * largest)
+                and values[0] < values[1] < values[2]):
+            return None
+        misfit = {}
+        for kind, y in (("bifurcation", values), ("limit point", values**2)):
+            slopes = np.diff(y) / np.diff(loads)  # the newest interval first
+            misfit[kind] = abs(np.log(slopes[0] / slopes[1]))
+        return min(misfit, key=misfit.get)
+
+    def _fold_ahead(self) -> float | None:
+        """Where the branch folds, from its last two states: next to a limit point the
+        lowest eigenvalue goes as the square root of the distance, so λ² is extrapolated
+        linearly to zero; None unless λ is positive and falling."""
+        branch = [r for r in self._branch_rows() if r.kind == "step"]
+        if len(branch) < 2:
+            return None
+        last, before = branch[0], branch[1]
+        if not 0 < last.lowest_eigenvalue < before.lowest_eigenvalue:
+            return None
+        square, square_before = last.lowest_eigenvalue**2, before.lowest_eigenvalue**2
+        return float(last.load + square * (last.load - before.load) / (square_before - square))
 
     def _branch_rows(self) -> list[StepRecord]:
         """The rows of the current branch, last first: back to and including the row that
@@ -589,16 +653,25 @@ class Continuation:
         return float(end)
 
     def _jump_past_fold(self, step: int, load: float, x: PETSc.Vec, sign: float,
-                        failure: str, fold_only: bool = False, load_c: float | None = None
+                        failure: str, may_wait: bool = False, load_c: float | None = None
                         ) -> tuple[float, Inertia] | None:
-        """Newton found no state past ``load`` (state ``x``): a limit point, or a path too
-        steep for the smallest step. Descend at ``jump_offset`` past it to the stable state
-        the plate snaps to, record it as a ``jump`` row and the critical point (its type from
-        the lowest mode at ``x``: a limit point's is aligned with the load). Returns the new
-        (load, inertia), or None (the state left at (load, x)) when stepping may not jump
-        or the descent does not reach a state as stable as ``x``; with ``fold_only`` also
-        when the lowest mode is not aligned with the load (not a fold). ``load_c``: where the
-        branch ends, if known better than ``load`` (:meth:`_branch_end_ahead`)."""
+        """Newton found no state past ``load`` (state ``x``): a limit point, the end of a
+        branch, or a path too steep for the smallest step. Descend at a load past it to the
+        stable state the plate snaps to, record it as a ``jump`` row and the critical point.
+        Its type: a limit point where the lowest eigenvalue goes as the square root of the
+        distance (:meth:`_eigenvalue_shape`) or the lowest mode at ``x`` is aligned with the
+        load, its load then extrapolated from the branch's last two states
+        (:meth:`_fold_ahead`);
+        otherwise a bifurcation at ``load_c`` (where the branch ends, if known:
+        :meth:`_branch_end_ahead`), else at ``load``. The descent's load lies ``jump_offset``
+        past ``load``, and past the fold at least twice as far as the fold lies from
+        ``load``. A descent that did not start past the branch's known end and found a state
+        of the same branch (:meth:`_same_branch`) gives a ``step`` row and no critical
+        point. Returns the new (load, inertia), or None (the state left at (load, x))
+        when stepping may not jump or the descent does not reach a state as stable as
+        ``x``. With ``may_wait`` (the step may still be halved) it also returns None while
+        stepping can still come closer: at a limit point until the lowest eigenvalue is
+        below 5 % of its branch's largest, elsewhere unless ``load_c`` is known."""
         s = self.settings
         if not (s.jump and s.check_stability):
             return None
@@ -607,13 +680,19 @@ class Continuation:
         self.analysis.update()
         modes = self.analysis.modes_nearest_zero(1)
         alignment = [self.analysis.load_alignment(v) for v in modes.vectors]
-        if fold_only and max(alignment, default=0.0) < 1e-3:  # a soft mode, not a fold
+        fold = max(alignment, default=0.0) >= 1e-3 or self._eigenvalue_shape() == "limit point"
+        if fold:
+            ahead = self._fold_ahead()
+            load_c = ahead if ahead is not None and sign * (ahead - load) > 0 else None
+        if may_wait and (not self._close_to_end() if fold else load_c is None):
             for v in modes.vectors:
                 v.destroy()
             self._set_state(load, x)
             self._inertia()
             return None
         offset = s.jump_offset if s.jump_offset is not None else s.step
+        if fold and load_c is not None:
+            offset = max(offset, 2.0 * abs(load_c - load))
         load_to = load + sign * min(offset, abs(s.load_end - load))
         self._set_state(load_to, x)
         before = self._energy()
@@ -621,15 +700,27 @@ class Continuation:
                          settings=DescentSettings(max_iterations=s.jump_iterations))
         self.result.iterations += result.iterations
         inertia = self._inertia() if result.converged else None
+        short = load_c is None or sign * (load_to - load_c) <= 0  # not past the known end
+        if (inertia is not None and inertia.negative == target and short
+                and self._same_branch(load, x)):  # no snap: the branch goes on this far
+            for v in modes.vectors:
+                v.destroy()
+            self._accept(self._record(step, load_to, load_to - load,
+                                      SolveResult(True, "descent", result.iterations),
+                                      inertia, "step"))
+            return load_to, inertia
         point = CriticalPoint(
             load_c=load if load_c is None else load_c, bracket=(load, load_to),
-            found_by="step failure",
-            kind="limit point" if max(alignment, default=0.0) >= 1e-3 else "bifurcation",
+            found_by="step failure", kind="limit point" if fold else "bifurcation",
             multiplicity=1,
             eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues],
-            load_alignment=alignment, switched=inertia is not None and
-            inertia.negative == target,
-            switch_note=(f"{failure}; jump at {s.load_name} = {load_to:.8g}: descent "
+            load_alignment=alignment,
+            switched=inertia is not None and inertia.negative == target,
+            switch_note=(f"{failure}"
+                         + (f"; the lowest eigenvalue falls as the square root of the "
+                            f"distance: a limit point at {s.load_name} ≈ {load_c:.8g}"
+                            if fold and load_c is not None else "")
+                         + f"; jump at {s.load_name} = {load_to:.8g}: descent "
                          f"{result.reason} after {result.iterations} iterations"
                          + (f", {inertia.negative} negative" if inertia is not None else "")))
         self.critical_points.append(point)

@@ -92,3 +92,30 @@ def test_the_same_check_as_a_scene_file(buckled_strip, shared_tmp):
     assert (point["mu_c"] - gel.mu0) / (mu_c - gel.mu0) == pytest.approx(1.0, abs=0.05)
     # Same mesh as the box of the fixture: the same threshold to the bisection tolerance.
     assert point["mu_c"] == pytest.approx(path.critical_points[0].load_c, abs=2e-8)
+
+
+def test_a_switch_that_finds_no_stable_state_fails_at_the_last_stable_one(shared_tmp):
+    """Never silently unstable: with one descent iteration per switching start and no jump,
+    the switch past the bifurcation cannot reach a stable state, so the run stops there,
+    ``failed``, with the reason and the last stable mu, every row written stable."""
+    import csv
+    import json
+
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    scene = load_scene("euler-strip", [("loading.switch_iterations", 1),
+                                       ("loading.max_switch_attempts", 1),
+                                       ("loading.jump", False)])
+    out = shared_tmp("euler-fail") / "euler-strip"
+    status = run_scene(scene, out, progress=False)
+    assert status["state"] == "failed"
+    assert "no stable state found past the bifurcation" in status["reason"]
+    with open(out / "path.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and all(int(r["negative_eigenvalues"]) == 0 for r in rows)
+    assert rows[-1]["kind"] == "bisection"
+    assert status["last_converged_mu"] == pytest.approx(float(rows[-1]["mu"]), abs=1e-9)
+    assert f"last stable state at mu = {status['last_converged_mu']:.8g}" in status["reason"]
+    critical = json.loads((out / "critical.json").read_text())
+    assert len(critical) == 1 and not critical[0]["switched"]
