@@ -327,6 +327,19 @@ def material_kind(material) -> str:
     return next(k for k, cls in MATERIAL_KINDS.items() if isinstance(material, cls))
 
 
+def _material_uses(geometry: PlateGeometry) -> dict[str, str]:
+    """Every material name the geometry uses → the first key that names it."""
+    uses: dict[str, str] = {}
+    for i, layer in enumerate(geometry.layers):
+        uses.setdefault(layer.material, f"layers[{i}].material")
+    for j, rim in enumerate(geometry.rims):
+        uses.setdefault(rim.material, f"rims[{j}].material")
+    for r, region in enumerate(geometry.regions):
+        for layer, name in region.materials.items():
+            uses.setdefault(name, f"regions[{r}].materials.{layer}")
+    return uses
+
+
 def _resolve_materials(table: dict[str, dict], where: str, needed: set[str]):
     """[materials.NAME] tables over the defaults (:func:`default_materials`); ``kind`` = gel |
     elastic | eigenstrain."""
@@ -412,15 +425,21 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
         check_holes(geometry)
     except ValueError as err:
         raise ConfigError(f"{geometry_path}: {err}") from None
-    needed = ({layer.material for layer in geometry.layers} | {r.material for r in geometry.rims}
-              | {m for region in geometry.regions for m in region.materials.values()})
-    materials = _resolve_materials(settings.materials, f"{path}: [materials]", needed)
+    uses = _material_uses(geometry)
+    known = set(settings.materials) | set(default_materials())
+    for name, where in uses.items():
+        if name not in known:
+            raise ConfigError(
+                f"{geometry_path}: {where}: no material named {name!r}; define "
+                f"[materials.{name}] in {path} (kind = {' | '.join(MATERIAL_KINDS)}) or use "
+                f"one of {', '.join(sorted(known))}")
+    materials = _resolve_materials(settings.materials, f"{path}: [materials]", set(uses))
     for j, rim in enumerate(geometry.rims):
         if rim.is_beam and not isinstance(materials[rim.material], ElasticParameters):
             raise ConfigError(f"{geometry_path}: rims[{j}].material: a beam is made of an "
                               f"elastic material (E, nu); {rim.material!r} is a "
                               f"{type(materials[rim.material]).__name__}")
-    _check_loading(settings.loading, {n: m for n, m in materials.items() if n in needed},
+    _check_loading(settings.loading, {n: m for n, m in materials.items() if n in uses},
                    geometry, path)
     _check_names(settings, geometry, path)
     return Scene(path, hashlib.sha256(raw).hexdigest(), settings, geometry, materials)

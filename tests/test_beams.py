@@ -258,7 +258,8 @@ def test_a_region_of_an_undefined_material_is_refused_when_the_scene_loads(tmp_p
     (tmp_path / "s.toml").write_text(
         'name = "s"\ngeometry = "g.toml"\n[loading]\nmu_start = -0.01\nmu_end = -0.011\n'
         'step = 1e-4\n[support]\nkind = "rigid"\n')
-    with pytest.raises(ConfigError, match="glue"):
+    with pytest.raises(ConfigError, match=r"g\.toml: regions\[0\]\.materials\.gel: no material "
+                                          r"named 'glue'; define \[materials\.glue\] in .*s\.toml"):
         load_scene(str(tmp_path / "s.toml"))
 
 
