@@ -194,8 +194,7 @@ class PlateSolid(ChemicalPotential):
         normal = ufl.cross(a[:, 0], a[:, 1])
         n = normal / ufl.sqrt(ufl.dot(normal, normal))
         H = ufl.grad(ufl.grad(displacement))
-        B = ufl.variable(ufl.as_matrix([[ufl.dot(n, H[:, i, j]) for j in range(2)]
-                                        for i in range(2)]))
+        B = ufl.as_matrix([[ufl.dot(n, H[:, i, j]) for j in range(2)] for i in range(2)])
         A = a.T * a
         scale = dolfinx.fem.Constant(mesh, 1.0 / self.stress_scale)
 
@@ -204,34 +203,85 @@ class PlateSolid(ChemicalPotential):
                      for tag, stack in surface.stacks.items()}
         tags = surface.cell_tags
         DG0 = dolfinx.fem.functionspace(mesh, ("DG", 0))
-        indicators = {}  # the cells of each stack, for the moment of either side of a facet
-        for tag in surface.stacks:
-            indicators[tag] = dolfinx.fem.Function(DG0)
-            indicators[tag].x.array[tags.indices[tags.values == tag]] = 1.0
         #: A bending stiffness per cell (MPa mm³), the scale of the penalty.
         self.bending_stiffness = dolfinx.fem.Function(DG0, name="bending_stiffness")
         for tag, stack in surface.stacks.items():
-            self.bending_stiffness.x.array[:] += (_bending_stiffness(stack, materials,
-                                                                     self.thickness)
-                                                  * indicators[tag].x.array)
-        M = ufl.diff(sum(indicators[tag] * W for tag, W in densities.items()), B)
+            self.bending_stiffness.x.array[tags.indices[tags.values == tag]] = (
+                _bending_stiffness(stack, materials, self.thickness))
+
+        # The facets' moment: each stack's laminate at its natural state (see StackProbe),
+        # as per-cell coefficients, renewed whenever mu changes.
+        self._probes = {tag: StackProbe(mesh, tags.indices[tags.values == tag][0],
+                                        lambda A_, B_, z, stack=stack:
+                                        self._area_energy(stack, A_, B_, z),
+                                        self.points)
+                        for tag, stack in surface.stacks.items()
+                        if np.any(tags.values == tag)}
+        laminate_space = dolfinx.fem.functionspace(mesh, ("DG", 0, (LAMINATE_SIZE,)))
+        self.laminate = dolfinx.fem.Function(laminate_space, name="laminate")
+        self.laminate_rate = dolfinx.fem.Function(laminate_space, name="laminate_rate")
+        self._cells_of = {tag: tags.indices[tags.values == tag] for tag in self._probes}
+        self._laminate_mu: float | None = None
+
         nu = ufl.FacetNormal(mesh)
         theta = 0.5 * (ufl.dot(n("+"), a("-") * nu("-")) + ufl.dot(n("-"), a("+") * nu("+")))
-        moment = ufl.avg(ufl.dot(nu, M * nu))  # {ν·Mν}, the same with either side's ν
         h = ufl.avg(ufl.CellDiameter(mesh))
         beta = dolfinx.fem.Constant(mesh, settings.penalty)
+
+        def normal_moment(side: str, rate: bool = False):
+            M = (laminate_moment_rate(self.laminate(side), self.laminate_rate(side),
+                                      A(side), B(side)) if rate
+                 else laminate_moment(self.laminate(side), A(side), B(side)))
+            return ufl.dot(nu(side), M * nu(side))
+
+        moment = 0.5 * (normal_moment("+") + normal_moment("-"))  # {ν·Mν}
         facet = -moment * theta + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * theta**2
-        #: Π / S of the cells, the scaled energy the solvers work with, and of the facets
-        #: (an ``extra_energy`` of :class:`~hydrofold.solver.snes.EnergyMinimiser`: its
-        #: large kernels are compiled with less C optimisation).
-        self.energy = scale * sum(W * self.dx(tag) for tag, W in densities.items())
+        #: Π / S, the scaled energy the solvers work with: the cells' and the facets' parts.
+        self.cell_energy = scale * sum(W * self.dx(tag) for tag, W in densities.items())
         self.facet_energy = scale * facet * self.dS
-        #: ∂(Π/S)/∂mu (None without a gel).
+        self.energy = self.cell_energy + self.facet_energy
+        #: ∂(Π/S)/∂mu (None without a gel): the cells' through the gels' energies, the
+        #: facets' through the laminates' dependence on mu.
         self._load_form = None
         if self._mu:
-            self._load_form = scale * sum(
-                sum(ufl.diff(W, mu) * self.dx(tag) for tag, W in densities.items())
-                + ufl.diff(facet, mu) * self.dS for mu in self._mu.values())
+            rate = 0.5 * (normal_moment("+", rate=True) + normal_moment("-", rate=True))
+            self._load_form = scale * (
+                sum(sum(ufl.diff(W, mu) for mu in self._mu.values()) * self.dx(tag)
+                    for tag, W in densities.items())
+                - rate * theta * self.dS)
+        self._update_laminates()
+
+    @property
+    def mu(self) -> float:
+        """Ambient chemical potential (by kT) of every gel; setting it renews the facets'
+        laminates."""
+        return ChemicalPotential.mu.fget(self)
+
+    @mu.setter
+    def mu(self, value: float) -> None:
+        ChemicalPotential.mu.fset(self, value)
+        self._update_laminates()
+
+    def _update_laminates(self) -> None:
+        """Each stack's laminate coefficients at the current mu and their mu-derivative
+        (central differences over ±MU_STEP) into the cells of the stack."""
+        mu = self.mu
+        if not self._probes or mu == self._laminate_mu:
+            return
+        self._laminate_mu = mu
+        values = self.laminate.x.array.reshape(-1, LAMINATE_SIZE)
+        rates = self.laminate_rate.x.array.reshape(-1, LAMINATE_SIZE)
+        for tag, probe in self._probes.items():
+            here = probe.laminate()
+            if self._mu:
+                ChemicalPotential.mu.fset(self, mu + MU_STEP)
+                above = probe.laminate()
+                ChemicalPotential.mu.fset(self, mu - MU_STEP)
+                below = probe.laminate()
+                ChemicalPotential.mu.fset(self, mu)
+                probe.laminate()  # back to the natural state at mu, the next start
+                rates[self._cells_of[tag]] = (above - below) / (2 * MU_STEP)
+            values[self._cells_of[tag]] = here
 
     def displacement(self) -> dolfinx.fem.Function:
         """The mid-surface displacement (mm) as a Function of its own ([P2]³)."""
@@ -281,6 +331,96 @@ class PlateSolid(ChemicalPotential):
         if self._load_form is None:
             raise ValueError("no load parameter: the plate has no gel")
         return self._load_form
+
+
+#: Per-cell laminate coefficients of the facets' moment (:func:`laminate_moment`): the 3 × 6
+#: rows of the stack's condensed Hessian that give the moment, then its natural state.
+LAMINATE_SIZE = 24
+#: The step in mu of the central differences of the laminates' mu-derivative.
+MU_STEP = 1e-6
+
+
+def _strain_coordinates(A, B):
+    """(A11, A22, A12, B11, B22, B12): the coordinates of the probe and the laminates."""
+    return ufl.as_vector([A[0, 0], A[1, 1], A[0, 1], B[0, 0], B[1, 1], B[0, 1]])
+
+
+def laminate_moment(coefficients, A, B):
+    """The moment of a stack's quadratic laminate about its natural state (MPa mm): with
+    the coefficients c = (rows of the condensed Hessian H for B11, B22, B12; natural x0),
+    ∂W̃/∂B of W̃ = ½ (x − x0)·H (x − x0), x = (A11, A22, A12, B11, B22, B12), as a symmetric
+    matrix (the B12 coordinate stands for both off-diagonal entries, hence the half)."""
+    d = _strain_coordinates(A, B) - ufl.as_vector([coefficients[18 + i] for i in range(6)])
+    g = [sum(coefficients[6 * r + c] * d[c] for c in range(6)) for r in range(3)]
+    return ufl.as_matrix([[g[0], 0.5 * g[2]], [0.5 * g[2], g[1]]])
+
+
+def laminate_moment_rate(coefficients, rates, A, B):
+    """∂/∂mu of :func:`laminate_moment` at fixed A, B, from the coefficients' rates."""
+    d = _strain_coordinates(A, B) - ufl.as_vector([coefficients[18 + i] for i in range(6)])
+    g = [sum(rates[6 * r + c] * d[c] - coefficients[6 * r + c] * rates[18 + c]
+             for c in range(6)) for r in range(3)]
+    return ufl.as_matrix([[g[0], 0.5 * g[2]], [0.5 * g[2], g[1]]])
+
+
+class StackProbe:
+    """A stack's energy per area W(A, B, λ) (MPa mm) for uniform A (mid-surface metric), B
+    (curvature) and transverse stretches λ, as dolfinx Expressions of W, its gradient and
+    Hessian in z = (A11, A22, A12, B11, B22, B12, λ1, ...), evaluated on one local ``cell``
+    of the stack (W does not depend on the position; the mu and material Constants are the
+    model's own). :meth:`laminate` finds the natural state (W minimal: no membrane force, no
+    moment) by Newton and returns the laminate there: the rows of the Hessian, condensed
+    over λ, that give the moment, and the natural (A, B)."""
+
+    def __init__(self, mesh: dolfinx.mesh.Mesh, cell: int, density, points: int) -> None:
+        self.mesh = mesh
+        self.cells = np.array([cell], dtype=np.int32)
+        size = 6 + points
+        self.z = dolfinx.fem.Constant(mesh, np.zeros(size))
+        z = ufl.variable(self.z)
+        A = ufl.as_matrix([[z[0], z[2]], [z[2], z[1]]])
+        B = ufl.as_matrix([[z[3], z[5]], [z[5], z[4]]])
+        W = density(A, B, [z[6 + i] for i in range(points)])
+        gradient = ufl.diff(W, z)
+        point = np.array([[1.0 / 3.0, 1.0 / 3.0]])  # any point of the cell: W is uniform
+        self._expressions = [dolfinx.fem.Expression(e, point)
+                             for e in (W, gradient, ufl.diff(gradient, z))]
+        self.state = np.r_[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, np.ones(points)]  # the reference
+
+    def _evaluate(self, z: np.ndarray, which: int) -> np.ndarray:
+        self.z.value[:] = z
+        return self._expressions[which].eval(self.mesh, self.cells)[0]
+
+    def natural_state(self, iterations: int = 50) -> np.ndarray:
+        """z minimising W, by Newton from the last natural state found, backtracking on W."""
+        z = self.state.copy()
+        energy = float(self._evaluate(z, 0)[0])
+        for _ in range(iterations):
+            gradient = self._evaluate(z, 1)
+            hessian = self._evaluate(z, 2).reshape(len(z), len(z))
+            step = -np.linalg.solve(hessian, gradient)
+            t = 1.0
+            while t > 1e-8:
+                trial = z + t * step
+                new = float(self._evaluate(trial, 0)[0])
+                if np.isfinite(new) and new <= energy + 1e-4 * t * gradient @ step + 1e-15:
+                    break
+                t *= 0.5
+            z, energy = trial, new
+            if np.max(np.abs(t * step)) < 1e-10:
+                self.state = z
+                return z
+        raise RuntimeError(f"plate: the natural state of a stack did not converge "
+                           f"(last step {np.max(np.abs(t * step)):.2e})")
+
+    def laminate(self) -> np.ndarray:
+        """The laminate coefficients (:data:`LAMINATE_SIZE`) at the current mu."""
+        z = self.natural_state()
+        H = self._evaluate(z, 2).reshape(len(z), len(z))
+        membrane_bending, stretch = H[:6, :6], H[6:, 6:]
+        coupling = H[:6, 6:]
+        condensed = membrane_bending - coupling @ np.linalg.solve(stretch, coupling.T)
+        return np.r_[condensed[3:6, :].ravel(), z[:6]]
 
 
 def _bending_stiffness(stack: Sequence[Slice], materials: Mapping[str, PlateMaterial],
