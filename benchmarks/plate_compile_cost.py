@@ -40,7 +40,7 @@ def main(z_points: list[int]) -> None:
     print("points/layer  form              FFCx s   C MB")
     for points in z_points:
         solid = PlateSolid(surface, DEFAULT_MATERIALS, PlateSettings(z_points=points))
-        for name, energy in (("cells", solid.energy), ("facets", solid.facet_energy)):
+        for name, energy in (("cells", solid.cell_energy), ("facets", solid.facet_energy)):
             residual = ufl.derivative(energy, solid.u)
             for kind, form in (("residual", residual),
                                ("tangent", ufl.derivative(residual, solid.u))):

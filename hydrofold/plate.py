@@ -64,6 +64,7 @@ class PlateSettings:
     z_points: int = 2  # Gauss–Legendre points through each layer
     penalty: float = 8.0  # β of the interior-penalty term β {D} / h θ² / 2
     quadrature_degree: int = 4  # in-plane, cells and facets
+    stretch_degree: int = 0  # of the transverse stretches (DG per through-thickness point)
 
     def __post_init__(self) -> None:
         for name in ("z_points", "quadrature_degree"):
@@ -173,7 +174,7 @@ class PlateSolid(ChemicalPotential):
         cell = mesh.basix_cell()
         self.W = dolfinx.fem.functionspace(mesh, basix.ufl.mixed_element([
             basix.ufl.element("Lagrange", cell, 2, shape=(3,)),
-            basix.ufl.element("DG", cell, 0, shape=(self.points,))]))
+            basix.ufl.element("DG", cell, settings.stretch_degree, shape=(self.points,))]))
         self.V = self.W.sub(0)
         self.u = dolfinx.fem.Function(self.W, name="plate_state")
         self.u.sub(1).interpolate(lambda x: np.ones((self.points, x.shape[1])))

@@ -250,10 +250,11 @@ def _plot(path: Path, rows: list[dict], keys: list[str], header: list[str]) -> N
     if critical is None:
         return
     fig, ax = figure()
-    groups: dict[tuple, list[dict]] = {}
-    for row in rows:
-        groups.setdefault(tuple(row[k] for k in keys[1:]), []).append(row)
-    for others, members in groups.items():
+    groups: dict[str, tuple[tuple, list[dict]]] = {}  # by the other keys' values as JSON
+    for row in rows:                                   # (a value may be a list)
+        others = tuple(row[k] for k in keys[1:])
+        groups.setdefault(json.dumps(others), (others, []))[1].append(row)
+    for others, members in groups.values():
         pairs = sorted((r[keys[0]], r[critical]) for r in members if r[critical] != "")
         if not pairs or not all(isinstance(x, int | float) for x, _ in pairs):
             continue

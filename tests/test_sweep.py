@@ -79,6 +79,15 @@ def test_the_fold_selected_is_the_largest_at_the_end():
     assert fold_summary([], "mu", []) == {}
 
 
+def test_the_plot_takes_list_values(tmp_path):
+    """A list-valued key (e.g. mesh.symmetry) once broke the plot and with it the sweep."""
+    from hydrofold.sweep import _plot
+
+    rows = [{"a": a, "b": ["x=0"], "first_mu_c": -0.0104 - 1e-5 * a} for a in (1, 2)]
+    _plot(tmp_path / "sweep.png", rows, ["a", "b"], ["a", "b", "first_mu_c"])
+    assert (tmp_path / "sweep.png").stat().st_size > 0
+
+
 def _sweep(out, *extra):
     return subprocess.run(
         [sys.executable, "-m", "hydrofold", "sweep", "euler-strip", "--set",
