@@ -20,8 +20,15 @@ energy: the gel's at the current mu, the film's, a rim band's.
 Across interior facets the slope of a C0 field jumps. The C0 interior penalty terms (as in
 dolfinx's biharmonic demo, here for the nonlinear energy) add, per facet,
 −{M_νν} θ + ½ (β {D} / h) θ², with θ the rotation of the normal across the facet
-(θ = ½ (n⁺ · a⁻ν⁻ + n⁻ · a⁺ν⁺), the jump of ∂w/∂ν for small slopes), M = ∂W/∂B the moment
-and D a bending stiffness of each cell's stack.
+(θ = ½ (n⁺ · a⁻ν⁻ + n⁻ · a⁺ν⁺), the jump of ∂w/∂ν for small slopes) and D a bending
+stiffness of each cell's stack. The moment M is each stack's laminate at its natural state
+(:class:`StackProbe`): W expanded to second order about the (A, B) where it is least at the
+current mu, the transverse stretches condensed out, so M is linear in A and B with
+coefficients that depend on mu only. (The exact ∂W/∂B on both sides of every facet made a
+tangent whose generated C took minutes to compile, benchmarks/RESULTS.md.) Consistency needs
+M only where θ → 0, next to the exact solution, and there the two agree to the
+second order in the distance from the natural state (checked on the rimless square at
+mu = −0.0102: within 5 % at the free edges, where both nearly vanish).
 
 Π is an energy of (u, λ3): its derivatives give the residual and a symmetric tangent, so the
 continuation, inertia and eigen-solves of the solid apply unchanged (the λ3 directions are
@@ -62,9 +69,11 @@ class PlateSettings:
     """Discretisation of the plate model."""
 
     z_points: int = 2  # Gauss–Legendre points through each layer
-    penalty: float = 8.0  # β of the interior-penalty term β {D} / h θ² / 2
+    #: β of the interior-penalty term β {D} / h θ² / 2. With 8 (the biharmonic demo's) the
+    #: rimless square's mu_c on 0.5 mm triangles was 16 % off its value on 0.25 mm, with 32
+    #: within 0.2 % (2026-12-21, benchmarks/RESULTS.md).
+    penalty: float = 32.0
     quadrature_degree: int = 4  # in-plane, cells and facets
-    stretch_degree: int = 0  # of the transverse stretches (DG per through-thickness point)
 
     def __post_init__(self) -> None:
         for name in ("z_points", "quadrature_degree"):
@@ -174,7 +183,7 @@ class PlateSolid(ChemicalPotential):
         cell = mesh.basix_cell()
         self.W = dolfinx.fem.functionspace(mesh, basix.ufl.mixed_element([
             basix.ufl.element("Lagrange", cell, 2, shape=(3,)),
-            basix.ufl.element("DG", cell, settings.stretch_degree, shape=(self.points,))]))
+            basix.ufl.element("DG", cell, 0, shape=(self.points,))]))
         self.V = self.W.sub(0)
         self.u = dolfinx.fem.Function(self.W, name="plate_state")
         self.u.sub(1).interpolate(lambda x: np.ones((self.points, x.shape[1])))
