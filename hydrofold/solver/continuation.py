@@ -46,7 +46,6 @@ from hydrofold.timing import TIMINGS
 SNAP_CHECK_ITERATIONS = 10
 
 
-
 class LoadParameter(Protocol):
     """What the path steps: a scalar ``load`` and the form of ∂(Π/S)/∂load."""
 
