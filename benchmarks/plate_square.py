@@ -2,7 +2,7 @@
 critical points of its path, to compare with the 3D solid's (benchmarks/RESULTS.md).
 
     env/run python3 benchmarks/plate_square.py SIZE RIM_SIZE [--norim] [--mu-end MU]
-        [--z-points N] [--penalty BETA] [--conform-band]
+        [--z-points N] [--penalty BETA] [--quadrature-degree Q] [--conform-band]
 
 The geometry of geometries/square.toml (the scene square-ci: its materials, steps and
 tolerances) meshed with triangles of SIZE mm, RIM_SIZE mm near the rims, keeping the
@@ -37,6 +37,8 @@ def main() -> None:
     parser.add_argument("--mu-end", type=float, default=-0.0106)
     parser.add_argument("--z-points", type=int, default=PlateSettings.z_points)
     parser.add_argument("--penalty", type=float, default=PlateSettings.penalty)
+    parser.add_argument("--quadrature-degree", type=int,
+                        default=PlateSettings.quadrature_degree)
     parser.add_argument("--conform-band", action="store_true")
     args = parser.parse_args()
 
@@ -55,7 +57,8 @@ def main() -> None:
     start = time.perf_counter()
     surface = mesh_midsurface(geometry)
     solid = PlateSolid(surface, scene.materials,
-                       PlateSettings(z_points=args.z_points, penalty=args.penalty))
+                       PlateSettings(z_points=args.z_points, penalty=args.penalty,
+                                     quadrature_degree=args.quadrature_degree))
     minimiser = EnergyMinimiser(solid.energy, solid.u,
                                 rigid_support(solid.V, (0.0, 0.0, 0.0), 1.0), prefix="plate_")
     ready = time.perf_counter()
@@ -66,6 +69,7 @@ def main() -> None:
     print(json.dumps({
         "size": args.size, "rim_size": args.rim_size, "rims": not args.norim,
         "z_points": args.z_points, "penalty": args.penalty,
+        "quadrature_degree": args.quadrature_degree,
         "cells": surface.mesh.topology.index_map(2).size_global, "dofs": dofs,
         "setup_s": round(ready - start, 1), "path_s": round(done - ready, 1),
         "failure": path.failure.reason if path.failure else None,
