@@ -276,7 +276,8 @@ class PlateSolid(ChemicalPotential):
         """Each stack's laminate coefficients at the current mu and their mu-derivative
         (central differences over ±MU_STEP) into the cells of the stack."""
         mu = self.mu
-        if not self._probes or mu == self._laminate_mu:
+        if not self._probes or mu == self._laminate_mu or (
+                not self._mu and self._laminate_mu is not None):  # no gel: mu is nan
             return
         self._laminate_mu = mu
         values = self.laminate.x.array.reshape(-1, LAMINATE_SIZE)
