@@ -212,25 +212,26 @@ class PlateSolid(ChemicalPotential):
         densities = {tag: self._area_energy(stack, A, B, stretches)
                      for tag, stack in surface.stacks.items()}
         tags = surface.cell_tags
+        #: The local cells (owned and ghost) of each stack that has any here.
+        self._cells_of = {tag: tags.indices[tags.values == tag] for tag in surface.stacks
+                          if np.any(tags.values == tag)}
         DG0 = dolfinx.fem.functionspace(mesh, ("DG", 0))
         #: A bending stiffness per cell (MPa mm³), the scale of the penalty.
         self.bending_stiffness = dolfinx.fem.Function(DG0, name="bending_stiffness")
-        for tag, stack in surface.stacks.items():
-            self.bending_stiffness.x.array[tags.indices[tags.values == tag]] = (
-                _bending_stiffness(stack, materials, self.thickness))
+        for tag, cells in self._cells_of.items():
+            self.bending_stiffness.x.array[cells] = _bending_stiffness(
+                surface.stacks[tag], materials, self.thickness)
 
         # The facets' moment: each stack's laminate at its natural state (see StackProbe),
         # as per-cell coefficients, renewed whenever mu changes.
-        self._probes = {tag: StackProbe(mesh, tags.indices[tags.values == tag][0],
-                                        lambda A_, B_, z, stack=stack:
+        self._probes = {tag: StackProbe(mesh, cells[0],
+                                        lambda A_, B_, z, stack=surface.stacks[tag]:
                                         self._area_energy(stack, A_, B_, z),
                                         self.points)
-                        for tag, stack in surface.stacks.items()
-                        if np.any(tags.values == tag)}
+                        for tag, cells in self._cells_of.items()}
         laminate_space = dolfinx.fem.functionspace(mesh, ("DG", 0, (LAMINATE_SIZE,)))
         self.laminate = dolfinx.fem.Function(laminate_space, name="laminate")
         self.laminate_rate = dolfinx.fem.Function(laminate_space, name="laminate_rate")
-        self._cells_of = {tag: tags.indices[tags.values == tag] for tag in self._probes}
         self._laminate_mu: float | None = None
 
         nu = ufl.FacetNormal(mesh)
@@ -285,12 +286,13 @@ class PlateSolid(ChemicalPotential):
         for tag, probe in self._probes.items():
             here = probe.laminate()
             if self._mu:
+                natural = probe.state
                 ChemicalPotential.mu.fset(self, mu + MU_STEP)
                 above = probe.laminate()
                 ChemicalPotential.mu.fset(self, mu - MU_STEP)
                 below = probe.laminate()
                 ChemicalPotential.mu.fset(self, mu)
-                probe.laminate()  # back to the natural state at mu, the next start
+                probe.state = natural  # the next search starts from mu's natural state
                 rates[self._cells_of[tag]] = (above - below) / (2 * MU_STEP)
             values[self._cells_of[tag]] = here
 
@@ -362,15 +364,19 @@ def laminate_moment(coefficients, A, B):
     ∂W̃/∂B of W̃ = ½ (x − x0)·H (x − x0), x = (A11, A22, A12, B11, B22, B12), as a symmetric
     matrix (the B12 coordinate stands for both off-diagonal entries, hence the half)."""
     d = _strain_coordinates(A, B) - ufl.as_vector([coefficients[18 + i] for i in range(6)])
-    g = [sum(coefficients[6 * r + c] * d[c] for c in range(6)) for r in range(3)]
-    return ufl.as_matrix([[g[0], 0.5 * g[2]], [0.5 * g[2], g[1]]])
+    return _moment_matrix([sum(coefficients[6 * r + c] * d[c] for c in range(6))
+                           for r in range(3)])
 
 
 def laminate_moment_rate(coefficients, rates, A, B):
     """∂/∂mu of :func:`laminate_moment` at fixed A, B, from the coefficients' rates."""
     d = _strain_coordinates(A, B) - ufl.as_vector([coefficients[18 + i] for i in range(6)])
-    g = [sum(rates[6 * r + c] * d[c] - coefficients[6 * r + c] * rates[18 + c]
-             for c in range(6)) for r in range(3)]
+    return _moment_matrix([sum(rates[6 * r + c] * d[c] - coefficients[6 * r + c] * rates[18 + c]
+                               for c in range(6)) for r in range(3)])
+
+
+def _moment_matrix(g):
+    """(∂W/∂B11, ∂W/∂B22, ∂W/∂B12-coordinate) as the symmetric moment matrix."""
     return ufl.as_matrix([[g[0], 0.5 * g[2]], [0.5 * g[2], g[1]]])
 
 

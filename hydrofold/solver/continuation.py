@@ -519,26 +519,8 @@ class Continuation:
         a supercritical one's state has no neighbour there and Newton walks back to the path
         (25 iterations on the square, 2026-12-17), which the cap cuts short. The state is
         restored afterwards."""
-        found = self.u.copy()
-        load_back = load_c - (load_s - load_c)
-        self._set_state(load_back, found)
-        result = self.minimiser.solve(max_iterations=SNAP_CHECK_ITERATIONS)
-        self.result.iterations += result.iterations
-        self.result.newton_iterations += result.iterations
-        snapped = False
-        if result.converged:
-            away = self.u.copy()
-            away.axpy(-1.0, x_path)
-            new = found.copy()
-            new.axpy(-1.0, x_path)
-            snapped = (away.norm(PETSc.NormType.INFINITY)
-                       > 0.5 * new.norm(PETSc.NormType.INFINITY))
-            away.destroy()
-            new.destroy()
-        self._set_state(load_s, found)
-        self.analysis.update()
-        found.destroy()
-        return snapped
+        converged, back, away = self._solve_back(load_c - (load_s - load_c), x_path)
+        return converged and back > 0.5 * away
 
     def _same_branch(self, load: float, x: PETSc.Vec) -> bool:
         """Whether the state a jump's descent found (the current one) lies on the branch of
@@ -547,6 +529,13 @@ class Continuation:
         of its distance from ``x``. (A descent started just before a fold, where the branch
         still goes on, ends on it a little further along: that is a step, not a snap.) The
         state is restored afterwards."""
+        converged, back, away = self._solve_back(load, x)
+        return converged and back <= 0.1 * away
+
+    def _solve_back(self, load: float, reference: PETSc.Vec) -> tuple[bool, float, float]:
+        """Newton at ``load`` from the current state (within :data:`SNAP_CHECK_ITERATIONS`):
+        whether it converged, how far (max norm) its result and the current state lie from
+        ``reference``. The current state and its factorisation are restored afterwards."""
         found = self.u.copy()
         load_found = self.parameter.load
         self._set_state(load, found)
@@ -554,15 +543,14 @@ class Continuation:
         self.result.iterations += result.iterations
         self.result.newton_iterations += result.iterations
         back, away = self.u.copy(), found.copy()
-        back.axpy(-1.0, x)
-        away.axpy(-1.0, x)
-        same = bool(result.converged and back.norm(PETSc.NormType.INFINITY)
-                    <= 0.1 * away.norm(PETSc.NormType.INFINITY))
+        back.axpy(-1.0, reference)
+        away.axpy(-1.0, reference)
+        distances = (back.norm(PETSc.NormType.INFINITY), away.norm(PETSc.NormType.INFINITY))
         self._set_state(load_found, found)
         self.analysis.update()
         for v in (found, back, away):
             v.destroy()
-        return same
+        return bool(result.converged), float(distances[0]), float(distances[1])
 
     def _near_fold(self, load: float) -> bool:
         """Whether the last state (at ``load``) looks like the approach to a fold: its lowest
