@@ -473,13 +473,18 @@ class Continuation:
                                                            inertia_end)
                     self._set_state(load_s, x_s)
                     before = self._energy()
-                    outcome, kind_s = self._switch(load_s, x_s, critical, inertia_lo), "switch"
-                    if not outcome.switched and s.jump:
+                    outcome = self._switch(load_s, x_s, critical, inertia_lo,
+                                           continue_iterations=s.jump_iterations if s.jump
+                                           else 0)
+                    kind_s = "jump" if outcome.continued else "switch"
+                    if not outcome.switched and s.jump and not outcome.continued:
                         # No stable branch next to the unstable one (a subcritical bifurcation):
                         # descend further, from the largest push, to where the plate snaps to.
                         largest = s.perturbation * 2.0 ** (s.max_switch_attempts - 1)
+                        tried = outcome.note
                         outcome = self._switch(load_s, x_s, critical, inertia_lo, largest, 1,
                                                s.jump_iterations)
+                        outcome.note = f"{tried}; then a jump: {outcome.note}"
                         kind_s = "jump"
                     point.switched = outcome.switched
                     point.switch_note = f"at {s.load_name} = {load_s:.8g}: {outcome.note}"
@@ -772,13 +777,15 @@ class Continuation:
 
     def _switch(self, load: float, x_unstable: PETSc.Vec, modes: list[PETSc.Vec],
                 target: Inertia, perturbation: float | None = None,
-                attempts: int | None = None, iterations: int | None = None):
+                attempts: int | None = None, iterations: int | None = None,
+                continue_iterations: int = 0):
         """Switch from the unstable state at ``load`` onto a branch with ``target``'s
         inertia (:func:`~hydrofold.solver.switching.switch_branch`): pushes from
         ``switch_directions`` (called with the unstable state set), the descent's first
         shift twice the most negative eigenvalue there. The push size (a fraction of
         ``length_scale``), the attempts and the descent iterations default to the
-        settings'."""
+        settings'; a descent still going down after them goes on for up to
+        ``continue_iterations`` more."""
         s = self.settings
         self._set_state(load, x_unstable)
         directions = self.switch_directions(modes)
@@ -789,7 +796,7 @@ class Continuation:
             self.minimiser, self.analysis, x_unstable, directions,
             (perturbation or s.perturbation) * self.length_scale,
             attempts or s.max_switch_attempts, target, shift,
-            iterations or s.switch_iterations)
+            iterations or s.switch_iterations, continue_iterations)
         self.result.iterations += outcome.total_iterations
         for d in directions:
             d.destroy()

@@ -5,7 +5,9 @@ inertia-controlled descent of :mod:`hydrofold.solver.descent` lowers Π at every
 so it ends at a minimum unless the push left the unstable direction exactly unexcited. The
 pushes are directions in u (by default the sum of the critical modes and its negative),
 tried at growing amplitudes; the first start that ends converged with the inertia of the
-stable side wins.
+stable side wins. A start whose descent runs out of iterations while still going downhill
+is on its way to a distant state (a subcritical bifurcation: the plate snaps); it may be
+continued instead of starting again from a larger push, which would only retrace that way.
 """
 
 from __future__ import annotations
@@ -25,13 +27,16 @@ from hydrofold.solver.stability import Inertia, TangentAnalysis
 class SwitchOutcome:
     """What :func:`switch_branch` did: the first start that reached ``target``'s inertia
     (``switched``), every attempt in words (``note``), the inertia it ended with and the
-    descent iterations of the successful start (all starts' in ``total_iterations``)."""
+    descent iterations of the successful start (all starts' in ``total_iterations``).
+    ``continued``: the last start's descent ran out of its first iterations and went on (a
+    long way down: a snap rather than a branch next to the unstable one)."""
 
     switched: bool
     note: str
     inertia: Inertia
     iterations: int
     total_iterations: int
+    continued: bool = False
 
 
 def mode_sum_both_signs(modes: Sequence[PETSc.Vec]) -> list[PETSc.Vec]:
@@ -61,12 +66,14 @@ def mode_sum_signed(modes: Sequence[PETSc.Vec], dof: int | None, sign: float,
 def switch_branch(minimiser: EnergyMinimiser, analysis: TangentAnalysis,
                   unstable: PETSc.Vec, directions: Sequence[PETSc.Vec], base_amplitude: float,
                   attempts: int, target: Inertia, shift: float,
-                  descent_iterations: int) -> SwitchOutcome:
+                  descent_iterations: int, continue_iterations: int = 0) -> SwitchOutcome:
     """Descend from ``unstable`` + a·d/max|d| for every push d of ``directions`` and the
     amplitudes a = ``base_amplitude``·2^k (mm), k < ``attempts``, in that order (skipping
     starts where Π is not finite, e.g. J ≤ 1 in a gel), with the load held where it is.
-    ``shift``: the descent's first σ (e.g. twice the most negative eigenvalue). Leaves ``u``
-    at the winning state, or at the last start's end if none reached ``target``."""
+    ``shift``: the descent's first σ (e.g. twice the most negative eigenvalue). A descent
+    that reaches ``descent_iterations`` factorisations goes on from where it is for up to
+    ``continue_iterations`` more, and is then the last start tried. Leaves ``u`` at the
+    winning state, or at the last start's end if none reached ``target``."""
     peaks = [d.norm(PETSc.NormType.INFINITY) for d in directions]
     starts = [(i, base_amplitude * 2.0**k) for k in range(attempts)
               for i in range(len(directions))]
@@ -84,13 +91,23 @@ def switch_branch(minimiser: EnergyMinimiser, analysis: TangentAnalysis,
             continue
         result = descend(minimiser, analysis, shift,
                          DescentSettings(max_iterations=descent_iterations))
-        total += result.iterations
+        iterations, continued = result.iterations, False
+        if result.reason == "DIVERGED_MAX_IT" and continue_iterations:
+            notes.append(f"{label}: still descending after {result.iterations}, continued")
+            result = descend(minimiser, analysis, shift,
+                             DescentSettings(max_iterations=continue_iterations))
+            iterations += result.iterations
+            continued = True
+        total += iterations
         if not result.converged:
-            notes.append(f"{label}: {result.reason} after {result.iterations}")
-            continue
-        analysis.update()
-        inertia = analysis.inertia()
-        notes.append(f"{label}: {inertia.negative} negative after {result.iterations}")
-        if inertia.negative == target.negative:
-            return SwitchOutcome(True, "; ".join(notes), inertia, result.iterations, total)
-    return SwitchOutcome(False, "; ".join(notes), inertia, 0, total)
+            notes.append(f"{label}: {result.reason} after {iterations}")
+        else:
+            analysis.update()
+            inertia = analysis.inertia()
+            notes.append(f"{label}: {inertia.negative} negative after {iterations}")
+            if inertia.negative == target.negative:
+                return SwitchOutcome(True, "; ".join(notes), inertia, iterations, total,
+                                     continued)
+        if continued:
+            break
+    return SwitchOutcome(False, "; ".join(notes), inertia, 0, total, continued)
