@@ -134,7 +134,10 @@ def _run(args: argparse.Namespace) -> int:
 
     out = Path(args.out) if args.out else Path("results") / (
         scene.name + {"+": "-plus", "-": "-minus", None: ""}[args.branch])
-    status = run_scene(scene, out, progress=not args.quiet)
+    try:
+        status = run_scene(scene, out, progress=not args.quiet)
+    except ConfigError as err:  # found before the run starts: nothing written
+        raise CliError(str(err)) from None
     if MPI.COMM_WORLD.rank == 0:
         if (out / "status.json").exists():
             print(f"hydrofold run: {run_summary(out)}")

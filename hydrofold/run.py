@@ -55,6 +55,7 @@ import hydrofold
 from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
+from hydrofold.config import ConfigError
 from hydrofold.contact import BoundarySurface, SelfContact
 from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
 from hydrofold.io import atomic
@@ -88,6 +89,7 @@ from hydrofold.solver.settings import (
     PathFailure,
     StepRecord,
 )
+from hydrofold.solver.snes import refused_options
 from hydrofold.solver.switching import mode_sum_signed
 from hydrofold.timing import TIMINGS
 
@@ -409,6 +411,9 @@ class _Outputs:
 def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
               progress: bool = True) -> dict:
     """Run ``scene`` into ``out``; returns the status dict (also written as status.json)."""
+    refused = refused_options(scene.settings.solver.petsc)
+    if refused:
+        raise ConfigError(f"{scene.path}: [solver] petsc: PETSc refuses {'; '.join(refused)}")
     TIMINGS.reset()
     wall = time.perf_counter()
     out = Path(out)

@@ -276,6 +276,23 @@ def test_check_bad_scene_is_one_line(tmp_path, capsys, table, message):
     assert str(scene) in err and message in err
 
 
+@pytest.mark.dolfinx
+def test_run_refuses_petsc_options_petsc_refuses_before_writing(tmp_path, capsys):
+    """A [solver] petsc option that PETSc's Newton solver refuses (a viewer it does not
+    know, a number that is not one, an unknown type) is named in one line, exit status 2,
+    and no results folder is made."""
+    out = tmp_path / "out"
+    err = _one_line_error(capsys, ["run", "square-ci", "--out", str(out),
+                                   "--set", "solver.petsc.snes_monitor=true",
+                                   "--set", "solver.petsc.snes_rtol=abc",
+                                   "--set", "solver.petsc.snes_max_it=30",
+                                   "--set", "solver.petsc.ksp_type=nonsense"], "run")
+    assert "square-ci.toml: [solver] petsc: PETSc refuses" in err
+    assert "snes_monitor = True" in err and "snes_rtol = 'abc' (a wrong value)" in err
+    assert "ksp_type = 'nonsense' (an unknown type)" in err and "snes_max_it" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_check_missing_file(tmp_path, capsys):
     err = _one_line_error(capsys, ["check", str(tmp_path / "none.toml")], "check")
     assert "none.toml: no such scene file" in err

@@ -352,6 +352,38 @@ def set_options(prefix: str, options: Mapping[str, object]) -> None:
         db[key] = "" if value is None else value
 
 
+#: PETSc error codes of an option refused when it is read, in words (petscerror.h).
+_OPTION_ERRORS = {56: "not supported there", 62: "a wrong value", 63: "a wrong value",
+                  86: "an unknown type"}
+
+
+def refused_options(options: Mapping[str, object]) -> list[str]:
+    """Those of ``options`` (without prefix, as :class:`EnergyMinimiser` takes them) that a
+    Newton solver refuses when it reads them (SNES with its line search, KSP and PC), each as
+    ``key = value (why)``. Each is tried alone under a throwaway prefix on this rank, with
+    PETSc's own error printing off. Options read only later (e.g. MUMPS's, at the first
+    factorisation) are not checked."""
+    prefix = "hydrofold_check_"
+    refused = []
+    PETSc.Sys.pushErrorHandler("ignore")
+    try:
+        for key, value in options.items():
+            set_options(prefix, {key: value})
+            snes = PETSc.SNES().create(PETSc.COMM_SELF)
+            snes.setOptionsPrefix(prefix)
+            try:
+                snes.setFromOptions()
+            except PETSc.Error as err:
+                why = _OPTION_ERRORS.get(err.ierr, f"PETSc error code {err.ierr}")
+                refused.append(f"{key} = {value!r} ({why})")
+            finally:
+                snes.destroy()
+                PETSc.Options(prefix).delValue(key)
+    finally:
+        PETSc.Sys.popErrorHandler()
+    return refused
+
+
 def _reason_name(reason: int) -> str:
     names = {
         value: name
