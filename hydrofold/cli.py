@@ -129,15 +129,23 @@ def _run(args: argparse.Namespace) -> int:
     # The FEniCSx stack is imported only for a valid scene: bad files fail on any Python.
     from mpi4py import MPI
 
+    from hydrofold.interrupt import stop_at_next_state
+    from hydrofold.io.lock import ResultsBusy
     from hydrofold.io.summary import run_summary
     from hydrofold.run import run_scene
 
     out = Path(args.out) if args.out else Path("results") / (
         scene.name + {"+": "-plus", "-": "-minus", None: ""}[args.branch])
     try:
-        status = run_scene(scene, out, progress=not args.quiet)
-    except ConfigError as err:  # found before the run starts: nothing written
+        with stop_at_next_state():
+            status = run_scene(scene, out, progress=not args.quiet)
+    except (ConfigError, ResultsBusy) as err:  # found before the run starts: nothing written
         raise CliError(str(err)) from None
+    except KeyboardInterrupt as err:
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"hydrofold run: {scene.name} {err or 'interrupted (SIGINT)'}; its converged "
+                  f"states and status.json are in {out}", file=sys.stderr)
+        return 143 if "SIGTERM" in str(err) else 130
     if MPI.COMM_WORLD.rank == 0:
         if (out / "status.json").exists():
             print(f"hydrofold run: {run_summary(out)}")
@@ -575,10 +583,14 @@ critical points and switches branches, and writes into OUT (default results/<sce
   run.json           scene file and hash, settings after defaults, versions, sizes, timings,
                      iterations and factorisations per phase (steps, failed steps,
                      critical points, switches, jumps)
-  status.json        complete, or failed with the reason and the last converged mu
+  status.json        complete, or failed / interrupted with the reason and the last
+                     converged mu
 The run writes into OUT.partial/ and moves it onto OUT at the end, so OUT only ever holds a
-finished run. Exit status 0 complete, 1 failed (converged states kept), 2 bad scene
-(nothing written). Runs under mpirun -n N as well."""
+finished run; a second run into OUT meanwhile is refused (OUT.lock). Ctrl-C or SIGTERM
+stops at the next converged state, keeping every output (twice: at once); a killed run's
+OUT.partial/ is moved to OUT.interrupted/ by the next run. Exit status 0 complete, 1 failed
+(converged states kept), 2 bad scene or busy OUT (nothing written), 130 / 143 interrupted.
+Runs under mpirun -n N as well."""
 
 SWEEP_DETAILS = """\
 Runs the scene once for every combination of the --set values, each a `hydrofold run SCENE

@@ -34,7 +34,10 @@ diffuses into the PEGDA; one equilibrium per output time). The load column is ``
   stop_at_self_contact``).
 
 The run writes into ``<out>.partial`` and moves it onto ``<out>`` at the end, so ``<out>``
-only ever holds a finished run (complete, or failed with its status and converged states).
+only ever holds a finished run (complete, or failed or interrupted with its status and
+converged states). Every table is rewritten after each converged state, so a killed run's
+``<out>.partial`` holds them too; the next run into ``<out>`` moves it to
+``<out>.interrupted``. ``<out>.lock`` keeps a second run out of ``<out>`` meanwhile.
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ import numpy as np
 from mpi4py import MPI
 
 import hydrofold
+from hydrofold import interrupt
 from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
@@ -60,6 +64,7 @@ from hydrofold.contact import BoundarySurface, SelfContact
 from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
 from hydrofold.io import atomic
 from hydrofold.io.fields import FieldWriter
+from hydrofold.io.lock import ResultsBusy, ResultsLock
 from hydrofold.io.render import (
     DeformedGrid,
     plot_tracked,
@@ -410,16 +415,51 @@ class _Outputs:
 
 def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
               progress: bool = True) -> dict:
-    """Run ``scene`` into ``out``; returns the status dict (also written as status.json)."""
+    """Run ``scene`` into ``out``; returns the status dict (also written as status.json).
+    Raises :class:`~hydrofold.config.ConfigError` for PETSc options PETSc refuses and
+    :class:`~hydrofold.io.lock.ResultsBusy` while another run writes ``out``, both before
+    anything is written. Interrupted (KeyboardInterrupt, e.g. SIGINT), it still moves the
+    converged states onto ``out`` with the state ``interrupted`` and re-raises."""
     refused = refused_options(scene.settings.solver.petsc)
     if refused:
         raise ConfigError(f"{scene.path}: [solver] petsc: PETSc refuses {'; '.join(refused)}")
+    out = Path(out)
+    lock = ResultsLock(out)
+    busy = None
+    if comm.rank == 0:
+        try:
+            lock.acquire()
+        except ResultsBusy as err:
+            busy = str(err)
+    busy = comm.bcast(busy, root=0)
+    if busy is not None:
+        raise ResultsBusy(busy)
+    try:
+        return _run_scene(scene, out, comm, progress)
+    finally:
+        if comm.rank == 0:
+            lock.release()
+
+
+def _keep_stale_partial(partial: Path, out: Path) -> None:
+    """A ``<out>.partial`` with no live run (the lock was free) is what a killed run left:
+    its converged states move to ``<out>.interrupted`` (replacing an older one) rather than
+    being deleted. Rank 0."""
+    if not partial.exists():
+        return
+    kept = out.with_name(out.name + ".interrupted")
+    shutil.rmtree(kept, ignore_errors=True)
+    partial.rename(kept)
+    print(f"hydrofold: {partial} was left by a run that was killed; its converged states "
+          f"are now in {kept}", file=sys.stderr, flush=True)
+
+
+def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool) -> dict:
     TIMINGS.reset()
     wall = time.perf_counter()
-    out = Path(out)
     partial = out.with_name(out.name + ".partial")
     if comm.rank == 0:
-        shutil.rmtree(partial, ignore_errors=True)
+        _keep_stale_partial(partial, out)
         partial.mkdir(parents=True)
     comm.barrier()
 
@@ -463,6 +503,7 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         def on_state(record: StepRecord, solid: SwellingSolid) -> None:
             outputs.on_state(record, solid)
             bar.update(record)
+            interrupt.check(comm)
             if outputs.stop_reason is not None:
                 raise StopPath(outputs.stop_reason)
 
@@ -487,6 +528,13 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
                 actuation.destroy()
             else:
                 problem.destroy()
+    except KeyboardInterrupt as err:  # SIGINT (SIGTERM too, from the command line)
+        done = len(outputs.records) if outputs is not None else 0
+        status.update(state="interrupted",
+                      reason=f"{str(err) or 'interrupted (SIGINT)'} after {done} converged states")
+        if outputs is not None and outputs.records:
+            status[f"last_converged_{load_name}"] = outputs.records[-1].load
+        raise
     except Exception as err:  # anything unforeseen still leaves a status behind
         status.update(state="failed", reason=f"{type(err).__name__}: {err}")
         raise

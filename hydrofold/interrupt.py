@@ -1,0 +1,47 @@
+"""Stop a run cleanly on SIGINT or SIGTERM: at its next converged state, with every output.
+
+A signal that interrupted the solver inside PETSc would surface as a PETSc error and the
+run would end as ``failed``. So the first SIGINT or SIGTERM only asks for a stop, and the
+run stops at its next converged state (:func:`check`, called collectively there), keeping
+all of them; a second one stops at once.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+
+_requested: str | None = None  # the name of the signal that asked for a stop
+
+
+def check(comm) -> None:
+    """Raise KeyboardInterrupt (its text the signal's name) on every rank of ``comm`` if any
+    rank was asked to stop. Collective."""
+    if comm.allreduce(_requested is not None):
+        raise KeyboardInterrupt(f"interrupted ({_requested or 'by another rank'})")
+
+
+@contextlib.contextmanager
+def stop_at_next_state():
+    """Inside the block SIGINT and SIGTERM ask for a stop at the next converged state (SIGINT
+    too where it was ignored, as in a command started in the background); a second signal
+    raises KeyboardInterrupt at once."""
+    global _requested
+
+    def ask(signum, frame):
+        global _requested
+        name = signal.Signals(signum).name
+        if _requested is not None:
+            raise KeyboardInterrupt(f"interrupted ({name}, again)")
+        _requested = name
+        print(f"hydrofold: {name}: stopping at the next converged state (send it again to "
+              "stop at once)", file=sys.stderr, flush=True)
+
+    previous = {s: signal.signal(s, ask) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        _requested = None
