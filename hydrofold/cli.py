@@ -138,7 +138,7 @@ def _run(args: argparse.Namespace) -> int:
         scene.name + {"+": "-plus", "-": "-minus", None: ""}[args.branch])
     try:
         with stop_at_next_state():
-            status = run_scene(scene, out, progress=not args.quiet)
+            status = run_scene(scene, out, progress=not args.quiet, resume=args.resume)
     except (ConfigError, ResultsBusy) as err:  # found before the run starts: nothing written
         raise CliError(str(err)) from None
     except KeyboardInterrupt as err:
@@ -588,7 +588,9 @@ critical points and switches branches, and writes into OUT (default results/<sce
 The run writes into OUT.partial/ and moves it onto OUT at the end, so OUT only ever holds a
 finished run; a second run into OUT meanwhile is refused (OUT.lock). Ctrl-C or SIGTERM
 stops at the next converged state, keeping every output (twice: at once); a killed run's
-OUT.partial/ is moved to OUT.interrupted/ by the next run. Exit status 0 complete, 1 failed
+OUT.partial/ is moved to OUT.interrupted/ by the next run. --resume goes on from the
+checkpoint such a run left (OUT/checkpoint/) along the path it would have followed. Exit
+status 0 complete, 1 failed
 (converged states kept), 2 bad scene or busy OUT (nothing written), 130 / 143 interrupted.
 Runs under mpirun -n N as well."""
 
@@ -690,6 +692,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scene", help="scene name (e.g. square) or path/to/scene.toml")
     run.add_argument("--out", default=None, help="results directory (default results/<scene>)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--resume", action="store_true",
+                     help="go on from where an interrupted or killed run into the same OUT, "
+                     "of the same scene and --set options, stopped")
     run.add_argument("--branch", choices=["+", "-"], default=None,
                      help="at each bifurcation follow the side that raises (+) or lowers (-) "
                           "the first tracked point (loading.branch); default results "

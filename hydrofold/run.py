@@ -43,12 +43,14 @@ converged states). Every table is rewritten after each converged state, so a kil
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import platform
 import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -62,7 +64,7 @@ from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.config import ConfigError
 from hydrofold.contact import BoundarySurface, SelfContact
 from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
-from hydrofold.io import atomic
+from hydrofold.io import atomic, checkpoint
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.lock import ResultsBusy, ResultsLock
 from hydrofold.io.render import (
@@ -87,7 +89,12 @@ from hydrofold.scene import (
     branch_point,
     material_kind,
 )
-from hydrofold.solver.continuation import Continuation, ContinuationError, StopPath
+from hydrofold.solver.continuation import (
+    Continuation,
+    ContinuationError,
+    Resume,
+    StopPath,
+)
 from hydrofold.solver.settings import (
     ContinuationSettings,
     CriticalPoint,
@@ -414,12 +421,16 @@ class _Outputs:
 
 
 def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
-              progress: bool = True) -> dict:
+              progress: bool = True, resume: bool = False) -> dict:
     """Run ``scene`` into ``out``; returns the status dict (also written as status.json).
     Raises :class:`~hydrofold.config.ConfigError` for PETSc options PETSc refuses and
     :class:`~hydrofold.io.lock.ResultsBusy` while another run writes ``out``, both before
     anything is written. Interrupted (KeyboardInterrupt, e.g. SIGINT), it still moves the
-    converged states onto ``out`` with the state ``interrupted`` and re-raises."""
+    converged states onto ``out`` with the state ``interrupted`` and re-raises. ``resume``:
+    go on from the checkpoint of a run of the same scene into ``out`` that was interrupted
+    or killed (:mod:`hydrofold.io.checkpoint`); the path is the one the run would have
+    followed, and the outputs are those of one run (the earlier states replayed into them).
+    ConfigError if there is nothing to resume."""
     refused = refused_options(scene.settings.solver.petsc)
     if refused:
         raise ConfigError(f"{scene.path}: [solver] petsc: PETSc refuses {'; '.join(refused)}")
@@ -435,7 +446,7 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
     if busy is not None:
         raise ResultsBusy(busy)
     try:
-        return _run_scene(scene, out, comm, progress)
+        return _run_scene(scene, out, comm, progress, resume)
     finally:
         if comm.rank == 0:
             lock.release()
@@ -454,13 +465,59 @@ def _keep_stale_partial(partial: Path, out: Path) -> None:
           f"are now in {kept}", file=sys.stderr, flush=True)
 
 
-def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool) -> dict:
+def _resumable(out: Path, partial: Path) -> Path | None:
+    """The folder a resume of ``out`` goes on from: a killed run's ``<out>.partial`` or
+    ``<out>.interrupted``, or ``out`` itself if its run was interrupted; None if none has a
+    checkpoint. Rank 0."""
+    for folder in (partial, out.with_name(out.name + ".interrupted"), out):
+        if not (folder / checkpoint.FOLDER / "cursor.json").exists():
+            continue
+        status = folder / "status.json"
+        if folder == out and json.loads(status.read_text()).get("state") != "interrupted":
+            continue
+        return folder
+    return None
+
+
+def _prepare_partial(out: Path, partial: Path, resume: bool) -> str | None:
+    """Make ``partial`` the folder the run writes: a fresh one, or for a resume the folder
+    it resumes (moved there). An error message if there is nothing to resume. Rank 0."""
+    if not resume:
+        _keep_stale_partial(partial, out)
+        partial.mkdir(parents=True)
+        return None
+    source = _resumable(out, partial)
+    if source is None:
+        return (f"{out}: nothing to resume: no interrupted or killed run of it with a "
+                f"checkpoint ({out}, {out.name}.partial or {out.name}.interrupted); run "
+                "without --resume")
+    if source != partial:
+        source.rename(partial)
+    (partial / "status.json").unlink(missing_ok=True)
+    return None
+
+
+def _fingerprint(scene: Scene) -> str:
+    """What a checkpoint must have been written for: the scene's settings, geometry and
+    materials after defaults and overrides."""
+    described = {"settings": dataclasses.asdict(scene.settings),
+                 "geometry": dataclasses.asdict(scene.geometry),
+                 "materials": {k: dataclasses.asdict(v) for k, v in scene.materials.items()}}
+    text = json.dumps(described, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: bool) -> dict:
     TIMINGS.reset()
     wall = time.perf_counter()
     partial = out.with_name(out.name + ".partial")
-    if comm.rank == 0:
-        _keep_stale_partial(partial, out)
-        partial.mkdir(parents=True)
+    if resume and isinstance(scene.settings.loading, WaterLoading):
+        raise ConfigError(f"{scene.path}: --resume: water-uptake scenes cannot resume yet; "
+                          "run without --resume")
+    problem_text = comm.bcast(_prepare_partial(out, partial, resume) if comm.rank == 0
+                              else None, root=0)
+    if problem_text is not None:
+        raise ConfigError(problem_text)
     comm.barrier()
 
     settings = scene.settings
@@ -499,20 +556,42 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool) -> dict:
             "newton": minimiser.describe(),
         }
         bar = _Progress(progress and comm.rank == 0, load_name, start, end)
+        saved = (checkpoint.Checkpoint(partial, solid.u, _fingerprint(scene))
+                 if actuation is None else None)
 
         def on_state(record: StepRecord, solid: SwellingSolid) -> None:
             outputs.on_state(record, solid)
+            if saved is not None:
+                saved.save_state(len(outputs.records) - 1, solid.u.x.petsc_vec)
             bar.update(record)
             interrupt.check(comm)
             if outputs.stop_reason is not None:
                 raise StopPath(outputs.stop_reason)
+
+        def replay() -> Resume:
+            """The checkpoint's states into the outputs, as the run made them."""
+            try:
+                resumed = saved.load()
+            except checkpoint.CheckpointError as err:
+                raise ConfigError(str(err)) from None
+            for i, record in enumerate(resumed.records):
+                saved.load_state(i)
+                solid.load = record.load
+                outputs.on_state(record, solid)
+                bar.update(record)
+            outputs.critical = list(resumed.critical_points)
+            outputs.write_critical()
+            saved.load_state(len(resumed.records) - 1)
+            info["resumed"] = {"states": len(resumed.records), load_name: resumed.cursor.load}
+            return resumed
 
         try:
             if actuation is not None:
                 failure, iterations = _follow_water(actuation, loading, on_state)
             else:
                 failure, iterations = _follow_path(scene, problem, path_settings, on_state,
-                                                   outputs.on_critical)
+                                                   outputs.on_critical, saved,
+                                                   replay if resume else None)
             if failure is None:
                 status.update(state="complete")
                 if outputs.stop_reason is not None:
@@ -547,10 +626,13 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool) -> dict:
 
 
 def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings, on_state,
-                 on_critical) -> tuple[PathFailure | None, dict[str, int]]:
-    """A ``mu`` or ``eigenstretch`` path by :class:`Continuation`; the failure (None when
-    it reached its end) and the iterations: all (Newton, chord and descent), full Newton
-    (an assembly and a factorisation each) and chord (a residual and two solves each)."""
+                 on_critical, saved: checkpoint.Checkpoint,
+                 replay: Callable[[], Resume] | None) -> tuple[PathFailure | None,
+                                                              dict[str, int]]:
+    """A ``mu`` or ``eigenstretch`` path by :class:`Continuation`, its cursor saved before
+    every step, resumed from ``replay()`` if given; the failure (None when it reached its
+    end) and the iterations: all (Newton, chord and descent), full Newton (an assembly and
+    a factorisation each) and chord (a residual and two solves each)."""
     loading = scene.settings.loading
     solid = problem.solid
     pushes = None
@@ -565,13 +647,19 @@ def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings,
         fit = next((m.fit_radius for m in scene.settings.measure
                     if m.kind == "centre_curvature"), 1.5)
         pushes = lambda modes: cylinder_pushes(solid, radius, fit)  # noqa: E731
+
+    def on_cursor(cursor, path: Continuation) -> None:
+        r = path.result
+        saved.save_cursor(cursor, r.records, r.critical_points, path.previous_state,
+                          (r.iterations, r.newton_iterations, r.chord_iterations))
+
     path = Continuation(solid, problem.minimiser, settings,
                         length_scale=scene.geometry.thickness, on_state=on_state,
                         on_critical=on_critical,
                         eigenvalue_count=scene.settings.solver.eigenvalues,
-                        switch_directions=pushes)
+                        switch_directions=pushes, on_cursor=on_cursor)
     try:
-        result = path.run()
+        result = path.run(resume=replay() if replay is not None else None)
         return result.failure, {"all": result.iterations, "newton": result.newton_iterations,
                                 "chord": result.chord_iterations}
     finally:
@@ -645,6 +733,8 @@ def _write_json(path: Path, data, comm) -> None:
 
 def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, status: dict,
             info: dict, comm) -> None:
+    if comm.rank == 0 and status["state"] != "interrupted":  # a checkpoint only to resume
+        shutil.rmtree(partial / checkpoint.FOLDER, ignore_errors=True)
     if outputs is not None:
         outputs.write_tables()
         outputs.write_critical()

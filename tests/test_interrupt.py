@@ -78,3 +78,92 @@ def test_a_killed_runs_states_are_kept_by_the_next_run(tmp_path):
     assert _rows(tmp_path / "square.interrupted" / "path.csv") == kept
     assert json.loads((out / "status.json").read_text())["state"] == "complete"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["square", "square.interrupted"]
+
+
+# -- resume ---------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory) -> Path:
+    """square-ci run to its end (past its bifurcation and branch switch) without a stop."""
+    out = tmp_path_factory.mktemp("full") / "square"
+    done = subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+                           "--out", str(out)], cwd=REPOSITORY, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def _assert_same_path(resumed: Path, full: Path) -> None:
+    """The same rows (kinds, loads, iterations, energies, tracked displacements) and
+    critical points, to solver tolerance, and no checkpoint left behind."""
+    a, b = _rows(resumed / "path.csv"), _rows(full / "path.csv")
+    assert [(r["step"], r["kind"], r["newton_iterations"]) for r in a] == [
+        (r["step"], r["kind"], r["newton_iterations"]) for r in b]
+    for x, y in zip(a, b):
+        assert float(x["mu"]) == pytest.approx(float(y["mu"]), abs=1e-10)
+        for key in x:
+            if key.endswith(("_mJ", "_mm")) and (x[key] or y[key]):
+                assert float(x[key]) == pytest.approx(float(y[key]), rel=1e-7, abs=1e-9), key
+    ca, cb = (json.loads((f / "critical.json").read_text()) for f in (resumed, full))
+    assert [(p["kind"], p["switched"]) for p in ca] == [(p["kind"], p["switched"]) for p in cb]
+    for p, q in zip(ca, cb):
+        assert p["mu_c"] == pytest.approx(q["mu_c"], abs=1e-10)
+    assert json.loads((resumed / "status.json").read_text())["state"] == "complete"
+    assert not (resumed / "checkpoint").exists()
+
+
+def _resume(out: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+                           "--out", str(out), "--resume"], cwd=REPOSITORY,
+                          capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("when", ["random state", "in the switch"])
+def test_a_killed_run_resumes_onto_the_uninterrupted_path(tmp_path, uninterrupted, when):
+    """SIGKILL after a random number of converged states, or after the critical point's
+    bracket was recorded and while the branch switch runs; --resume then gives the path of
+    the run that was never stopped."""
+    import random
+
+    out, partial = tmp_path / "square", tmp_path / "square.partial"
+    run = _start(out)
+    if when == "random state":
+        count = random.randint(2, 4)
+        _wait_for_states(run, partial, count)
+    else:
+        deadline = time.monotonic() + 300
+        while not any(r["kind"] == "bisection" for r in _rows(partial / "path.csv")):
+            assert run.poll() is None and time.monotonic() < deadline
+            time.sleep(0.1)
+        count = len(_rows(partial / "path.csv"))
+    os.kill(run.pid, signal.SIGKILL)
+    run.communicate()
+    resumed = _resume(out)
+    assert resumed.returncode == 0, (when, count, resumed.stderr)
+    _assert_same_path(out, uninterrupted)
+
+
+def test_an_interrupted_run_resumes_from_its_results_folder(tmp_path, uninterrupted):
+    out = tmp_path / "square"
+    run = _start(out)
+    _wait_for_states(run, tmp_path / "square.partial", 2)
+    run.send_signal(signal.SIGINT)
+    run.communicate(timeout=300)
+    assert run.returncode == 130
+    assert (out / "checkpoint" / "cursor.json").exists()
+    resumed = _resume(out)
+    assert resumed.returncode == 0, resumed.stderr
+    _assert_same_path(out, uninterrupted)
+
+
+def test_resume_refuses_other_settings_and_nothing_to_resume(tmp_path):
+    out = tmp_path / "square"
+    none = _resume(out)
+    assert none.returncode == 2 and "nothing to resume" in none.stderr
+    run = _start(out)
+    _wait_for_states(run, tmp_path / "square.partial", 2)
+    run.send_signal(signal.SIGTERM)
+    run.communicate(timeout=300)
+    other = subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+                            "--out", str(out), "--resume", "--set", "loading.step=1e-4"],
+                           cwd=REPOSITORY, capture_output=True, text=True)
+    assert other.returncode == 2 and other.stderr.count("\n") == 1
+    assert "written for other settings" in other.stderr

@@ -21,6 +21,7 @@ the crossing eigenvalue, see ``_trial_point``), its modes are computed and class
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -69,6 +70,38 @@ class StopPath(Exception):
     as :attr:`PathResult.stopped` (and no failure)."""
 
 
+@dataclass
+class PathCursor:
+    """Where the path stands between two steps: the next step's number, the load and
+    inertia of the current state (the last record's), the step size, and what else the
+    steps ahead read: the predictor's previous state (its load; None: none), the load of the
+    last jump's start, the Newton solver's absolute tolerance. With the current state's
+    ``u`` and the records so far, :meth:`Continuation.run` goes on from here as if it had
+    never stopped."""
+
+    step: int
+    load: float
+    h: float
+    inertia: Inertia
+    records: int
+    previous_load: float | None
+    jump_tried_at: float | None
+    atol: float
+
+
+@dataclass
+class Resume:
+    """What :meth:`Continuation.run` resumes from: a :class:`PathCursor`, the records and
+    critical points up to it, the predictor's previous state (when the cursor has one; the
+    caller sets ``u`` to the current state) and the iteration counts so far."""
+
+    cursor: PathCursor
+    records: list[StepRecord]
+    critical_points: list[CriticalPoint]
+    previous: PETSc.Vec | None
+    iterations: tuple[int, int, int] = (0, 0, 0)  # all, Newton, chord
+
+
 class _StepFailed(Exception):
     """Internal: the path cannot go on (becomes :attr:`PathResult.failure`)."""
 
@@ -100,6 +133,7 @@ class Continuation:
         eigenvalue_count: int = 2,
         switch_directions: Callable[[list[PETSc.Vec]], list[PETSc.Vec]] | None = None,
         load: LoadParameter | None = None,
+        on_cursor: Callable[[PathCursor, Continuation], None] | None = None,
     ) -> None:
         self.solid = solid
         self.minimiser = minimiser
@@ -111,6 +145,7 @@ class Continuation:
         self.on_critical = on_critical or (lambda point, modes: None)
         self.eigenvalue_count = eigenvalue_count
         self.switch_directions = switch_directions or mode_sum_both_signs
+        self.on_cursor = on_cursor or (lambda cursor, path: None)
         self.result = PathResult()
         self._last_eigenvalues = np.array([])  # solver units, set by _lowest_eigenvalue
         self._previous: tuple[float, PETSc.Vec] | None = None  # secant's/quadratic's earlier state
@@ -277,17 +312,22 @@ class Continuation:
         return self.analysis.inertia() if s.check_stability else Inertia(0, 0, 0)
 
     # -- the path --------------------------------------------------------------------------
-    def run(self, start_converged: bool = False) -> PathResult:
+    def run(self, start_converged: bool = False, resume: Resume | None = None) -> PathResult:
         """Follow the path from the current state; the solid ends at the last converged
         state (the path's end, or where it stopped: see ``failure``). ``start_converged``:
         the current state already is the equilibrium at ``load_start`` (the previous run's
         end, after a :meth:`~hydrofold.loads.StretchBlend.retarget`), so it is not solved
         again (Newton from a converged state sits at the round-off floor of its residual,
-        where a relative tolerance cannot be met)."""
+        where a relative tolerance cannot be met). ``resume``: go on from a cursor that
+        ``on_cursor`` gave an earlier run (``u`` set to its state), not from the start.
+        ``on_cursor(cursor, path)`` is called before every step."""
         self.result = PathResult()
         self._forget_previous()
         try:
-            self._follow(start_converged)
+            if resume is None:
+                self._follow(*self._start(start_converged))
+            else:
+                self._follow(*self._restore(resume))
         except _StepFailed as failed:
             last = self.records[-1].load if self.records else None
             self.result.failure = PathFailure(str(failed), last, failed.step)
@@ -295,9 +335,38 @@ class Continuation:
             self.result.stopped = str(stop)
         return self.result
 
-    def _follow(self, start_converged: bool) -> None:
+    @property
+    def previous_state(self) -> PETSc.Vec | None:
+        """The predictor's previous state (at the cursor's ``previous_load``), or None."""
+        return None if self._previous is None else self._previous[1]
+
+    def cursor(self, step: int, load: float, h: float, inertia: Inertia) -> PathCursor:
+        """The :class:`PathCursor` of the current state, before step ``step``."""
+        return PathCursor(step, load, h, inertia, len(self.records),
+                          None if self._previous is None else self._previous[0],
+                          self._jump_tried_at, self.minimiser.snes.getTolerances()[1])
+
+    def _restore(self, resume: Resume) -> tuple[int, float, float, Inertia]:
+        """Set the path back to ``resume``'s cursor (``u`` already at its state)."""
+        c = resume.cursor
+        self.result.records = list(resume.records[:c.records])
+        self.result.critical_points = list(resume.critical_points)
+        self.result.iterations, self.result.newton_iterations, self.result.chord_iterations = (
+            resume.iterations)
+        self.parameter.load = c.load
+        self.solid.u.x.scatter_forward()
+        self.minimiser.snes.setTolerances(atol=c.atol)
+        if c.previous_load is not None:
+            self._previous = (c.previous_load, resume.previous.copy())
+        self._jump_tried_at = c.jump_tried_at
+        self._inertia()  # the factorisation the next predictor and eigenvalues start from
+        if self.settings.check_stability:
+            self._lowest_eigenvalue(c.inertia.negative)
+        return c.step, c.load, c.h, c.inertia
+
+    def _start(self, start_converged: bool) -> tuple[int, float, float, Inertia]:
+        """The equilibrium at ``load_start``, recorded; the loop's first cursor."""
         s = self.settings
-        sign = 1.0 if s.load_end > s.load_start else -1.0
         load = s.load_start
         self.parameter.load = load
         if s.load_tolerance is not None:
@@ -315,10 +384,17 @@ class Continuation:
                                   "iterations)", 0)
             inertia = self._inertia()
         self._accept(self._record(0, load, 0.0, result, inertia, "step"))
-        h = s.step
-        step = 0
+        return 1, load, s.step, inertia
+
+    def _follow(self, step: int, load: float, h: float, inertia: Inertia) -> None:
+        """The steps from the current state (at ``load``, ``inertia``), the next one numbered
+        ``step``, of size ``h``, to the path's end."""
+        s = self.settings
+        sign = 1.0 if s.load_end > s.load_start else -1.0
+        step -= 1
         while sign * (s.load_end - load) > 1e-14 * max(1.0, abs(load)):
             step += 1
+            self.on_cursor(self.cursor(step, load, h, inertia), self)
             x_old = self.u.copy()
             direction = self._direction(load)
             curvature = self._curvature(load, direction)
