@@ -436,15 +436,20 @@ def run_scene(scene: Scene, out: Path, comm: MPI.Comm = MPI.COMM_WORLD,
         raise ConfigError(f"{scene.path}: [solver] petsc: PETSc refuses {'; '.join(refused)}")
     out = Path(out)
     lock = ResultsLock(out)
-    busy = None
+    busy = unwritable = None
     if comm.rank == 0:
         try:
             lock.acquire()
         except ResultsBusy as err:
             busy = str(err)
-    busy = comm.bcast(busy, root=0)
+        except OSError as err:
+            unwritable = (f"{out}: cannot write results there ({err.strerror}: "
+                          f"{err.filename}); name another folder with --out")
+    busy, unwritable = comm.bcast((busy, unwritable), root=0)
     if busy is not None:
         raise ResultsBusy(busy)
+    if unwritable is not None:
+        raise ConfigError(unwritable)
     try:
         return _run_scene(scene, out, comm, progress, resume)
     finally:

@@ -293,6 +293,15 @@ def test_run_refuses_petsc_options_petsc_refuses_before_writing(tmp_path, capsys
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.dolfinx
+def test_run_into_a_folder_that_cannot_be_made_is_one_line(tmp_path, capsys):
+    (tmp_path / "a-file").write_text("")
+    err = _one_line_error(capsys, ["run", "square-ci", "--out",
+                                   str(tmp_path / "a-file" / "out")], "run")
+    assert f"{tmp_path / 'a-file' / 'out'}: cannot write results there" in err
+    assert [p.name for p in tmp_path.iterdir()] == ["a-file"]
+
+
 def test_check_missing_file(tmp_path, capsys):
     err = _one_line_error(capsys, ["check", str(tmp_path / "none.toml")], "check")
     assert "none.toml: no such scene file" in err
