@@ -158,6 +158,39 @@ def test_first_step_that_cannot_converge_leaves_a_status(tmp_path, capsys):
 
 
 @pytest.mark.dolfinx
+@pytest.mark.parametrize("loading, petsc, message, states", [
+    # one Newton iteration allowed (and no chord corrector): every step past the exact,
+    # zero-iteration start state fails
+    ("jump = false\nstep = 2e-4\nmin_step = 2e-4\ncorrector = \"newton\"\n",
+     "snes_max_it = 1", "failed: step 1: Newton failed at mu = -0.0102", 1),
+    # a tolerance no state meets, not even the start (its |R| is 6e-13): PETSc's line search
+    # declares convergence there all the same (F·Y below its own atol), hydrofold does not
+    ("jump = false\nstep = 2e-4\nmin_step = 2e-4\nload_tolerance = 1e-300\n",
+     "snes_rtol = 1e-300", "failed: step 0: no equilibrium at mu = -0.01", 0),
+])
+def test_a_path_that_cannot_go_on_is_never_reported_as_converged(tmp_path, capsys, loading,
+                                                                 petsc, message, states):
+    """Forced non-convergence: the run says failed (exit status 1, status.json, the
+    reason), path.csv holds only the states that met the tolerance, and status.json names
+    the last of them."""
+    scene = SCENE.replace("mu_end = -0.011\n", "mu_end = -0.011\n" + loading) + (
+        f"[solver]\npetsc = {{ {petsc} }}\n")
+    path = write(tmp_path, scene, GEOMETRY.replace("width = 0.5", "width = 2.0"))
+    out = tmp_path / "results"
+    assert main(["run", str(path), "--out", str(out), "--quiet"]) == 1
+    assert message in capsys.readouterr().err
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "failed"
+    rows = (out / "path.csv").read_text().splitlines()[1:]
+    assert len(rows) == states
+    assert status["last_converged_mu"] == (-0.01 if states else None)
+    if states:
+        assert rows[0].split(",")[2] == "-0.01"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plate.toml", "results", "scene.toml"]
+    assert not (out / "checkpoint").exists()
+
+
+@pytest.mark.dolfinx
 def test_a_rim_without_cells_is_refused(tmp_path):
     """The 2.5 mm grid has no cell midpoint within 0.5 mm of the outline."""
     from mpi4py import MPI

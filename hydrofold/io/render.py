@@ -163,6 +163,8 @@ def write_gif(path: Path, frames: list[np.ndarray], fps: float = ANIMATION_FPS,
     import imageio.v3 as iio
 
     durations = [1000.0 / fps] * (len(frames) - 1) + [1000.0 * hold_s]  # ms
+    if len(frames) == 1:  # pillow takes a list of durations only for several frames
+        durations = durations[0]
     atomic.write_with(path, lambda tmp: iio.imwrite(tmp, np.stack(frames), plugin="pillow",
                                                     extension=".gif", duration=durations,
                                                     loop=0))

@@ -251,24 +251,40 @@ class EnergyMinimiser:
         self.snes.setTolerances(rtol=defaults[0], max_it=defaults[3])
         self.set_u(self.x)
         reason = self.snes.getConvergedReason()
-        norms, _ = self.snes.getConvergenceHistory()
+        norms = [float(r) for r in np.asarray(self.snes.getConvergenceHistory()[0])]
         TIMINGS.count("newton_iterations", self.snes.getIterationNumber())
-        return SolveResult(
+        result = SolveResult(
             converged=reason > 0,
             reason="DIVERGED_STAGNATION" if self._stagnated else _reason_name(reason),
             iterations=self.snes.getIterationNumber(),
-            residual_norms=[float(r) for r in np.asarray(norms)],
+            residual_norms=norms,
         )
+        target = max(defaults[1], (rtol if rtol is not None else defaults[0]) * norms[0])
+        if result.converged and norms[-1] > target:
+            # The critical-point line search stops Newton as converged when the step's
+            # directional derivative F·Y falls below its own atol·|Y|, which can happen above
+            # the residual tolerance (seen on snap-fold at up to 7 times atol): finish with
+            # chord iterations to the tolerance, or report the solve as not converged.
+            chord = self.solve_chord(max_iterations=6, target=target)
+            result = SolveResult(chord.converged, f"{result.reason} at |R| = {norms[-1]:.3g} "
+                                 f"above the tolerance {target:.3g}, then {chord.reason}",
+                                 result.iterations + chord.iterations,
+                                 norms + chord.residual_norms[1:], chord.iterations)
+        return result
 
-    def solve_chord(self, max_iterations: int = 12, contraction: float = 0.5) -> SolveResult:
+    def solve_chord(self, max_iterations: int = 12, contraction: float = 0.5,
+                    target: float | None = None) -> SolveResult:
         """Newton-chord from the current ``u``: every iteration solves with the tangent
         factorised last (by a Newton solve, a stability check or a predictor; near the
         solution any nearby tangent will do), so an iteration costs one residual and one
         pair of triangular solves instead of an assembly and a factorisation. Converged on
         SNES's own tolerances (atol, or rtol relative to the first residual), so its states
-        are as converged as Newton's; it gives up, ``u`` left at the start, when |R| shrinks
-        by less than ``contraction`` in an iteration or after ``max_iterations``."""
+        are as converged as Newton's, or on |R| ≤ ``target`` if given; it gives up, ``u``
+        left at the start, when |R| shrinks by less than ``contraction`` in an iteration or
+        after ``max_iterations``."""
         rtol, atol, _, _ = self.snes.getTolerances()
+        if target is not None:
+            rtol, atol = 0.0, target
         ksp = self.snes.getKSP()
         start = self.u.x.petsc_vec.copy()
         x = start.copy()
