@@ -484,9 +484,11 @@ def _resumable(out: Path, partial: Path) -> Path | None:
     return None
 
 
-def _prepare_partial(out: Path, partial: Path, resume: bool) -> str | None:
+def _prepare_partial(scene: Scene, out: Path, partial: Path, resume: bool, ranks: int
+                     ) -> str | None:
     """Make ``partial`` the folder the run writes: a fresh one, or for a resume the folder
-    it resumes (moved there). An error message if there is nothing to resume. Rank 0."""
+    it resumes (moved there). An error message, with nothing changed, if there is nothing
+    to resume or its checkpoint is for another scene or rank count. Rank 0."""
     if not resume:
         _keep_stale_partial(partial, out)
         partial.mkdir(parents=True)
@@ -496,6 +498,9 @@ def _prepare_partial(out: Path, partial: Path, resume: bool) -> str | None:
         return (f"{out}: nothing to resume: no interrupted or killed run of it with a "
                 f"checkpoint ({out}, {out.name}.partial or {out.name}.interrupted); run "
                 "without --resume")
+    refused = checkpoint.refusal(source, _fingerprint(scene), ranks)
+    if refused is not None:
+        return refused
     if source != partial:
         source.rename(partial)
     (partial / "status.json").unlink(missing_ok=True)
@@ -519,8 +524,8 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
     if resume and isinstance(scene.settings.loading, WaterLoading):
         raise ConfigError(f"{scene.path}: --resume: water-uptake scenes cannot resume yet; "
                           "run without --resume")
-    problem_text = comm.bcast(_prepare_partial(out, partial, resume) if comm.rank == 0
-                              else None, root=0)
+    problem_text = comm.bcast(_prepare_partial(scene, out, partial, resume, comm.size)
+                              if comm.rank == 0 else None, root=0)
     if problem_text is not None:
         raise ConfigError(problem_text)
     comm.barrier()

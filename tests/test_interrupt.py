@@ -167,3 +167,6 @@ def test_resume_refuses_other_settings_and_nothing_to_resume(tmp_path):
                            cwd=REPOSITORY, capture_output=True, text=True)
     assert other.returncode == 2 and other.stderr.count("\n") == 1
     assert "written for other settings" in other.stderr
+    # the refusal changed nothing: the interrupted run is still there to resume
+    assert json.loads((out / "status.json").read_text())["state"] == "interrupted"
+    assert (out / "checkpoint" / "cursor.json").exists()

@@ -31,6 +31,21 @@ class CheckpointError(RuntimeError):
     """A checkpoint that cannot be resumed here (another scene, rank count or mesh)."""
 
 
+def refusal(results: Path, fingerprint: str, ranks: int) -> str | None:
+    """Why the checkpoint in ``results`` cannot be resumed by a run of ``fingerprint`` on
+    ``ranks`` ranks (None: it can, as far as can be told before meshing). Rank 0."""
+    path = results / FOLDER / "cursor.json"
+    data = json.loads(path.read_text())
+    if data["fingerprint"] != fingerprint:
+        return (f"{path.parent}: written for other settings, geometry or materials than the "
+                "scene's now; resume with the same scene and --set options, or run without "
+                "--resume")
+    if len(data["layout"]) != ranks:
+        return (f"{path.parent}: written on {len(data['layout'])} rank(s), not {ranks}; "
+                f"resume with mpirun -n {len(data['layout'])}")
+    return None
+
+
 class Checkpoint:
     """The checkpoint in ``results/checkpoint`` of the displacement ``u`` (a dolfinx
     Function) for a scene of ``fingerprint``. Collective methods."""
