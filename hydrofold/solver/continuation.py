@@ -356,6 +356,7 @@ class Continuation:
         self.parameter.load = c.load
         self.solid.u.x.scatter_forward()
         self.minimiser.snes.setTolerances(atol=c.atol)
+        self.minimiser.enforce_tolerance = self.settings.load_tolerance is not None
         if c.previous_load is not None:
             self._previous = (c.previous_load, resume.previous.copy())
         self._jump_tried_at = c.jump_tried_at
@@ -372,6 +373,7 @@ class Continuation:
         if s.load_tolerance is not None:
             reference = self.analysis.load_vector()
             self.minimiser.snes.setTolerances(atol=s.load_tolerance * reference.norm())
+            self.minimiser.enforce_tolerance = True
             reference.destroy()
         with TIMINGS.phase("start"):
             if start_converged:

@@ -114,6 +114,12 @@ class EnergyMinimiser:
         extra_energy: ufl.Form | None = None,
     ) -> None:
         self.external_force = external_force
+        #: Whether a solve that PETSc calls converged must also meet the residual tolerance
+        #: (:meth:`_finish_flat_stop`). Set where the tolerance lies well above round-off: a
+        #: path's load tolerance (:class:`~hydrofold.solver.continuation.Continuation`);
+        #: PETSc's own absolute 1e-12 (the water scenes) is at the round-off floor, where the
+        #: line search's stop is the best there is (stops at 1.2e-11 seen there).
+        self.enforce_tolerance = False
         #: Optional Hessian shift: the tangent becomes K + shift·shift_matrix (a positive
         #: definite modification that makes Newton a descent method away from saddles).
         self.shift = 0.0
@@ -260,17 +266,21 @@ class EnergyMinimiser:
             residual_norms=norms,
         )
         target = max(defaults[1], (rtol if rtol is not None else defaults[0]) * norms[0])
-        if result.converged and norms[-1] > target:
-            # The critical-point line search stops Newton as converged when the step's
-            # directional derivative F·Y falls below its own atol·|Y|, which can happen above
-            # the residual tolerance (seen on snap-fold at up to 7 times atol): finish with
-            # chord iterations to the tolerance, or report the solve as not converged.
-            chord = self.solve_chord(max_iterations=6, target=target)
-            result = SolveResult(chord.converged, f"{result.reason} at |R| = {norms[-1]:.3g} "
-                                 f"above the tolerance {target:.3g}, then {chord.reason}",
-                                 result.iterations + chord.iterations,
-                                 norms + chord.residual_norms[1:], chord.iterations)
+        if result.converged and self.enforce_tolerance and norms[-1] > target:
+            result = self._finish_flat_stop(result, target)
         return result
+
+    def _finish_flat_stop(self, result: SolveResult, target: float) -> SolveResult:
+        """The critical-point line search stops Newton as converged when the step's
+        directional derivative F·Y falls below its own atol·|Y|, which can happen above the
+        residual tolerance ``target`` (snap-fold: 3 of 19 solves, up to 7 times it): chord
+        iterations go on to the tolerance, or the solve is not converged."""
+        last = result.residual_norms[-1]
+        chord = self.solve_chord(max_iterations=6, target=target)
+        return SolveResult(chord.converged, f"{result.reason} at |R| = {last:.3g} above the "
+                           f"tolerance {target:.3g}, then {chord.reason}",
+                           result.iterations + chord.iterations,
+                           result.residual_norms + chord.residual_norms[1:], chord.iterations)
 
     def solve_chord(self, max_iterations: int = 12, contraction: float = 0.5,
                     target: float | None = None) -> SolveResult:
