@@ -15,6 +15,11 @@ import sys
 _requested: str | None = None  # the name of the signal that asked for a stop
 
 
+def requested() -> str | None:
+    """The name of the signal that asked this rank to stop, or None."""
+    return _requested
+
+
 def check(comm) -> None:
     """Raise KeyboardInterrupt (its text the signal's name) on every rank of ``comm`` if any
     rank was asked to stop. Collective."""

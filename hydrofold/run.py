@@ -618,13 +618,13 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             else:
                 problem.destroy()
     except KeyboardInterrupt as err:  # SIGINT (SIGTERM too, from the command line)
-        done = len(outputs.records) if outputs is not None else 0
-        status.update(state="interrupted",
-                      reason=f"{str(err) or 'interrupted (SIGINT)'} after {done} converged states")
-        if outputs is not None and outputs.records:
-            status[f"last_converged_{load_name}"] = outputs.records[-1].load
+        _interrupted(status, str(err) or "interrupted (SIGINT)", outputs, load_name)
         raise
     except Exception as err:  # anything unforeseen still leaves a status behind
+        if interrupt.requested() is not None:  # a second signal, raised inside PETSc
+            text = f"interrupted ({interrupt.requested()}, again)"
+            _interrupted(status, text, outputs, load_name)
+            raise KeyboardInterrupt(text) from err
         status.update(state="failed", reason=f"{type(err).__name__}: {err}")
         raise
     finally:
@@ -633,6 +633,15 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         info["wall_seconds"] = round(time.perf_counter() - wall, 3)
         _finish(scene, partial, out, outputs, status, info, comm)
     return status
+
+
+def _interrupted(status: dict, text: str, outputs: _Outputs | None, load_name: str) -> None:
+    """``status`` of a run stopped by a signal: its converged states are kept (and the
+    checkpoint, to resume)."""
+    done = len(outputs.records) if outputs is not None else 0
+    status.update(state="interrupted", reason=f"{text} after {done} converged states")
+    if outputs is not None and outputs.records:
+        status[f"last_converged_{load_name}"] = outputs.records[-1].load
 
 
 def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings, on_state,
