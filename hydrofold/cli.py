@@ -589,10 +589,9 @@ The run writes into OUT.partial/ and moves it onto OUT at the end, so OUT only e
 finished run; a second run into OUT meanwhile is refused (OUT.lock). Ctrl-C or SIGTERM
 stops at the next converged state, keeping every output (twice: at once); a killed run's
 OUT.partial/ is moved to OUT.interrupted/ by the next run. --resume goes on from the
-checkpoint such a run left (OUT/checkpoint/) along the path it would have followed. Exit
-status 0 complete, 1 failed
-(converged states kept), 2 bad scene or busy OUT (nothing written), 130 / 143 interrupted.
-Runs under mpirun -n N as well."""
+checkpoint such a run left (OUT/checkpoint/) along the path it would have followed.
+Exit status 0 complete, 1 failed (converged states kept), 2 bad scene or busy OUT (nothing
+written), 130 / 143 interrupted. Runs under mpirun -n N as well."""
 
 SWEEP_DETAILS = """\
 Runs the scene once for every combination of the --set values, each a `hydrofold run SCENE
