@@ -478,7 +478,8 @@ def _resumable(out: Path, partial: Path) -> Path | None:
         if not (folder / checkpoint.FOLDER / "cursor.json").exists():
             continue
         status = folder / "status.json"
-        if folder == out and json.loads(status.read_text()).get("state") != "interrupted":
+        if folder == out and not (status.exists() and json.loads(status.read_text()).get(
+                "state") == "interrupted"):
             continue
         return folder
     return None

@@ -96,20 +96,13 @@ class Checkpoint:
         vec.array[:] = self.comm.scatter(parts, root=0)
 
     def load(self) -> Resume:
-        """The :class:`Resume` of the last cursor, ``u`` set to its state. Raises
-        :class:`CheckpointError` when it belongs to another scene or distribution."""
+        """The :class:`Resume` of the last cursor, ``u`` set to its state (the scene and the
+        rank count checked before by :func:`refusal`). Raises :class:`CheckpointError`
+        when the mesh is distributed otherwise than when it was written."""
         data = None
         if self.comm.rank == 0:
-            path = self.folder / "cursor.json"
-            data = json.loads(path.read_text()) if path.exists() else {}
+            data = json.loads((self.folder / "cursor.json").read_text())
         data = self.comm.bcast(data, root=0)
-        if not data:
-            raise CheckpointError(f"{self.folder}: no cursor.json: the run stopped before "
-                                  "its first step; run it again without --resume")
-        if data["fingerprint"] != self.fingerprint:
-            raise CheckpointError(f"{self.folder}: written for other settings, geometry or "
-                                  "materials than the scene's now; resume with the same "
-                                  "scene and --set options, or run without --resume")
         if data["layout"] != self.layout:
             raise CheckpointError(
                 f"{self.folder}: written on {len(data['layout'])} rank(s) with another "

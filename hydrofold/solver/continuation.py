@@ -93,7 +93,8 @@ class PathCursor:
 class Resume:
     """What :meth:`Continuation.run` resumes from: a :class:`PathCursor`, the records and
     critical points up to it, the predictor's previous state (when the cursor has one; the
-    caller sets ``u`` to the current state) and the iteration counts so far."""
+    path takes it over; the caller sets ``u`` to the current state) and the iteration counts
+    so far."""
 
     cursor: PathCursor
     records: list[StepRecord]
@@ -354,11 +355,10 @@ class Continuation:
         self.result.iterations, self.result.newton_iterations, self.result.chord_iterations = (
             resume.iterations)
         self.parameter.load = c.load
-        self.solid.u.x.scatter_forward()
         self.minimiser.snes.setTolerances(atol=c.atol)
         self.minimiser.enforce_tolerance = self.settings.load_tolerance is not None
         if c.previous_load is not None:
-            self._previous = (c.previous_load, resume.previous.copy())
+            self._previous = (c.previous_load, resume.previous)  # the path's own now
         self._jump_tried_at = c.jump_tried_at
         self._inertia()  # the factorisation the next predictor and eigenvalues start from
         if self.settings.check_stability:
