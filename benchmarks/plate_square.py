@@ -2,14 +2,14 @@
 critical points of its path, to compare with the 3D solid's (benchmarks/RESULTS.md).
 
     env/run python3 benchmarks/plate_square.py SIZE RIM_SIZE [--norim] [--mu-end MU]
-        [--z-points N] [--penalty BETA] [--quadrature-degree Q] [--conform-band]
+        [--z-points N] [--penalty BETA] [--quadrature-degree Q]
 
 The geometry of geometries/square.toml (the scene square-ci: its materials, steps and
 tolerances) meshed with triangles of SIZE mm, RIM_SIZE mm near the rims, keeping the
 square's D4 symmetry (one eighth meshed and copied), held by the 3-2-1 support
-(hydrofold.model.rigid_support: no reaction to the swelling). With --conform-band the
-rim band's inner edge is a mesh line (a region of unchanged layers inside it), so the band
-is exactly 0.5 mm wide as on the solid's structured grid. Prints one JSON line: the
+(hydrofold.model.rigid_support: no reaction to the swelling). The rim band's inner edge is
+a mesh line, so the band is exactly 0.5 mm wide as on the solid's structured grid. Prints
+one JSON line: the
 mesh, the dofs, the set-up time (form compilation included) and the path's time, the
 critical points (mu_c, type, multiplicity, switched) and the path's rows.
 """
@@ -21,7 +21,6 @@ import dataclasses
 import json
 import time
 
-from hydrofold.geometry import Region, Shape
 from hydrofold.model import rigid_support
 from hydrofold.plate import PlateSettings, PlateSolid, mesh_midsurface
 from hydrofold.scene import load_scene
@@ -39,21 +38,15 @@ def main() -> None:
     parser.add_argument("--penalty", type=float, default=PlateSettings.penalty)
     parser.add_argument("--quadrature-degree", type=int,
                         default=PlateSettings.quadrature_degree)
-    parser.add_argument("--conform-band", action="store_true")
     args = parser.parse_args()
 
     scene = load_scene("square-ci")
     geometry = scene.geometry
     if args.norim:
         geometry = dataclasses.replace(geometry, rims=[])
-    if args.conform_band:
-        width = geometry.rims[0].width
-        inside = Region("inside", Shape(kind="rectangle", width=10.0 - 2 * width,
-                                        height=10.0 - 2 * width), {})
-        geometry = dataclasses.replace(geometry, regions=[inside])
     geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
         geometry.mesh, structured=False, size=args.size, rim_size=args.rim_size,
-        symmetry=["x=0", "y=x"], conform_regions=args.conform_band))
+        symmetry=["x=0", "y=x"]))
     start = time.perf_counter()
     surface = mesh_midsurface(geometry)
     solid = PlateSolid(surface, scene.materials,

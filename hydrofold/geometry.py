@@ -305,6 +305,30 @@ def signed_area(p: np.ndarray) -> float:
     return shapely.area(shapely.Polygon(ring)) * (1.0 if shapely.is_ccw(ring) else -1.0)
 
 
+def offset_shape(shape: Shape, distance: float, spacing: float) -> Shape:
+    """The closed curve at ``distance`` (mm) outside ``shape`` (inside if negative): a
+    circle's concentric circle, else the polygon of the mitred offset of its corners (an
+    ellipse by its polyline at about ``spacing`` mm). Raises ValueError if nothing is left
+    or the curve splits."""
+    label = f"{shape.kind} {shape.name!r}" if shape.name else shape.kind
+    if shape.kind == "circle":
+        if not shape.radius + distance > 0:
+            raise ValueError(f"{label}: nothing is left {-distance} mm inside it")
+        return Shape(kind="circle", center=shape.center, radius=shape.radius + distance)
+    plain = shape.plain()
+    if plain.kind == "ellipse":
+        perimeter = math.pi * (plain.width + plain.height) / 2
+        points = plain.polyline(max(32, math.ceil(perimeter / spacing)))
+    else:
+        points = plain.polyline()
+    offset = shapely.Polygon(points).buffer(distance, join_style="mitre")
+    if not isinstance(offset, shapely.Polygon) or offset.is_empty:
+        raise ValueError(f"{label}: the curve {abs(distance)} mm "
+                         f"{'outside' if distance > 0 else 'inside'} it is not one closed curve")
+    corners = np.asarray(offset.exterior.coords)[:-1]
+    return Shape(kind="polygon", points=[(float(x), float(y)) for x, y in corners])
+
+
 def shapely_curve(poly: np.ndarray, closed: bool = True) -> shapely.Geometry:
     """A polyline (k, 2, mm) as a shapely ring (closed, k >= 3) or line string."""
     return shapely.LinearRing(poly) if closed and len(poly) > 2 else shapely.LineString(poly)

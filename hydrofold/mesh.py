@@ -30,6 +30,7 @@ from hydrofold.geometry import (
     PlateGeometry,
     Shape,
     check_holes,
+    offset_shape,
     path_facet_tag,
     points_inside,
     polyline_distance,
@@ -167,14 +168,17 @@ def build_triangle_model(geometry: PlateGeometry, gmsh) -> None:
         raise ValueError("mesh.structured: the plate model meshes with triangles; use an "
                          "unstructured mesh (with mesh.symmetry to keep the plate's symmetry)")
     gmsh.model.add(geometry.name)
-    surfaces = _plate_surfaces(geometry, gmsh, algorithm=6)
+    surfaces = _plate_surfaces(geometry, gmsh, algorithm=6, band_edges=True)
     gmsh.model.addPhysicalGroup(2, [t for _, t in surfaces], tag=1, name="plate")
     gmsh.model.mesh.generate(2)
 
 
-def _plate_surfaces(geometry: PlateGeometry, gmsh, algorithm: int) -> list[tuple[int, int]]:
+def _plate_surfaces(geometry: PlateGeometry, gmsh, algorithm: int, band_edges: bool = False
+                    ) -> list[tuple[int, int]]:
     """The plate's flat surfaces (holes cut, split by regions or symmetry wedges, paths
-    embedded) with their mesh sizes and 2D ``algorithm`` set; the model is synchronised."""
+    embedded) with their mesh sizes and 2D ``algorithm`` set; the model is synchronised.
+    With ``band_edges`` the inner edges of the band rims along the outline and the holes
+    are mesh lines too (:func:`band_edge_shapes`)."""
     occ = gmsh.model.occ
     check_holes(geometry)
     surface = add_shape(occ, geometry.outline)
@@ -186,8 +190,11 @@ def _plate_surfaces(geometry: PlateGeometry, gmsh, algorithm: int) -> list[tuple
             raise ValueError("the holes split the plate into several pieces")
         surface = cut[0][1]
     surfaces = [(2, surface)]
-    if geometry.mesh.conform_regions and geometry.regions:
-        surfaces = _split_by_regions(geometry, occ, surface)
+    shapes = [region.shape for region in geometry.regions] if geometry.mesh.conform_regions else []
+    if band_edges:
+        shapes += band_edge_shapes(geometry)
+    if shapes:
+        surfaces = _split_by_shapes(occ, surface, shapes)
     if geometry.mesh.symmetry:
         surfaces = _symmetric_surfaces(geometry, surfaces, occ, gmsh)
     occ.synchronize()
@@ -299,10 +306,30 @@ def _threshold(distance: float, fine: float, size: float, band: float) -> float:
     return fine + t * (size - fine)
 
 
-def _split_by_regions(geometry: PlateGeometry, occ, surface: int) -> list[tuple[int, int]]:
-    """Fragment the plate's surface by the regions' shapes; returns the pieces of the plate
-    (the parts of the shapes outside it are removed)."""
-    tools = [(2, add_shape(occ, region.shape)) for region in geometry.regions]
+def band_edge_shapes(geometry: PlateGeometry) -> list[Shape]:
+    """The closed curves that bound the band rims inside the plate: the outline's band
+    ``width`` inside the outline, a hole's outside the hole (rims along single straight
+    sides or on paths have none: their bands are the cells whose midpoints lie within
+    ``width``)."""
+    spacing = geometry.mesh.rim_size or geometry.mesh.size / 2
+    holes = {h.name: h for h in geometry.all_holes()}
+    shapes = []
+    for rim in geometry.rims:
+        if rim.is_beam or rim.path is not None:
+            continue
+        for name in rim.curves:
+            if name == "outline":
+                shapes.append(offset_shape(geometry.outline, -rim.width, spacing))
+            for hole in holes.values() if name == "holes" else [holes.get(name)]:
+                if hole is not None:
+                    shapes.append(offset_shape(hole, rim.width, spacing))
+    return shapes
+
+
+def _split_by_shapes(occ, surface: int, shapes: list[Shape]) -> list[tuple[int, int]]:
+    """Fragment the plate's surface by the filled ``shapes``; returns the pieces of the
+    plate (the parts of the shapes outside it are removed)."""
+    tools = [(2, add_shape(occ, shape)) for shape in shapes]
     _, pieces = occ.fragment([(2, surface)], tools)
     plate = pieces[0]
     outside = {dt for piece in pieces[1:] for dt in piece} - set(plate)

@@ -42,6 +42,7 @@ stresses MPa, mu by kT.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -245,7 +246,18 @@ class PlateSolid(ChemicalPotential):
                  else laminate_moment(self.laminate(side), A(side), B(side)))
             return ufl.dot(nu(side), M * nu(side))
 
-        moment = 0.5 * (normal_moment("+") + normal_moment("-"))  # {ν·Mν}
+        # The band rims' torsion: the Kirchhoff–Love strip's b h³/3 lowered to the band's
+        # Saint-Venant constant (see _band_torsion); its moment enters the facets too.
+        self.rim_frame = dolfinx.fem.Function(
+            dolfinx.fem.functionspace(mesh, ("DG", 0, (3,))), name="rim_frame")
+        torsion_energy, torsion_moment = self._band_torsion(surface, materials, B)
+        for tag, energy in torsion_energy.items():
+            densities[tag] = densities[tag] + energy
+
+        def corrected_normal_moment(side: str):
+            return normal_moment(side) + ufl.dot(nu(side), torsion_moment(side) * nu(side))
+
+        moment = 0.5 * (corrected_normal_moment("+") + corrected_normal_moment("-"))  # {ν·Mν}
         facet = -moment * theta + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * theta**2
         #: Π / S, the scaled energy the solvers work with: the cells' and the facets' parts.
         self.cell_energy = scale * sum(W * self.dx(tag) for tag, W in densities.items())
@@ -295,6 +307,41 @@ class PlateSolid(ChemicalPotential):
                 probe.state = natural  # the next search starts from mu's natural state
                 rates[self._cells_of[tag]] = (above - below) / (2 * MU_STEP)
             values[self._cells_of[tag]] = here
+
+    def _band_torsion(self, surface: MidSurface, materials: Mapping[str, PlateMaterial], B):
+        """The band rims' torsion correction: a band of width b through the stack of height
+        h is, as a Kirchhoff–Love strip, ½ G (b h³/3) τ² stiff in twist (τ = t·B·m, t and m
+        the rim's unit tangent and normal); as the solid rectangle it is, ½ G J τ² with
+        Saint-Venant's J (:attr:`~hydrofold.geometry.Section.torsion_constant`, 0.75 of
+        b h³/3 at b/h = 2.5). Returns the energy per area −½ G (b h³/3 − J)/b τ² of each
+        band's cell tag and its moment ∂/∂B as a function of the facet side. The rim's
+        frame (t_x, t_y, G (b h³/3 − J)/b per cell) is ``rim_frame``."""
+        geometry = surface.geometry
+        h = self.thickness
+        frame = self.rim_frame.x.array.reshape(-1, 3)
+        for j, rim in enumerate(geometry.rims):
+            cells = self._cells_of.get(RIM_TAG + j)
+            if cells is None:
+                continue
+            width = 2 * rim.width if rim.path is not None else rim.width
+            shear = materials[rim.material].shear_modulus
+            section = dataclasses.replace(rim.band_section(h), width=width)
+            frame[cells, :2] = _rim_tangents(rim, geometry, self.mesh, cells)
+            frame[cells, 2] = shear * (width * h**3 / 3 - section.torsion_constant) / width
+        t = ufl.as_vector([self.rim_frame[0], self.rim_frame[1]])
+        m = ufl.as_vector([-self.rim_frame[1], self.rim_frame[0]])
+        stiffness = self.rim_frame[2]
+
+        twist = ufl.dot(t, B * m)
+        energy = {RIM_TAG + j: -0.5 * stiffness * twist**2
+                  for j in range(len(geometry.rims)) if RIM_TAG + j in self._cells_of}
+
+        def moment(side: str):
+            t_, m_ = t(side), m(side)
+            return -stiffness(side) * ufl.dot(t_, B(side) * m_) * 0.5 * (
+                ufl.outer(t_, m_) + ufl.outer(m_, t_))
+
+        return energy, moment
 
     def displacement(self) -> dolfinx.fem.Function:
         """The mid-surface displacement (mm) as a Function of its own ([P2]³)."""
@@ -438,6 +485,18 @@ class StackProbe:
         coupling = H[:6, 6:]
         condensed = membrane_bending - coupling @ np.linalg.solve(stretch, coupling.T)
         return np.r_[condensed[3:6, :].ravel(), z[:6]]
+
+
+def _rim_tangents(rim, geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh,
+                  cells: np.ndarray, step: float = 1e-5) -> np.ndarray:
+    """The rim's unit tangent in the plane (n, 2) at ``cells``' midpoints: normal to the
+    gradient of the distance to its curves (central differences over ``step`` mm)."""
+    midpoints = dolfinx.mesh.compute_midpoints(mesh, mesh.topology.dim, cells)[:, :2]
+    gradient = np.stack([rim.distance(geometry, midpoints + step * e)
+                         - rim.distance(geometry, midpoints - step * e)
+                         for e in np.eye(2)], axis=1) / (2 * step)
+    gradient /= np.maximum(np.linalg.norm(gradient, axis=1, keepdims=True), 1e-12)
+    return np.stack([-gradient[:, 1], gradient[:, 0]], axis=1)
 
 
 def _bending_stiffness(stack: Sequence[Slice], materials: Mapping[str, PlateMaterial],
