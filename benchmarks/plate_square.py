@@ -21,11 +21,57 @@ import dataclasses
 import json
 import time
 
-from hydrofold.model import rigid_support
-from hydrofold.plate import PlateSettings, PlateSolid, mesh_midsurface
+import numpy as np
+from mpi4py import MPI
+
+from hydrofold.bilayer.measure import owned_nodes
+from hydrofold.plate import PlateSettings
+from hydrofold.problem import build_plate_problem
 from hydrofold.scene import load_scene
 from hydrofold.solver.continuation import Continuation
-from hydrofold.solver.snes import EnergyMinimiser
+
+
+def run_plate(size: float, rim_size: float, mu_end: float, settings: PlateSettings,
+              rims: bool = True, track: tuple[float, float] = (5.0, 5.0)) -> dict:
+    """The square of square-ci on the plate model to ``mu_end``: the mesh, dofs, set-up and
+    path times (s), the critical points, the rows and the mid-surface displacement (mm) at
+    the node nearest ``track`` at the last state."""
+    scene = load_scene("square-ci")
+    geometry = scene.geometry if rims else dataclasses.replace(scene.geometry, rims=[])
+    geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
+        geometry.mesh, structured=False, size=size, rim_size=rim_size,
+        symmetry=["x=0", "y=x"]))
+    start = time.perf_counter()
+    problem = build_plate_problem(geometry, scene.materials, scene.settings.support,
+                                  prefix="plate_", settings=settings)
+    solid = problem.solid
+    ready = time.perf_counter()
+    continuation = dataclasses.replace(scene.settings.loading.continuation(), load_end=mu_end)
+    path = Continuation(solid, problem.minimiser, continuation,
+                        length_scale=geometry.thickness).run()
+    done = time.perf_counter()
+    dofs = solid.W.dofmap.index_map.size_global * solid.W.dofmap.index_map_bs
+    return {
+        "size": size, "rim_size": rim_size, "rims": rims, "z_points": settings.z_points,
+        "penalty": settings.penalty, "quadrature_degree": settings.quadrature_degree,
+        "cells": problem.plate.mesh.topology.index_map(2).size_global, "dofs": dofs,
+        "setup_s": round(ready - start, 1), "path_s": round(done - ready, 1),
+        "failure": path.failure.reason if path.failure else None,
+        "critical": [[c.load_c, c.kind, c.multiplicity, c.switched]
+                     for c in path.critical_points],
+        "rows": [[r.kind, r.load, r.iterations, r.negative_eigenvalues]
+                 for r in path.records],
+        "tracked": displacement_near(solid.displacement(), (*track, 0.0)).tolist()}
+
+
+def displacement_near(u, point) -> np.ndarray:
+    """The displacement (mm) of ``u`` at its node nearest ``point``, on every rank."""
+    coords, values = owned_nodes(u.function_space, u)
+    comm = u.function_space.mesh.comm
+    distance = np.linalg.norm(coords - np.asarray(point), axis=1)
+    k = int(np.argmin(distance)) if len(distance) else -1
+    best = comm.allreduce((float(distance[k]) if k >= 0 else np.inf, comm.rank), op=MPI.MINLOC)
+    return comm.bcast(values[k] if comm.rank == best[1] else None, root=best[1])
 
 
 def main() -> None:
@@ -39,37 +85,10 @@ def main() -> None:
     parser.add_argument("--quadrature-degree", type=int,
                         default=PlateSettings.quadrature_degree)
     args = parser.parse_args()
-
-    scene = load_scene("square-ci")
-    geometry = scene.geometry
-    if args.norim:
-        geometry = dataclasses.replace(geometry, rims=[])
-    geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
-        geometry.mesh, structured=False, size=args.size, rim_size=args.rim_size,
-        symmetry=["x=0", "y=x"]))
-    start = time.perf_counter()
-    surface = mesh_midsurface(geometry)
-    solid = PlateSolid(surface, scene.materials,
-                       PlateSettings(z_points=args.z_points, penalty=args.penalty,
-                                     quadrature_degree=args.quadrature_degree))
-    minimiser = EnergyMinimiser(solid.energy, solid.u,
-                                rigid_support(solid.V, (0.0, 0.0, 0.0), 1.0), prefix="plate_")
-    ready = time.perf_counter()
-    settings = dataclasses.replace(scene.settings.loading.continuation(), load_end=args.mu_end)
-    path = Continuation(solid, minimiser, settings, length_scale=geometry.thickness).run()
-    done = time.perf_counter()
-    dofs = solid.W.dofmap.index_map.size_global * solid.W.dofmap.index_map_bs
-    print(json.dumps({
-        "size": args.size, "rim_size": args.rim_size, "rims": not args.norim,
-        "z_points": args.z_points, "penalty": args.penalty,
-        "quadrature_degree": args.quadrature_degree,
-        "cells": surface.mesh.topology.index_map(2).size_global, "dofs": dofs,
-        "setup_s": round(ready - start, 1), "path_s": round(done - ready, 1),
-        "failure": path.failure.reason if path.failure else None,
-        "critical": [[c.load_c, c.kind, c.multiplicity, c.switched]
-                     for c in path.critical_points],
-        "rows": [[r.kind, r.load, r.iterations, r.negative_eigenvalues]
-                 for r in path.records]}))
+    settings = PlateSettings(z_points=args.z_points, penalty=args.penalty,
+                             quadrature_degree=args.quadrature_degree)
+    print(json.dumps(run_plate(args.size, args.rim_size, args.mu_end, settings,
+                               rims=not args.norim)))
 
 
 if __name__ == "__main__":

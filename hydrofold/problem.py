@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import dolfinx
 import numpy as np
 
-from hydrofold.geometry import path_facet_tag
+from hydrofold.geometry import PlateGeometry, path_facet_tag
 from hydrofold.materials import ElasticParameters
 from hydrofold.mesh import PlateMesh, facet_corners
 from hydrofold.model import (
@@ -25,16 +25,18 @@ from hydrofold.model import (
     point_constraints,
     rigid_support,
 )
+from hydrofold.plate import MidSurface, PlateSettings, PlateSolid, mesh_midsurface
 from hydrofold.scene import SYMMETRY_FACES, Support
 from hydrofold.solver.snes import EnergyMinimiser
 
 
 @dataclass
 class Problem:
-    """A plate's solid, its Dirichlet conditions and its Newton solver."""
+    """A plate's solid (the 3D solid or the plate model), its Dirichlet conditions and its
+    Newton solver."""
 
-    plate: PlateMesh
-    solid: SwellingSolid
+    plate: PlateMesh | MidSurface
+    solid: SwellingSolid | PlateSolid
     bcs: list[dolfinx.fem.DirichletBC]
     minimiser: EnergyMinimiser
 
@@ -67,6 +69,26 @@ def build_problem(plate: PlateMesh, materials: Mapping[str, Material], support: 
     minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options,
                                 extra_energy=solid.beam_energy)
     return Problem(plate, solid, bcs, minimiser)
+
+
+def build_plate_problem(geometry: PlateGeometry, materials: Mapping[str, Material],
+                        support: Support, prefix: str, settings: PlateSettings | None = None,
+                        options: Mapping[str, object] | None = None) -> Problem:
+    """The :class:`Problem` of ``geometry`` on the plate model (:mod:`hydrofold.plate`): its
+    mid-surface meshed with triangles, the :class:`~hydrofold.plate.PlateSolid` of its
+    stacks, the support and the Newton solver (as :func:`build_problem`). The plate takes
+    the rigid (3-2-1) support at its mid-surface, with held points; ValueError otherwise."""
+    if support.kind != "rigid":
+        raise ValueError(f"support kind {support.kind!r}: the plate model takes the rigid "
+                         "support only (the others hold points of the stack's faces)")
+    surface = mesh_midsurface(geometry)
+    solid = PlateSolid(surface, materials, settings or PlateSettings())
+    cx, cy = support.centre
+    bcs = rigid_support(solid.V, (cx, cy, 0.0), support.arm)
+    for x, y in support.held:
+        bcs += point_constraints(solid.V, (x, y, 0.0), (2,))
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options)
+    return Problem(surface, solid, bcs, minimiser)
 
 
 def beam_rims(plate: PlateMesh, materials: Mapping[str, Material]) -> list[BeamRim]:

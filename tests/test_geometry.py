@@ -482,3 +482,23 @@ def test_regular_polygon_corners_are_exactly_mirror_symmetric(sides):
     mirrored = corners * [-1.0, 1.0]
     assert corners[0, 0] == 0.0
     assert sorted(map(tuple, mirrored)) == sorted(map(tuple, corners))
+
+
+def test_offset_shape_of_circles_and_polygons():
+    """offset_shape: a circle's concentric circle; a rectangle's mitred offset is the
+    rectangle grown (or shrunk) by the distance on every side; nothing left is an error."""
+    from hydrofold.geometry import Shape, offset_shape
+
+    hole = offset_shape(Shape(kind="circle", center=(1.0, 2.0), radius=1.5), 0.5, 0.25)
+    assert (hole.kind, hole.center, hole.radius) == ("circle", (1.0, 2.0), 2.0)
+    inner = offset_shape(Shape(kind="rectangle", width=10.0, height=6.0), -0.5, 0.25)
+    corners = np.array(inner.points)
+    assert inner.kind == "polygon" and len(corners) == 4
+    np.testing.assert_allclose(np.sort(np.abs(corners), axis=0)[0], [4.5, 2.5], atol=1e-12)
+    np.testing.assert_allclose(np.abs(corners).max(axis=0), [4.5, 2.5], atol=1e-12)
+    ellipse = offset_shape(Shape(kind="ellipse", width=4.0, height=2.0), 0.5, 0.25)
+    assert 32 <= len(ellipse.points) <= 80  # about 0.25 mm apart
+    with pytest.raises(ValueError, match="nothing is left"):
+        offset_shape(Shape(kind="circle", radius=0.4), -0.5, 0.25)
+    with pytest.raises(ValueError, match="not one closed curve"):
+        offset_shape(Shape(kind="rectangle", width=1.0, height=1.0), -0.6, 0.25)

@@ -1,7 +1,8 @@
 """The plate model's pieces: its settings, the stacks of a geometry's cells, the triangle
 mesh of the mid-surface (with the plate's symmetry), and the stacks' laminates (their
-natural states and moments). No scene uses the model yet; its path on the square is
-benchmarks/plate_square.py (benchmarks/RESULTS.md)."""
+natural states and moments), the band rims (their edges as mesh lines, their torsion),
+and the rimmed square's first buckling against the 3D solid's. No scene uses the model
+yet; benchmarks/plate_square.py and plate_vs_solid.py run it (benchmarks/RESULTS.md)."""
 
 import dataclasses
 
@@ -126,3 +127,83 @@ def test_the_laminate_moment_vanishes_at_the_natural_state_and_is_linear(plate_s
     estimate = (moment(above, bent) - moment(here, bent)) / 1e-5
     np.testing.assert_allclose([[float(exact[i, j]) for j in range(2)] for i in range(2)],
                                estimate, rtol=1e-3, atol=1e-12)
+
+
+def test_band_edges_are_mesh_lines():
+    """The band rims' inner edges are lines of the plate's mesh: the rimmed square's band
+    cells cover exactly the 0.5 mm ring (19 mm²), with D4 symmetry kept, and the corner
+    holes' rings follow the holes."""
+    import dolfinx
+    import ufl
+
+    from hydrofold.plate import mesh_midsurface
+
+    def mesh_of(name, **mesh):
+        geometry = load_geometry(name)
+        geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
+            geometry.mesh, structured=False, **mesh))
+        return mesh_midsurface(geometry), geometry
+
+    surface, _ = mesh_of("square", size=1.0, rim_size=0.5, symmetry=["x=0", "y=x"])
+    dx = ufl.Measure("dx", domain=surface.mesh, subdomain_data=surface.cell_tags)
+    form = dolfinx.fem.form(1.0 * dx(RIM_TAG, domain=surface.mesh))
+    area = surface.mesh.comm.allreduce(dolfinx.fem.assemble_scalar(form))
+    assert area == pytest.approx(19.0, rel=1e-12)
+    # Around the corner holes: no cell straddles a band's edge (its corners, on the mesh
+    # lines, are exactly the band's width from the curves).
+    surface, geometry = mesh_of("corner-holes-4", size=1.0, rim_size=0.5)
+    x = surface.mesh.geometry.x
+    corners = x[surface.mesh.geometry.dofmap]
+    distance = geometry.rims[0].distance(geometry, corners.reshape(-1, 3)).reshape(-1, 3)
+    width = geometry.rims[0].width
+    in_band = np.isin(np.arange(len(corners)), surface.cell_tags.find(RIM_TAG))
+    assert np.all(distance[in_band] <= width + 1e-9)
+    assert np.all(distance[~in_band] >= width - 1e-9)
+    assert np.count_nonzero(np.isclose(distance, width, atol=1e-9)) > 0
+
+
+def test_band_rims_twist_with_their_section_torsion(plate_square):
+    """The band's torsion correction: the rim frame's tangent runs along the square's sides
+    and its stiffness lowers the Kirchhoff–Love strip's G b h³/3 to G J of the 0.5 × 0.2 mm
+    rectangle (Roark), i.e. by a quarter."""
+    import dolfinx
+
+    from hydrofold.geometry import Section
+
+    solid = plate_square
+    frame = solid.rim_frame.x.array.reshape(-1, 3)
+    cells = solid._cells_of[RIM_TAG]
+    midpoints = dolfinx.mesh.compute_midpoints(solid.mesh, 2, cells)
+    side = (np.abs(midpoints[:, 1]) > 4.5) & (np.abs(midpoints[:, 0]) < 4.0)
+    assert np.count_nonzero(side) > 0
+    np.testing.assert_allclose(np.abs(frame[cells[side], 0]), 1.0, atol=1e-9)
+    np.testing.assert_allclose(frame[cells[side], 1], 0.0, atol=1e-9)
+    G = 3.0 / (2 * 1.3)  # the rim: E = 3 MPa, nu = 0.3
+    J = Section(kind="rectangle", width=0.5, height=0.2).torsion_constant
+    strip = 0.5 * 0.2**3 / 3
+    np.testing.assert_allclose(frame[cells, 2], G * (strip - J) / 0.5, rtol=1e-12)
+    assert 0.2 < 1 - J / strip < 0.3
+
+
+def test_rimmed_square_threshold_against_the_solid():
+    """The plate model's first buckling of the rimmed square (square-ci's settings, D4
+    triangles of 1.0 mm, 0.5 mm at the rims) within 2 % in μ_c − μ0 of the 3D solid's
+    converged −3.828e-4 (benchmarks/RESULTS.md), a simple bifurcation."""
+    from hydrofold.problem import build_plate_problem
+    from hydrofold.scene import load_scene
+    from hydrofold.solver.continuation import Continuation
+
+    scene = load_scene("square-ci")
+    geometry = dataclasses.replace(scene.geometry, mesh=dataclasses.replace(
+        scene.geometry.mesh, structured=False, size=1.0, rim_size=0.5,
+        symmetry=["x=0", "y=x"]))
+    problem = build_plate_problem(geometry, scene.materials, scene.settings.support,
+                                  prefix="test_plate_square_")
+    settings = dataclasses.replace(scene.settings.loading.continuation(), load_end=-0.0105)
+    path = Continuation(problem.solid, problem.minimiser, settings,
+                        length_scale=geometry.thickness).run()
+    problem.destroy()
+    assert path.failure is None
+    first = path.critical_points[0]
+    assert first.kind == "bifurcation" and first.multiplicity == 1
+    assert (first.load_c + 0.01) / -3.828e-4 == pytest.approx(1.0, abs=0.02)
