@@ -2,12 +2,14 @@
 first critical point, the folded corner and the wall time of each.
 
     env/run python3 benchmarks/plate_vs_solid.py [--mu-end MU] [--plate SIZE RIM_SIZE]
-        [--solid SIZE RIM_SIZE] [--out FILE]
+        [--solid SIZE] [--solid-rim-size RIM_SIZE] [--out FILE]
 
 Both run the scene square-ci (its materials, steps, 3-2-1 support) to ``--mu-end`` on meshes
 that keep the square's D4 symmetry: the plate (benchmarks/plate_square.py) on triangles of
 SIZE mm, RIM_SIZE near the rims; the solid (`hydrofold run`, one Q2 hexahedron per layer)
-on an unstructured grid of SIZE, RIM_SIZE in the rim band. The error of μ_c − μ0 is
+on the structured grid of SIZE mm (the rim band exactly its cells), or with
+--solid-rim-size on an unstructured D4 mesh of SIZE, RIM_SIZE at the rims (its band the
+cells whose midpoints lie in it). The error of μ_c − μ0 is
 against the 3D solid's converged value (REFERENCE_DMU_C, benchmarks/RESULTS.md, first
 table: Richardson over the structured grids); the folded shape is compared at the corner
 (5, 5) of the mid-surface (the solid's nodes at mid-thickness), relative to the plate's
@@ -36,14 +38,16 @@ MU0 = -0.01
 PLATE_SIZE = 10.0  # mm
 
 
-def run_solid(size: float, rim_size: float, mu_end: float) -> dict:
-    """square-ci on the 3D solid to ``mu_end`` (a temporary results folder): dofs, wall
-    time (s), critical points and the corner's mid-thickness displacement at the end."""
-    scene = load_scene("square-ci", [
-        ("geometry.mesh.structured", False), ("geometry.mesh.size", size),
-        ("geometry.mesh.rim_size", rim_size),
-        ("geometry.mesh.symmetry", ["x=0", "y=x"]), ("loading.mu_end", mu_end),
-        ("output.animation", False)])
+def run_solid(size: float, rim_size: float | None, mu_end: float) -> dict:
+    """square-ci on the 3D solid to ``mu_end`` (a temporary results folder) on the
+    structured grid of ``size`` (mm) or, with a ``rim_size``, the unstructured D4 mesh: dofs,
+    wall time (s), critical points and the corner's mid-thickness displacement at the end."""
+    mesh = [("geometry.mesh.size", size)]
+    if rim_size is not None:
+        mesh += [("geometry.mesh.structured", False), ("geometry.mesh.rim_size", rim_size),
+                 ("geometry.mesh.symmetry", ["x=0", "y=x"])]
+    scene = load_scene("square-ci", [*mesh, ("loading.mu_end", mu_end),
+                                     ("output.animation", False)])
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "solid"
         start = time.perf_counter()
@@ -54,7 +58,8 @@ def run_solid(size: float, rim_size: float, mu_end: float) -> dict:
         rows = np.genfromtxt(out / "path.csv", delimiter=",", names=True, dtype=None,
                              encoding="utf-8")
     last = rows[-1]
-    return {"size": size, "rim_size": rim_size, "state": status["state"],
+    return {"size": size, "rim_size": rim_size, "structured": rim_size is None,
+            "state": status["state"],
             "dofs": run["size"]["dofs"], "wall_s": round(wall, 1),
             "critical": [[c["mu_c"], c["kind"], c["multiplicity"], c["switched"]]
                          for c in critical],
@@ -66,8 +71,8 @@ def main() -> None:
     parser.add_argument("--mu-end", type=float, default=-0.0112)
     parser.add_argument("--plate", type=float, nargs=2, default=(1.0, 0.5),
                         metavar=("SIZE", "RIM_SIZE"))
-    parser.add_argument("--solid", type=float, nargs=2, default=(0.5, 0.25),
-                        metavar=("SIZE", "RIM_SIZE"))
+    parser.add_argument("--solid", type=float, default=0.25, metavar="SIZE")
+    parser.add_argument("--solid-rim-size", type=float, metavar="RIM_SIZE")
     parser.add_argument("--out", type=Path)
     args = parser.parse_args()
     if not args.mu_end < MU0:
@@ -76,7 +81,7 @@ def main() -> None:
     start = time.perf_counter()
     plate = run_plate(*args.plate, args.mu_end, PlateSettings())
     plate["wall_s"] = round(time.perf_counter() - start, 1)
-    solid = run_solid(*args.solid, args.mu_end)
+    solid = run_solid(args.solid, args.solid_rim_size, args.mu_end)
     for result in (plate, solid):
         first = result["critical"][0][0] if result["critical"] else None
         result["dmu_c_error"] = (None if first is None

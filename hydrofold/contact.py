@@ -206,8 +206,9 @@ def crossing_pairs(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
 
 # -- on a dolfinx mesh -----------------------------------------------------------------------
 class BoundarySurface:
-    """The boundary facets of a plate's hexahedral mesh and what is needed to place them at a
-    displacement: built once per mesh, :meth:`self_contact` on every state (collective)."""
+    """The boundary facets of a plate's hexahedral (or tetrahedral) mesh and what is needed
+    to place them at a displacement: built once per mesh, :meth:`self_contact` on every
+    state (collective)."""
 
     def __init__(self, mesh: dolfinx.mesh.Mesh) -> None:
         import dolfinx
@@ -217,7 +218,7 @@ class BoundarySurface:
         mesh.topology.create_connectivity(tdim - 1, tdim)
         facets = dolfinx.mesh.exterior_facet_indices(mesh.topology)
         facets = facets[facets < mesh.topology.index_map(tdim - 1).size_local]  # owned
-        #: geometry nodes (rows of mesh.geometry.x) of each owned boundary facet (m, 4)
+        #: geometry nodes (rows of mesh.geometry.x) of each owned boundary facet (m, 4 or 3)
         self.nodes = dolfinx.mesh.entities_to_geometry(mesh, tdim - 1, facets)
         self.global_nodes = mesh.geometry.input_global_indices[self.nodes]
         self.reference = mesh.geometry.x[self.nodes]
@@ -238,8 +239,10 @@ class BoundarySurface:
         ids = np.concatenate([p[0] for p in parts]).ravel()
         reference = np.concatenate([p[1] for p in parts]).reshape(-1, 3)
         moved = np.concatenate([p[2] for p in parts]).reshape(-1, 3)
-        unique, first, quads = np.unique(ids, return_index=True, return_inverse=True)
-        return moved[first], quads_to_triangles(quads.reshape(-1, 4)), reference[first]
+        unique, first, faces = np.unique(ids, return_index=True, return_inverse=True)
+        faces = faces.reshape(-1, self.nodes.shape[1])  # quadrilaterals, or triangles
+        triangles = quads_to_triangles(faces) if faces.shape[1] == 4 else faces
+        return moved[first], triangles, reference[first]
 
     def self_contact(self, u: dolfinx.fem.Function) -> SelfContact | None:
         """Where the boundary displaced by ``u`` passes through itself, None if nowhere; the

@@ -61,27 +61,9 @@ from hydrofold.energy import (
 )
 from hydrofold.geometry import REGION_TAG, RIM_TAG, PlateGeometry, points_inside
 from hydrofold.materials import ElasticParameters, GelParameters
+from hydrofold.solver.settings import PlateSettings
 
 PlateMaterial = GelParameters | ElasticParameters
-
-
-@dataclass(frozen=True)
-class PlateSettings:
-    """Discretisation of the plate model."""
-
-    z_points: int = 2  # Gauss–Legendre points through each layer
-    #: β of the interior-penalty term β {D} / h θ² / 2. With 8 (the biharmonic demo's) the
-    #: rimless square's mu_c on 0.5 mm triangles was 16 % off its value on 0.25 mm, with 32
-    #: within 0.2 % (2026-12-21, benchmarks/RESULTS.md).
-    penalty: float = 32.0
-    quadrature_degree: int = 4  # in-plane, cells and facets
-
-    def __post_init__(self) -> None:
-        for name in ("z_points", "quadrature_degree"):
-            if not getattr(self, name) >= 1:
-                raise ValueError(f"plate: {name} must be >= 1, got {getattr(self, name)}")
-        if not self.penalty > 0:
-            raise ValueError(f"plate: penalty must be > 0, got {self.penalty}")
 
 
 @dataclass(frozen=True)
@@ -152,6 +134,18 @@ def _stack_tags(geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh) -> dolfinx.mes
     return dolfinx.mesh.meshtags(mesh, tdim, cells, values)
 
 
+def tangent_vectors(displacement) -> ufl.core.expr.Expr:
+    """a = ∂φ/∂X (3 × 2) of the mid-surface φ = X + u."""
+    return ufl.as_matrix([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]) + ufl.grad(displacement)
+
+
+def unit_normal(displacement) -> ufl.core.expr.Expr:
+    """n = a₁ × a₂ / |a₁ × a₂| of the deformed mid-surface (up in the flat reference)."""
+    a = tangent_vectors(displacement)
+    normal = ufl.cross(a[:, 0], a[:, 1])
+    return normal / ufl.sqrt(ufl.dot(normal, normal))
+
+
 class PlateSolid(ChemicalPotential):
     """Mid-surface displacement and transverse stretches, total energy and load (mu) of a
     layered plate.
@@ -171,7 +165,8 @@ class PlateSolid(ChemicalPotential):
     """
 
     def __init__(self, surface: MidSurface, materials: Mapping[str, PlateMaterial],
-                 settings: PlateSettings = PlateSettings()) -> None:
+                 settings: PlateSettings | None = None) -> None:
+        settings = settings or PlateSettings()
         used = sorted({s.material for stack in surface.stacks.values() for s in stack})
         missing = sorted(set(used) - set(materials))
         if missing:
@@ -201,9 +196,8 @@ class PlateSolid(ChemicalPotential):
         self._mu = {n: ufl.variable(c.mu) for n, c in self.gel_constants.items()}
 
         displacement, stretches = ufl.split(self.u)
-        a = ufl.as_matrix([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]) + ufl.grad(displacement)
-        normal = ufl.cross(a[:, 0], a[:, 1])
-        n = normal / ufl.sqrt(ufl.dot(normal, normal))
+        a = tangent_vectors(displacement)
+        n = unit_normal(displacement)
         H = ufl.grad(ufl.grad(displacement))
         B = ufl.as_matrix([[ufl.dot(n, H[:, i, j]) for j in range(2)] for i in range(2)])
         A = a.T * a

@@ -67,6 +67,7 @@ from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
 from hydrofold.io import atomic, checkpoint
 from hydrofold.io.fields import FieldWriter
 from hydrofold.io.lock import ResultsBusy, ResultsLock
+from hydrofold.io.plate_view import ThinSolid
 from hydrofold.io.render import (
     DeformedGrid,
     plot_tracked,
@@ -80,7 +81,8 @@ from hydrofold.materials import ElasticParameters
 from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, nearest_node
-from hydrofold.problem import Problem, build_problem
+from hydrofold.plate import PlateSolid
+from hydrofold.problem import Problem, build_plate_problem, build_problem
 from hydrofold.scene import (
     EigenstretchLoading,
     GelLoading,
@@ -130,13 +132,18 @@ def _options_prefix(name: str) -> str:
     return "hf_" + "".join(c if c.isalnum() else "_" for c in name) + "_"
 
 
-def _imperfection_force(scene: Scene, solid: SwellingSolid, z_default: float):
-    """Nodal force vector (scaled by the solid's stress scale) of the scene's imperfection."""
+def _imperfection_force(scene: Scene, solid: SwellingSolid | ThinSolid, z_default: float):
+    """Nodal force vector (scaled by the solid's stress scale) of the scene's imperfection
+    (on the plate model at the mid-surface)."""
     imperfection = scene.settings.imperfection
     if imperfection is None:
         return None
+    point = scene.geometry.points[imperfection.point]
+    if isinstance(solid, ThinSolid):
+        return solid.point_force(point, np.asarray(imperfection.force)
+                                 / solid.solid.stress_scale)
     z = imperfection.z if imperfection.z is not None else z_default
-    tracker = PointTracker(solid, (*scene.geometry.points[imperfection.point], z))
+    tracker = PointTracker(solid, (*point, z))
     force = solid.u.x.petsc_vec.duplicate()
     with force.localForm() as local:
         local.set(0.0)
@@ -280,8 +287,9 @@ class _Outputs:
     plate passes through itself (``self_contact``, with ``stop_reason`` set if the scene
     stops there)."""
 
-    def __init__(self, scene: Scene, partial: Path, solid: SwellingSolid, load_name: str,
-                 start: float, end: float, extra: dict, comm: MPI.Comm) -> None:
+    def __init__(self, scene: Scene, partial: Path, solid: SwellingSolid | ThinSolid,
+                 load_name: str, start: float, end: float, extra: dict, comm: MPI.Comm
+                 ) -> None:
         settings = scene.settings
         self.scene, self.partial, self.solid, self.comm = scene, partial, solid, comm
         self.load_name = load_name
@@ -308,7 +316,8 @@ class _Outputs:
         self.exports = list(settings.output.export)
         self.animation = (_AnimationFrames(start, end, settings.output.animation_frames)
                           if settings.output.animation else None)
-        self.fields = FieldWriter(solid, partial) if settings.output.fields else None
+        self.fields = (FieldWriter(solid, partial, cells=isinstance(solid, SwellingSolid))
+                       if settings.output.fields else None)
         self.surface = BoundarySurface(solid.mesh)
         #: run.json's self_contact: the first self-penetrating state (None: none yet)
         self.self_contact: dict | None = None
@@ -324,7 +333,7 @@ class _Outputs:
         """A picture's title: the scene and the state's load."""
         return f"{self.scene.name}: {self.load_name} = {load:.5g}"
 
-    def on_state(self, record: StepRecord, solid: SwellingSolid) -> None:
+    def on_state(self, record: StepRecord, solid: SwellingSolid | ThinSolid) -> None:
         settings = self.scene.settings
         self.records.append(record)
         for name, t in self.trackers.items():
@@ -538,10 +547,18 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
     info: dict = {}
     outputs = None
     try:
-        with TIMINGS.measure("mesh"):
-            plate = mesh_plate(scene.geometry, comm)
+        kind = settings.model.kind
         prefix = _options_prefix(scene.name)
         actuation = None
+        if kind == "plate":
+            with TIMINGS.measure("mesh"):  # the mid-surface, and the plate's forms
+                problem = build_plate_problem(scene.geometry, scene.materials,
+                                              settings.support, prefix,
+                                              settings=settings.model.plate,
+                                              options=settings.solver.petsc)
+        else:
+            with TIMINGS.measure("mesh"):
+                plate = mesh_plate(scene.geometry, comm)
         if isinstance(loading, WaterLoading):
             actuation = SequentialActuation(
                 plate, {}, prefix=prefix, materials=scene.materials, support=settings.support,
@@ -551,17 +568,22 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             start, end, extra = 0.0, loading.times[-1], {
                 "mean_concentration_mol_per_L": actuation.water.mean_concentration}
         else:
-            problem = build_problem(plate, scene.materials, settings.support, prefix,
-                                    options=settings.solver.petsc,
-                                    quadrature_degree=settings.solver.quadrature_degree)
+            if kind == "solid":
+                problem = build_problem(plate, scene.materials, settings.support, prefix,
+                                        options=settings.solver.petsc,
+                                        quadrature_degree=settings.solver.quadrature_degree)
             path_settings = loading.continuation()
             start, end, extra = path_settings.load_start, path_settings.load_end, {}
         solid, minimiser = problem.solid, problem.minimiser
-        outputs = _Outputs(scene, partial, solid, load_name, start, end, extra, comm)
-        minimiser.external_force = _imperfection_force(scene, solid, outputs.z_track)
+        view = ThinSolid(solid, scene.geometry.interfaces()) if kind == "plate" else None
+        outputs = _Outputs(scene, partial, view or solid, load_name, start, end, extra, comm)
+        minimiser.external_force = _imperfection_force(scene, view or solid, outputs.z_track)
+        mesh = problem.plate.mesh
+        dofs = solid.u.function_space.dofmap.index_map
         info = {
-            "cells": plate.mesh.topology.index_map(3).size_global,
-            "dofs": solid.V.dofmap.index_map.size_global * 3,
+            "model": {"kind": kind, "why": "the scene's [model] kind"},
+            "cells": mesh.topology.index_map(mesh.topology.dim).size_global,
+            "dofs": dofs.size_global * solid.u.function_space.dofmap.index_map_bs,
             "ranks": comm.size,
             "tracked_nodes": {k: t.node.tolist() for k, t in outputs.trackers.items()},
             "newton": minimiser.describe(),
@@ -570,8 +592,15 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         saved = (checkpoint.Checkpoint(partial, solid.u, _fingerprint(scene))
                  if actuation is None else None)
 
-        def on_state(record: StepRecord, solid: SwellingSolid) -> None:
-            outputs.on_state(record, solid)
+        if progress and comm.rank == 0:
+            print(f"hydrofold run: {scene.name} on the {kind} model ({info['model']['why']}): "
+                  f"{info['dofs']} dofs, {comm.size} rank{'s' if comm.size > 1 else ''}",
+                  flush=True)
+
+        def on_state(record: StepRecord, solid: SwellingSolid | PlateSolid) -> None:
+            if view is not None:
+                view.update()
+            outputs.on_state(record, view or solid)
             if saved is not None:
                 saved.save_state(len(outputs.records) - 1, solid.u.x.petsc_vec)
             bar.update(record)
@@ -588,7 +617,9 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             for i, record in enumerate(resumed.records):
                 saved.load_state(i)
                 solid.load = record.load
-                outputs.on_state(record, solid)
+                if view is not None:
+                    view.update()
+                outputs.on_state(record, view or solid)
                 bar.update(record)
             outputs.critical = list(resumed.critical_points)
             outputs.write_critical()
@@ -715,16 +746,21 @@ def _follow_water(actuation: SequentialActuation, loading: WaterLoading, on_stat
     return None, iterations
 
 
-def _write_modes(solid: SwellingSolid, modes, out: Path, index: int) -> list[str]:
+def _write_modes(solid: SwellingSolid | ThinSolid, modes, out: Path, index: int) -> list[str]:
     """Each critical mode as a VTX file ``mode_<point>_<j>.bp`` (scaled to max |φ| = 1)."""
     import dolfinx
 
     names = []
     for j, mode in enumerate(modes):
-        phi = dolfinx.fem.Function(solid.V, name="mode")
-        mode.copy(phi.x.petsc_vec)
-        phi.x.petsc_vec.scale(1.0 / max(mode.norm(3), 1e-300))  # 3: NORM_INFINITY
-        phi.x.scatter_forward()
+        if isinstance(solid, ThinSolid):  # the plate's mode, drawn on its mid-surface
+            phi = solid.mode(mode)
+        else:
+            phi = dolfinx.fem.Function(solid.V, name="mode")
+            mode.copy(phi.x.petsc_vec)
+            phi.x.scatter_forward()
+        peak = solid.mesh.comm.allreduce(float(np.abs(phi.x.array).max(initial=0.0)),
+                                         op=MPI.MAX)
+        phi.x.array[:] /= max(peak, 1e-300)
         name = f"mode_{index}_{j}.bp"
         with dolfinx.io.VTXWriter(solid.mesh.comm, str(out / name), [phi], engine="BP4") as w:
             w.write(0.0)

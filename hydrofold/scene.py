@@ -33,7 +33,12 @@ from hydrofold.materials import (
     GelParameters,
 )
 from hydrofold.overrides import apply, split_overrides
-from hydrofold.solver.settings import BlendControl, ContinuationSettings, StepControl
+from hydrofold.solver.settings import (
+    BlendControl,
+    ContinuationSettings,
+    PlateSettings,
+    StepControl,
+)
 from hydrofold.swelling import free_swelling_stretch
 
 REPOSITORY = Path(__file__).resolve().parent.parent
@@ -272,10 +277,28 @@ class SolverSettings:
 
 @dataclass(frozen=True)
 class MeshOverride:
-    """Optional overrides of the geometry's [mesh] (refinement studies, CI-size runs)."""
+    """Optional overrides of the geometry's [mesh] (refinement studies, CI-size runs, the
+    plate model's triangles: ``structured = false`` with a ``symmetry``)."""
 
     size: float | None = None
     rim_size: float | None = None
+    structured: bool | None = None
+    symmetry: list[str | float] | None = None
+
+
+#: The mechanics a scene runs on (``[model] kind``).
+MODEL_KINDS = ("solid", "plate")
+
+
+@dataclass(frozen=True)
+class Model:
+    """``[model]``: ``solid``, the 3D solid (Q2 hexahedra through each layer,
+    :mod:`hydrofold.model`), or ``plate``, the stack's mid-surface (Kirchhoff–Love on P2
+    triangles, :mod:`hydrofold.plate`; gel scenes with band rims and the rigid support),
+    discretised by ``[model.plate]``."""
+
+    kind: str = choice(MODEL_KINDS, "solid")
+    plate: PlateSettings = field(default_factory=PlateSettings)
 
 
 @dataclass(frozen=True)
@@ -291,6 +314,7 @@ class SceneFile:
     output: Output = field(default_factory=Output)
     solver: SolverSettings = field(default_factory=SolverSettings)
     mesh: MeshOverride = field(default_factory=MeshOverride)
+    model: Model = field(default_factory=Model)
     imperfection: Imperfection | None = None
     measure: list[Measure] = field(default_factory=list)
 
@@ -414,17 +438,16 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
                                 str(geometry_path)), str(geometry_path))
     if overrides:
         raw += repr(list(overrides)).encode()
-    if settings.mesh.size or settings.mesh.rim_size:
-        mesh = dataclasses.replace(
-            geometry.mesh,
-            size=settings.mesh.size or geometry.mesh.size,
-            rim_size=settings.mesh.rim_size or geometry.mesh.rim_size,
-        )
-        geometry = dataclasses.replace(geometry, mesh=mesh)
+    changed = {key: value for key, value in dataclasses.asdict(settings.mesh).items()
+               if value is not None}
     try:
+        if changed:
+            geometry = dataclasses.replace(  # the geometry's checks run again
+                geometry, mesh=dataclasses.replace(geometry.mesh, **changed))
         check_holes(geometry)
     except ValueError as err:
-        raise ConfigError(f"{geometry_path}: {err}") from None
+        raise ConfigError(f"{geometry_path}: {err}"
+                          f"{f' (with [mesh] of {path})' if changed else ''}") from None
     uses = _material_uses(geometry)
     known = set(settings.materials) | set(default_materials())
     for name, where in uses.items():
@@ -442,7 +465,29 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
     _check_loading(settings.loading, {n: m for n, m in materials.items() if n in uses},
                    geometry, path)
     _check_names(settings, geometry, path)
+    _check_model(settings, geometry, path)
     return Scene(path, hashlib.sha256(raw).hexdigest(), settings, geometry, materials)
+
+
+def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
+    """What the plate model cannot express is refused: it runs gel scenes (mu) on triangles,
+    with band rims, held by the rigid support (at the mid-surface)."""
+    if settings.model.kind != "plate":
+        return
+    where = f"{path}: [model] kind = \"plate\""
+    if not isinstance(settings.loading, GelLoading):
+        raise ConfigError(f"{where}: the plate model runs gel scenes ([loading] kind = "
+                          "\"mu\"); use kind = \"solid\"")
+    if geometry.mesh.structured:
+        raise ConfigError(f"{where}: the plate meshes triangles; set [mesh] structured = "
+                          "false (with a symmetry, e.g. symmetry = [\"x=0\", \"y=x\"])")
+    if settings.support.kind != "rigid":
+        raise ConfigError(f"{where}: [support] kind = {settings.support.kind!r}: the plate "
+                          "takes kind = \"rigid\" only")
+    beams = [j for j, rim in enumerate(geometry.rims) if rim.is_beam]
+    if beams:
+        raise ConfigError(f"{where}: rims {beams} are beams (a section); the plate has band "
+                          "rims (width) only")
 
 
 def _check_loading(loading: Loading, used: dict, geometry: PlateGeometry, path: Path) -> None:

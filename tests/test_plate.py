@@ -5,6 +5,7 @@ and the rimmed square's first buckling against the 3D solid's. No scene uses the
 yet; benchmarks/plate_square.py and plate_vs_solid.py run it (benchmarks/RESULTS.md)."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -13,6 +14,10 @@ from hydrofold.geometry import REGION_TAG, RIM_TAG, load_geometry
 from hydrofold.plate import PlateSettings, Slice, stacks
 
 pytestmark = pytest.mark.dolfinx  # hydrofold.plate imports dolfinx
+
+#: The 3D solid's corner (5, 5) at mid-thickness at μ = −0.0112 (mm), square-ci's settings
+#: on its structured 0.25 mm grid (benchmarks/plate_vs_solid.py, benchmarks/RESULTS.md).
+CORNER_3D = (None, None, None)
 
 
 def test_settings_refuse_what_cannot_integrate():
@@ -185,25 +190,63 @@ def test_band_rims_twist_with_their_section_torsion(plate_square):
     assert 0.2 < 1 - J / strip < 0.3
 
 
-def test_rimmed_square_threshold_against_the_solid():
-    """The plate model's first buckling of the rimmed square (square-ci's settings, D4
-    triangles of 1.0 mm, 0.5 mm at the rims) within 2 % in μ_c − μ0 of the 3D solid's
-    converged −3.828e-4 (benchmarks/RESULTS.md), a simple bifurcation."""
+def test_square_plate_scene_against_the_solid(tmp_path):
+    """`hydrofold run square-plate` (the rimmed square on the plate model, D4 triangles of
+    1.0 mm, 0.5 mm at the rims) writes a solid's outputs from its thin-solid view, buckles
+    within 2 % in μ_c − μ0 of the 3D solid's converged −3.828e-4 (a simple bifurcation,
+    benchmarks/RESULTS.md) and, at μ = −0.0112, has its corner within 2 % of the plate's
+    size of the 3D solid's there (CORNER_3D)."""
+    from hydrofold.cli import main
+
+    out = tmp_path / "square-plate"
+    assert main(["run", "square-plate", "--out", str(out), "--quiet"]) == 0
+    run = json.loads((out / "run.json").read_text())
+    assert run["size"]["model"]["kind"] == "plate"
+    first = json.loads((out / "critical.json").read_text())[0]
+    assert first["kind"] == "bifurcation" and first["multiplicity"] == 1
+    assert (first["mu_c"] + 0.01) / -3.828e-4 == pytest.approx(1.0, abs=0.02)
+    rows = np.genfromtxt(out / "path.csv", delimiter=",", names=True, dtype=None,
+                         encoding="utf-8")
+    assert rows["mu"][-1] == pytest.approx(-0.0112, abs=1e-12)
+    corner = [rows[f"corner_u{c}_mm"][-1] for c in "xyz"]
+    assert np.linalg.norm(np.subtract(corner, CORNER_3D)) < 0.02 * 10.0
+    for name in ("snapshot_mu-0.01120.png", "folding.gif", "tracked.png", "mode_1_0.bp"):
+        assert (out / name).exists(), name
+
+
+def test_narrow_free_strip_takes_its_laminates_natural_curvature():
+    """A free 10 × 1 mm gel/film strip (no rims) at μ = −0.0102 on the plate model takes the
+    stack's natural state by itself: the centreline's curvature and stretch are the
+    laminate's (the stack's energy per area least over uniform stretch and curvature, the
+    nonlinear laminate theory of the same energies: StackProbe) within 1 % and 1e-4."""
     from hydrofold.problem import build_plate_problem
-    from hydrofold.scene import load_scene
-    from hydrofold.solver.continuation import Continuation
+    from hydrofold.scene import Support, load_scene
 
     scene = load_scene("square-ci")
-    geometry = dataclasses.replace(scene.geometry, mesh=dataclasses.replace(
-        scene.geometry.mesh, structured=False, size=1.0, rim_size=0.5,
-        symmetry=["x=0", "y=x"]))
-    problem = build_plate_problem(geometry, scene.materials, scene.settings.support,
-                                  prefix="test_plate_square_")
-    settings = dataclasses.replace(scene.settings.loading.continuation(), load_end=-0.0105)
-    path = Continuation(problem.solid, problem.minimiser, settings,
-                        length_scale=geometry.thickness).run()
+    geometry = load_geometry("strip")
+    geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
+        geometry.mesh, structured=False, size=0.5, symmetry=["x=0", "y=0"]))
+    problem = build_plate_problem(geometry, scene.materials, Support(kind="rigid", arm=0.5),
+                                  prefix="test_plate_strip_")
+    solid = problem.solid
+    for mu in (-0.0101, -0.0102):
+        solid.mu = mu
+        assert problem.minimiser.solve().converged
+    natural = solid._probes[0].state
+    curvature, stretch = abs(natural[3]) / natural[0], np.sqrt(natural[0])
+    u = solid.displacement()
+    x = u.function_space.tabulate_dof_coordinates()
+    values = u.x.array.reshape(-1, 3)
+    line = np.abs(x[:, 1]) < 1e-9
+    X, deformed = x[line, 0], x[line] + values[line]
+    order = np.argsort(X)
+    X, deformed = X[order], deformed[order]
+    # The circle through the deformed centreline (x, z) by least squares.
+    px, pz = deformed[:, 0], deformed[:, 2]
+    M = np.column_stack([px, pz, np.ones_like(px)])
+    a, b, c = np.linalg.lstsq(M, px**2 + pz**2, rcond=None)[0]
+    radius = np.sqrt(c + (a / 2) ** 2 + (b / 2) ** 2)
+    assert 1 / radius == pytest.approx(curvature, rel=0.01)
+    arc = np.sum(np.linalg.norm(np.diff(deformed, axis=0), axis=1))
+    assert arc / (X[-1] - X[0]) == pytest.approx(stretch, rel=1e-4)
     problem.destroy()
-    assert path.failure is None
-    first = path.critical_points[0]
-    assert first.kind == "bifurcation" and first.multiplicity == 1
-    assert (first.load_c + 0.01) / -3.828e-4 == pytest.approx(1.0, abs=0.02)

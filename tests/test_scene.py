@@ -111,6 +111,20 @@ def test_good_scene_loads_with_defaults(tmp_path):
          "[loading].mu_start: the gel 'gel' has no equilibrium there"),
         (SCENE.replace("mu_end = -0.011", "mu_end = nan"), GEOMETRY,
          "loading.mu_end: expected a finite number, got nan"),
+        # The plate model: what it cannot express.
+        (SCENE + "[model]\nkind = 'shell'\n", GEOMETRY, "'shell' is not one of solid, plate"),
+        (SCENE + "[model]\nkind = 'plate'\n", GEOMETRY,
+         "the plate meshes triangles; set [mesh] structured = false"),
+        (SCENE + "[model]\nkind = 'plate'\n[mesh]\nstructured = false\n"
+         "[support]\nkind = 'mirror'\n", GEOMETRY,
+         "[support] kind = 'mirror': the plate takes kind = \"rigid\" only"),
+        (SCENE + "[model]\nkind = 'plate'\n[mesh]\nstructured = false\n",
+         GEOMETRY.replace("width = 0.5", "section = { kind = 'circle', radius = 0.1 }"),
+         "rims [0] are beams (a section); the plate has band rims (width) only"),
+        (SCENE + "[model]\nkind = 'plate'\n[model.plate]\nz_points = 0\n[mesh]\n"
+         "structured = false\n", GEOMETRY, "z_points must be >= 1"),
+        (SCENE + "[mesh]\nsymmetry = ['x=0']\n", GEOMETRY,
+         "mesh.symmetry is for unstructured meshes"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):

@@ -57,7 +57,8 @@ class Checkpoint:
         self.fingerprint = fingerprint
         V = u.function_space
         owned = V.dofmap.index_map.size_local
-        coordinates = np.round(V.tabulate_dof_coordinates()[:owned], 9)
+        geometry = V.mesh.geometry  # its nodes this rank owns stand for the distribution
+        coordinates = np.round(geometry.x[:geometry.index_map().size_local], 9)
         here = [int(owned * V.dofmap.index_map_bs),
                 hashlib.sha256(coordinates.tobytes()).hexdigest()[:16]]
         self.layout = self.comm.allgather(here)

@@ -13,11 +13,17 @@ from hydrofold.model import SwellingSolid
 
 
 class FieldWriter:
-    """Two VTX series in ``out``: displacement.bp (P2/Q2) and cells.bp (DG0: J, von Mises)."""
+    """Two VTX series in ``out``: displacement.bp (P2/Q2) and cells.bp (DG0: J, von Mises;
+    not with ``cells = False``)."""
 
-    def __init__(self, solid: SwellingSolid, out: Path) -> None:
+    def __init__(self, solid: SwellingSolid, out: Path, cells: bool = True) -> None:
         mesh = solid.mesh
         self.solid = solid
+        self.displacement = dolfinx.io.VTXWriter(mesh.comm, str(out / "displacement.bp"),
+                                                 [solid.u], engine="BP4")
+        self.cells = None
+        if not cells:  # the displacement only (a view of the plate model has no stresses)
+            return
         Q = dolfinx.fem.functionspace(mesh, ("DG", 0))
         self.J = dolfinx.fem.Function(Q, name="swelling_ratio")
         self.vm = dolfinx.fem.Function(Q, name="von_mises_MPa")
@@ -40,8 +46,6 @@ class FieldWriter:
                 else ufl.det(solid.deformation_gradient()), points)
             self._expressions.append((cells, vm, J))
             self.region.x.array[Q.dofmap.list[cells].ravel()] = i
-        self.displacement = dolfinx.io.VTXWriter(mesh.comm, str(out / "displacement.bp"),
-                                                 [solid.u], engine="BP4")
         self.cells = dolfinx.io.VTXWriter(mesh.comm, str(out / "cells.bp"),
                                           [self.J, self.vm, self.region], engine="BP4")
         self._Q = Q
@@ -56,10 +60,12 @@ class FieldWriter:
 
     def write(self, mu: float) -> None:
         """Append the current state; the series 'time' is mu."""
-        self._update()
         self.displacement.write(mu)
-        self.cells.write(mu)
+        if self.cells is not None:
+            self._update()
+            self.cells.write(mu)
 
     def close(self) -> None:
         self.displacement.close()
-        self.cells.close()
+        if self.cells is not None:
+            self.cells.close()

@@ -29,6 +29,11 @@ if TYPE_CHECKING:
 HEX_FACES = np.array([[0, 1, 3, 2], [0, 1, 5, 4], [0, 2, 6, 4],
                       [1, 3, 7, 5], [2, 3, 7, 6], [4, 5, 7, 6]])
 
+#: The four faces of a tetrahedron (the thin solid drawing the plate model), corner triples.
+TET_FACES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
+#: Corners per cell of the meshes a surface is exported from.
+CORNERS = {"hexahedron": 8, "tetrahedron": 4}
+
 
 @dataclass(frozen=True)
 class Surface:
@@ -41,8 +46,9 @@ class Surface:
 
 @dataclass(frozen=True)
 class GatheredMesh:
-    """A hexahedral mesh on one rank: ``cells`` (c × 8 node indices, dolfinx's corner
-    numbering), the nodes' reference positions ``x`` and displacements ``u`` (n × 3, mm)."""
+    """A hexahedral (or tetrahedral) mesh on one rank: ``cells`` (c × 8 or c × 4 node
+    indices, dolfinx's corner numbering), the nodes' reference positions ``x`` and
+    displacements ``u`` (n × 3, mm)."""
 
     cells: np.ndarray
     x: np.ndarray
@@ -57,23 +63,24 @@ def _vertex_displacement(u: dolfinx.fem.Function) -> np.ndarray:
     V1 = dolfinx.fem.functionspace(mesh, ("Lagrange", 1, (3,)))
     u1 = dolfinx.fem.Function(V1)
     u1.interpolate(u)
-    corners = mesh.geometry.dofmap[:, :8]  # the first nodes of a cell are its corners
+    # the first nodes of a cell are its corners
+    corners = mesh.geometry.dofmap[:, :CORNERS[mesh.topology.cell_type.name]]
     node_dof = np.zeros(len(mesh.geometry.x), dtype=np.int64)
     node_dof[corners.ravel()] = V1.dofmap.list.ravel()
     return u1.x.array.reshape(-1, 3)[node_dof]
 
 
 def gather_mesh(u: dolfinx.fem.Function) -> GatheredMesh | None:
-    """The whole hexahedral mesh and the displacement ``u`` at its corners on rank 0 (nodes
-    merged across ranks by their global input numbers), None elsewhere. Collective."""
-    import dolfinx
-
+    """The whole hexahedral (or tetrahedral) mesh and the displacement ``u`` at its corners
+    on rank 0 (nodes merged across ranks by their global input numbers), None elsewhere.
+    Collective."""
     mesh = u.function_space.mesh
-    if mesh.topology.cell_type != dolfinx.mesh.CellType.hexahedron:
-        raise ValueError(f"a surface export needs hexahedra, not {mesh.topology.cell_type}")
+    kind = mesh.topology.cell_type.name
+    if kind not in CORNERS:
+        raise ValueError(f"a surface export needs hexahedra or tetrahedra, not {kind}")
     owned = mesh.topology.index_map(mesh.topology.dim).size_local
     ids = np.asarray(mesh.geometry.input_global_indices, dtype=np.int64)
-    local = (ids[mesh.geometry.dofmap[:owned, :8]], ids, mesh.geometry.x,
+    local = (ids[mesh.geometry.dofmap[:owned, :CORNERS[kind]]], ids, mesh.geometry.x,
              _vertex_displacement(u))
     parts = mesh.comm.gather(local, root=0)
     if mesh.comm.rank != 0:
@@ -117,8 +124,19 @@ def split_quads(quads: np.ndarray) -> np.ndarray:
 
 
 def boundary_triangles(cells: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """The outer surface of hexahedra ``cells`` as outward triangles (2q × 3)."""
-    return split_quads(boundary_quads(cells, x))
+    """The outer surface of hexahedra (c × 8) or tetrahedra (c × 4) ``cells`` as outward
+    triangles."""
+    if cells.shape[1] == 8:
+        return split_quads(boundary_quads(cells, x))
+    faces = cells[:, TET_FACES].reshape(-1, 3)
+    p = x[faces]
+    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    away = p.mean(axis=1) - np.repeat(x[cells].mean(axis=1), len(TET_FACES), axis=0)
+    inward = np.einsum("ij,ij->i", normal, away) < 0
+    faces[inward] = faces[inward][:, ::-1]
+    _, inverse, counts = np.unique(np.sort(faces, axis=1), axis=0, return_inverse=True,
+                                   return_counts=True)
+    return faces[counts[inverse.ravel()] == 1]
 
 
 def deformed_surface(mesh: GatheredMesh) -> Surface:

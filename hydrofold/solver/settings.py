@@ -189,3 +189,22 @@ class PathResult:
     def converged(self) -> bool:
         """True when the path reached its end."""
         return self.failure is None and self.stopped is None
+
+
+@dataclass(frozen=True)
+class PlateSettings:
+    """Discretisation of the plate model."""
+
+    z_points: int = 2  # Gauss–Legendre points through each layer
+    #: β of the interior-penalty term β {D} / h θ² / 2. With 8 (the biharmonic demo's) the
+    #: rimless square's mu_c on 0.5 mm triangles was 16 % off its value on 0.25 mm, with 32
+    #: within 0.2 % (2026-12-21, benchmarks/RESULTS.md).
+    penalty: float = 32.0
+    quadrature_degree: int = 4  # in-plane, cells and facets
+
+    def __post_init__(self) -> None:
+        for name in ("z_points", "quadrature_degree"):
+            if not getattr(self, name) >= 1:
+                raise ValueError(f"plate: {name} must be >= 1, got {getattr(self, name)}")
+        if not self.penalty > 0:
+            raise ValueError(f"plate: penalty must be > 0, got {self.penalty}")
