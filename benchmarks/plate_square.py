@@ -30,12 +30,17 @@ from hydrofold.problem import build_plate_problem
 from hydrofold.scene import load_scene
 from hydrofold.solver.continuation import Continuation
 
+#: Points of the square (mm) whose displacement the runs report: corners and side midpoints,
+#: a set the square's D4 maps onto itself.
+SAMPLES = [(5.0, 5.0), (-5.0, 5.0), (-5.0, -5.0), (5.0, -5.0),
+           (5.0, 0.0), (0.0, 5.0), (-5.0, 0.0), (0.0, -5.0)]
+
 
 def run_plate(size: float, rim_size: float, mu_end: float, settings: PlateSettings,
-              rims: bool = True, track: tuple[float, float] = (5.0, 5.0)) -> dict:
+              rims: bool = True) -> dict:
     """The square of square-ci on the plate model to ``mu_end``: the mesh, dofs, set-up and
     path times (s), the critical points, the rows and the mid-surface displacement (mm) at
-    the node nearest ``track`` at the last state."""
+    the nodes nearest the SAMPLES at the last state."""
     scene = load_scene("square-ci")
     geometry = scene.geometry if rims else dataclasses.replace(scene.geometry, rims=[])
     geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
@@ -61,7 +66,8 @@ def run_plate(size: float, rim_size: float, mu_end: float, settings: PlateSettin
                      for c in path.critical_points],
         "rows": [[r.kind, r.load, r.iterations, r.negative_eigenvalues]
                  for r in path.records],
-        "tracked": displacement_near(solid.displacement(), (*track, 0.0)).tolist()}
+        "tracked": [displacement_near(solid.displacement(), (*p, 0.0)).tolist()
+                    for p in SAMPLES]}
 
 
 def displacement_near(u, point) -> np.ndarray:

@@ -11,9 +11,11 @@ on the structured grid of SIZE mm (the rim band exactly its cells), or with
 --solid-rim-size on an unstructured D4 mesh of SIZE, RIM_SIZE at the rims (its band the
 cells whose midpoints lie in it). The error of μ_c − μ0 is
 against the 3D solid's converged value (REFERENCE_DMU_C, benchmarks/RESULTS.md, first
-table: Richardson over the structured grids); the folded shape is compared at the corner
-(5, 5) of the mid-surface (the solid's nodes at mid-thickness), relative to the plate's
-size (10 mm). Prints one JSON object (and writes it to --out).
+table: Richardson over the structured grids); the folded shape is compared at the corners
+and side midpoints of the mid-surface (the solid's nodes at mid-thickness): the largest
+distance between the two deformed positions, under the D4 image of the plate's state
+closest to the solid's (both break the square's symmetry the same way up to the group),
+relative to the plate's size (10 mm). Prints one JSON object (and writes it to --out).
 """
 
 from __future__ import annotations
@@ -25,12 +27,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from plate_square import run_plate
+from plate_square import SAMPLES, run_plate
 
 from hydrofold.io.atomic import write_text
 from hydrofold.plate import PlateSettings
 from hydrofold.run import run_scene
 from hydrofold.scene import load_scene
+from hydrofold.symmetry import symmetry_group
 
 #: μ_c − μ0 of the rimmed square on the 3D solid, converged in the mesh (RESULTS.md).
 REFERENCE_DMU_C = -3.828e-4
@@ -46,8 +49,10 @@ def run_solid(size: float, rim_size: float | None, mu_end: float) -> dict:
     if rim_size is not None:
         mesh += [("geometry.mesh.structured", False), ("geometry.mesh.rim_size", rim_size),
                  ("geometry.mesh.symmetry", ["x=0", "y=x"])]
+    points = {f"p{i}": list(p) for i, p in enumerate(SAMPLES)}
     scene = load_scene("square-ci", [*mesh, ("loading.mu_end", mu_end),
-                                     ("output.animation", False)])
+                                     ("output.animation", False), ("geometry.points", points),
+                                     ("output.track", list(points))])
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "solid"
         start = time.perf_counter()
@@ -63,7 +68,23 @@ def run_solid(size: float, rim_size: float | None, mu_end: float) -> dict:
             "dofs": run["size"]["dofs"], "wall_s": round(wall, 1),
             "critical": [[c["mu_c"], c["kind"], c["multiplicity"], c["switched"]]
                          for c in critical],
-            "tracked": [float(last[f"corner_u{c}_mm"]) for c in "xyz"]}
+            "tracked": [[float(last[f"{name}_u{c}_mm"]) for c in "xyz"] for name in points]}
+
+
+def shape_gap(plate: list, solid: list) -> float:
+    """The largest distance (mm) between the deformed SAMPLES of two states, the first
+    replaced by its D4 image (g φ(g⁻¹ X)) that comes closest to the second."""
+    X = np.array(SAMPLES)
+    plate_x = np.column_stack([X, np.zeros(len(X))]) + np.array(plate)
+    solid_x = np.column_stack([X, np.zeros(len(X))]) + np.array(solid)
+    gaps = []
+    for g in symmetry_group(["x=0", "y=x"]).elements:
+        G = np.eye(3)
+        G[:2, :2] = g.matrix
+        source = [int(np.argmin(np.linalg.norm(X - p @ g.matrix, axis=1))) for p in X]
+        image = plate_x[source] @ G.T  # the image state at p is g φ(g⁻¹ p)
+        gaps.append(np.linalg.norm(image - solid_x, axis=1).max())
+    return float(min(gaps))
 
 
 def main() -> None:
@@ -86,9 +107,8 @@ def main() -> None:
         first = result["critical"][0][0] if result["critical"] else None
         result["dmu_c_error"] = (None if first is None
                                  else (first - MU0) / REFERENCE_DMU_C - 1)
-    gap = np.linalg.norm(np.subtract(plate["tracked"], solid["tracked"]))
     report = {"mu_end": args.mu_end, "plate": plate, "solid": solid,
-              "corner_gap_over_size": gap / PLATE_SIZE,
+              "shape_gap_over_size": shape_gap(plate["tracked"], solid["tracked"]) / PLATE_SIZE,
               "speedup": solid["wall_s"] / plate["wall_s"]}
     text = json.dumps(report)
     print(text)

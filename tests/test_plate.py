@@ -15,9 +15,10 @@ from hydrofold.plate import PlateSettings, Slice, stacks
 
 pytestmark = pytest.mark.dolfinx  # hydrofold.plate imports dolfinx
 
-#: The 3D solid's corner (5, 5) at mid-thickness at μ = −0.0112 (mm), square-ci's settings
-#: on its structured 0.25 mm grid (benchmarks/plate_vs_solid.py, benchmarks/RESULTS.md).
-CORNER_3D = (None, None, None)
+#: The 3D solid's corners at mid-thickness at μ = −0.0112, u_z (mm) of the corner that went
+#: down and of the one that went up: square-ci's settings on its structured 0.25 mm grid
+#: (benchmarks/plate_vs_solid.py, 2026-12-23, benchmarks/RESULTS.md).
+CORNERS_UZ_3D = (-1.20680, 0.68315)
 
 
 def test_settings_refuse_what_cannot_integrate():
@@ -194,8 +195,9 @@ def test_square_plate_scene_against_the_solid(tmp_path):
     """`hydrofold run square-plate` (the rimmed square on the plate model, D4 triangles of
     1.0 mm, 0.5 mm at the rims) writes a solid's outputs from its thin-solid view, buckles
     within 2 % in μ_c − μ0 of the 3D solid's converged −3.828e-4 (a simple bifurcation,
-    benchmarks/RESULTS.md) and, at μ = −0.0112, has its corner within 2 % of the plate's
-    size of the 3D solid's there (CORNER_3D)."""
+    benchmarks/RESULTS.md) and, at μ = −0.0112, has the corners of its two diagonals (one
+    down, one up: which one is the branch's choice) within 2 % of the plate's size of the
+    3D solid's there (CORNERS_UZ_3D)."""
     from hydrofold.cli import main
 
     out = tmp_path / "square-plate"
@@ -208,8 +210,8 @@ def test_square_plate_scene_against_the_solid(tmp_path):
     rows = np.genfromtxt(out / "path.csv", delimiter=",", names=True, dtype=None,
                          encoding="utf-8")
     assert rows["mu"][-1] == pytest.approx(-0.0112, abs=1e-12)
-    corner = [rows[f"corner_u{c}_mm"][-1] for c in "xyz"]
-    assert np.linalg.norm(np.subtract(corner, CORNER_3D)) < 0.02 * 10.0
+    corners = sorted(rows[f"{name}_uz_mm"][-1] for name in ("corner", "corner2"))
+    np.testing.assert_allclose(corners, CORNERS_UZ_3D, atol=0.02 * 10.0)
     for name in ("snapshot_mu-0.01120.png", "folding.gif", "tracked.png", "mode_1_0.bp"):
         assert (out / name).exists(), name
 
