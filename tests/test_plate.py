@@ -191,16 +191,17 @@ def test_band_rims_twist_with_their_section_torsion(plate_square):
     assert 0.2 < 1 - J / strip < 0.3
 
 
-def test_square_plate_scene_against_the_solid(tmp_path):
+@pytest.mark.mpi
+def test_square_plate_scene_against_the_solid(shared_tmp):
     """`hydrofold run square-plate` (the rimmed square on the plate model, D4 triangles of
     1.0 mm, 0.5 mm at the rims) writes a solid's outputs from its thin-solid view, buckles
     within 2 % in μ_c − μ0 of the 3D solid's converged −3.828e-4 (a simple bifurcation,
     benchmarks/RESULTS.md) and, at μ = −0.0112, has the corners of its two diagonals (one
     down, one up: which one is the branch's choice) within 2 % of the plate's size of the
-    3D solid's there (CORNERS_UZ_3D)."""
+    3D solid's there (CORNERS_UZ_3D). On one rank or several."""
     from hydrofold.cli import main
 
-    out = tmp_path / "square-plate"
+    out = shared_tmp("square-plate") / "out"
     assert main(["run", "square-plate", "--out", str(out), "--quiet"]) == 0
     run = json.loads((out / "run.json").read_text())
     assert run["size"]["model"]["kind"] == "plate"
