@@ -26,7 +26,7 @@ from hydrofold.model import (
     rigid_support,
 )
 from hydrofold.plate import MidSurface, PlateSettings, PlateSolid, mesh_midsurface
-from hydrofold.scene import SYMMETRY_FACES, Support
+from hydrofold.scene import PLATE_SUPPORTS, SYMMETRY_FACES, Support
 from hydrofold.solver.snes import EnergyMinimiser
 
 
@@ -76,11 +76,12 @@ def build_plate_problem(geometry: PlateGeometry, materials: Mapping[str, Materia
                         options: Mapping[str, object] | None = None) -> Problem:
     """The :class:`Problem` of ``geometry`` on the plate model (:mod:`hydrofold.plate`): its
     mid-surface meshed with triangles, the :class:`~hydrofold.plate.PlateSolid` of its
-    stacks, the support and the Newton solver (as :func:`build_problem`). The plate takes
-    the rigid (3-2-1) support at its mid-surface, with held points; ValueError otherwise."""
-    if support.kind != "rigid":
-        raise ValueError(f"support kind {support.kind!r}: the plate model takes the rigid "
-                         "support only (the others hold points of the stack's faces)")
+    stacks, the support and the Newton solver (as :func:`build_problem`). The reaction-free
+    supports (``PLATE_SUPPORTS``: each removes the rigid motions only) hold the mid-surface
+    by the 3-2-1 support at ``support.centre``, with held points; ValueError otherwise."""
+    if support.kind not in PLATE_SUPPORTS:
+        raise ValueError(f"support kind {support.kind!r}: the plate model takes "
+                         f"{', '.join(PLATE_SUPPORTS)}")
     surface = mesh_midsurface(geometry)
     solid = PlateSolid(surface, materials, settings or PlateSettings())
     cx, cy = support.centre

@@ -288,6 +288,9 @@ class MeshOverride:
 
 #: The mechanics a scene runs on (``[model] kind``).
 MODEL_KINDS = ("solid", "plate")
+#: The supports the plate model takes: each removes the rigid motions only (no reaction to
+#: the swelling), so the plate holds its mid-surface by the 3-2-1 support for all three.
+PLATE_SUPPORTS = ("rigid", "mirror", "midplanes")
 
 
 @dataclass(frozen=True)
@@ -471,7 +474,7 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
 
 def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
     """What the plate model cannot express is refused: it runs gel scenes (mu) on triangles,
-    with band rims, held by the rigid support (at the mid-surface)."""
+    with band rims, held by a reaction-free support (at the mid-surface)."""
     if settings.model.kind != "plate":
         return
     where = f"{path}: [model] kind = \"plate\""
@@ -481,9 +484,10 @@ def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> No
     if geometry.mesh.structured:
         raise ConfigError(f"{where}: the plate meshes triangles; set [mesh] structured = "
                           "false (with a symmetry, e.g. symmetry = [\"x=0\", \"y=x\"])")
-    if settings.support.kind != "rigid":
+    if settings.support.kind not in PLATE_SUPPORTS:
         raise ConfigError(f"{where}: [support] kind = {settings.support.kind!r}: the plate "
-                          "takes kind = \"rigid\" only")
+                          f"takes kind = {' | '.join(PLATE_SUPPORTS)} (held at its centre "
+                          "by the 3-2-1 support)")
     beams = [j for j, rim in enumerate(geometry.rims) if rim.is_beam]
     if beams:
         raise ConfigError(f"{where}: rims {beams} are beams (a section); the plate has band "

@@ -116,8 +116,8 @@ def test_good_scene_loads_with_defaults(tmp_path):
         (SCENE + "[model]\nkind = 'plate'\n", GEOMETRY,
          "the plate meshes triangles; set [mesh] structured = false"),
         (SCENE + "[model]\nkind = 'plate'\n[mesh]\nstructured = false\n"
-         "[support]\nkind = 'mirror'\n", GEOMETRY,
-         "[support] kind = 'mirror': the plate takes kind = \"rigid\" only"),
+         "[support]\nkind = 'clamp'\nfaces = ['outline']\n", GEOMETRY,
+         "[support] kind = 'clamp': the plate takes kind = rigid | mirror | midplanes"),
         (SCENE + "[model]\nkind = 'plate'\n[mesh]\nstructured = false\n",
          GEOMETRY.replace("width = 0.5", "section = { kind = 'circle', radius = 0.1 }"),
          "rims [0] are beams (a section); the plate has band rims (width) only"),

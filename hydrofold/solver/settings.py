@@ -200,7 +200,11 @@ class PlateSettings:
     #: rimless square's mu_c on 0.5 mm triangles was 16 % off its value on 0.25 mm, with 32
     #: within 0.2 % (2026-12-21, benchmarks/RESULTS.md).
     penalty: float = 32.0
-    quadrature_degree: int = 4  # in-plane, cells and facets
+    #: In-plane quadrature of the cells and facets. On the rimmed square (1.0/0.5 mm
+    #: triangles) degree 2 moved μ_c by 5e-9 and the folded corners at μ = −0.0112 by
+    #: 0.4 µm against degree 4, with the same Newton iterations, 1.45× faster (2026-12-23,
+    #: benchmarks/RESULTS.md).
+    quadrature_degree: int = 2
 
     def __post_init__(self) -> None:
         for name in ("z_points", "quadrature_degree"):
