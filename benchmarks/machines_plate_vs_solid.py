@@ -1,5 +1,6 @@
-"""The machines' CI scenes on the plate model and on the 3D solid: wall time, critical
-points and the designed folds' final angles of each, one JSON line per scene and model.
+"""The machines' CI scenes on the plate model and on the 3D solid: wall time (and of it the
+forms' compilation), critical points and the designed folds' final angles of each, one
+JSON line per scene and model.
 
     env/run python3 benchmarks/machines_plate_vs_solid.py [--model plate|solid|both]
         [--out FILE.jsonl] SCENE...
@@ -46,6 +47,7 @@ def run_one(name: str, model: str) -> dict:
                      for f, a in zip(rows["fold"][last], rows["angle_deg"][last])}
     return {"scene": name, "model": model, "state": status["state"],
             "dofs": run["size"].get("dofs"), "wall_s": round(wall, 1),
+            "jit_s": run["timings"].get("jit", {}).get("seconds"),
             "mu_end": run["settings"]["loading"]["mu_end"],
             "critical": [[c["mu_c"], c["kind"]] for c in critical], "folds": folds}
 

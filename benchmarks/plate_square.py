@@ -25,7 +25,7 @@ import numpy as np
 from mpi4py import MPI
 
 from hydrofold.bilayer.measure import owned_nodes
-from hydrofold.plate import PlateSettings
+from hydrofold.plate import PlateSettings, mesh_midsurface
 from hydrofold.problem import build_plate_problem
 from hydrofold.scene import load_scene
 from hydrofold.solver.continuation import Continuation
@@ -47,8 +47,8 @@ def run_plate(size: float, rim_size: float, mu_end: float, settings: PlateSettin
         geometry.mesh, structured=False, size=size, rim_size=rim_size,
         symmetry=["x=0", "y=x"]))
     start = time.perf_counter()
-    problem = build_plate_problem(geometry, scene.materials, scene.settings.support,
-                                  prefix="plate_", settings=settings)
+    problem = build_plate_problem(mesh_midsurface(geometry), scene.materials,
+                                  scene.settings.support, prefix="plate_", settings=settings)
     solid = problem.solid
     ready = time.perf_counter()
     continuation = dataclasses.replace(scene.settings.loading.continuation(), load_end=mu_end)

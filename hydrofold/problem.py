@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import dolfinx
 import numpy as np
 
-from hydrofold.geometry import PlateGeometry, path_facet_tag
+from hydrofold.geometry import path_facet_tag
 from hydrofold.materials import ElasticParameters
 from hydrofold.mesh import PlateMesh, facet_corners
 from hydrofold.model import (
@@ -25,7 +25,7 @@ from hydrofold.model import (
     point_constraints,
     rigid_support,
 )
-from hydrofold.plate import MidSurface, PlateSettings, PlateSolid, mesh_midsurface
+from hydrofold.plate import MidSurface, PlateSettings, PlateSolid
 from hydrofold.scene import PLATE_SUPPORTS, SYMMETRY_FACES, Support
 from hydrofold.solver.snes import EnergyMinimiser
 
@@ -71,18 +71,17 @@ def build_problem(plate: PlateMesh, materials: Mapping[str, Material], support: 
     return Problem(plate, solid, bcs, minimiser)
 
 
-def build_plate_problem(geometry: PlateGeometry, materials: Mapping[str, Material],
+def build_plate_problem(surface: MidSurface, materials: Mapping[str, Material],
                         support: Support, prefix: str, settings: PlateSettings | None = None,
                         options: Mapping[str, object] | None = None) -> Problem:
-    """The :class:`Problem` of ``geometry`` on the plate model (:mod:`hydrofold.plate`): its
-    mid-surface meshed with triangles, the :class:`~hydrofold.plate.PlateSolid` of its
-    stacks, the support and the Newton solver (as :func:`build_problem`). The reaction-free
+    """The :class:`Problem` of a plate model's mid-surface (:mod:`hydrofold.plate`,
+    :func:`~hydrofold.plate.mesh_midsurface`): the :class:`~hydrofold.plate.PlateSolid` of
+    its stacks, the support and the Newton solver (as :func:`build_problem`). The reaction-free
     supports (``PLATE_SUPPORTS``: each removes the rigid motions only) hold the mid-surface
     by the 3-2-1 support at ``support.centre``, with held points; ValueError otherwise."""
     if support.kind not in PLATE_SUPPORTS:
         raise ValueError(f"support kind {support.kind!r}: the plate model takes "
                          f"{', '.join(PLATE_SUPPORTS)}")
-    surface = mesh_midsurface(geometry)
     solid = PlateSolid(surface, materials, settings or PlateSettings())
     cx, cy = support.centre
     bcs = rigid_support(solid.V, (cx, cy, 0.0), support.arm)

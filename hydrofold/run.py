@@ -81,7 +81,7 @@ from hydrofold.materials import ElasticParameters
 from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
 from hydrofold.model import SwellingSolid, nearest_node
-from hydrofold.plate import PlateSolid
+from hydrofold.plate import PlateSolid, mesh_midsurface
 from hydrofold.problem import Problem, build_plate_problem, build_problem
 from hydrofold.scene import (
     EigenstretchLoading,
@@ -551,11 +551,11 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         prefix = _options_prefix(scene.name)
         actuation = None
         if kind == "plate":
-            with TIMINGS.measure("mesh"):  # the mid-surface, and the plate's forms
-                problem = build_plate_problem(scene.geometry, scene.materials,
-                                              settings.support, prefix,
-                                              settings=settings.model.plate,
-                                              options=settings.solver.petsc)
+            with TIMINGS.measure("mesh"):
+                surface = mesh_midsurface(scene.geometry, comm)
+            problem = build_plate_problem(surface, scene.materials, settings.support, prefix,
+                                          settings=settings.model.plate,
+                                          options=settings.solver.petsc)
         else:
             with TIMINGS.measure("mesh"):
                 plate = mesh_plate(scene.geometry, comm)

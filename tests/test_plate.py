@@ -222,6 +222,7 @@ def test_narrow_free_strip_takes_its_laminates_natural_curvature():
     stack's natural state by itself: the centreline's curvature and stretch are the
     laminate's (the stack's energy per area least over uniform stretch and curvature, the
     nonlinear laminate theory of the same energies: StackProbe) within 1 % and 1e-4."""
+    from hydrofold.plate import mesh_midsurface
     from hydrofold.problem import build_plate_problem
     from hydrofold.scene import Support, load_scene
 
@@ -229,8 +230,8 @@ def test_narrow_free_strip_takes_its_laminates_natural_curvature():
     geometry = load_geometry("strip")
     geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
         geometry.mesh, structured=False, size=0.5, symmetry=["x=0", "y=0"]))
-    problem = build_plate_problem(geometry, scene.materials, Support(kind="rigid", arm=0.5),
-                                  prefix="test_plate_strip_")
+    problem = build_plate_problem(mesh_midsurface(geometry), scene.materials,
+                                  Support(kind="rigid", arm=0.5), prefix="test_plate_strip_")
     solid = problem.solid
     for mu in (-0.0101, -0.0102):
         solid.mu = mu
