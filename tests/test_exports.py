@@ -63,6 +63,23 @@ def test_a_single_hexahedron_gives_twelve_outward_triangles():
     assert enclosed_volume(x, boundary_triangles(mirrored, x)) == pytest.approx(3.0, rel=1e-14)
 
 
+def test_a_prism_of_three_tetrahedra_gives_its_eight_outward_triangles():
+    """The plate model's thin solid (hydrofold.io.plate_view) is tetrahedra: the three of a
+    prism share two faces inside, the eight outside (two ends, three sides split in two)
+    are outward and closed, whichever way each tetrahedron is numbered."""
+    from hydrofold.io.shapes import boundary_triangles
+
+    x = np.array([[0, 0, 0], [2, 0, 0], [0, 1, 0], [0, 0, 0.5], [2, 0, 0.5], [0, 1, 0.5]],
+                 float)
+    prism = np.array([[0, 1, 2, 5], [0, 1, 4, 5], [0, 3, 4, 5]])
+    for cells in (prism, prism[:, ::-1]):
+        triangles = boundary_triangles(cells, x)
+        assert triangles.shape == (8, 3)
+        assert np.all(undirected_edge_counts(triangles) == 2)
+        assert directed_edges_unique(triangles)
+        assert enclosed_volume(x, triangles) == pytest.approx(0.5, rel=1e-14)
+
+
 # -- on meshed plates ------------------------------------------------------------------------
 def displacement(geometry: PlateGeometry, bend_radius: float | None):
     """u (Q2) on ``geometry``'s mesh: zero, or rolling the plate into a cylinder of

@@ -94,23 +94,26 @@ def gather_mesh(u: dolfinx.fem.Function) -> GatheredMesh | None:
 
 
 def outward_faces(cells: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """The six faces of each hexahedron of ``cells`` (c × 8), 6c × 4 node indices in cyclic
-    order turned outward (their normal points away from their cell's centre in the
-    configuration ``x``) and starting at their lowest node number, so a face shared by two
-    cells is the same quadrilateral from both, turned the other way."""
-    faces = cells[:, HEX_FACES].reshape(-1, 4)
+    """The faces of each hexahedron (c × 8: 6c × 4 node indices in cyclic order) or
+    tetrahedron (c × 4: 4c × 3) of ``cells``, turned outward (their normal points away from
+    their cell's centre in the configuration ``x``) and starting at their lowest node
+    number, so a face shared by two cells is the same polygon from both, turned the other
+    way."""
+    local = HEX_FACES if cells.shape[1] == 8 else TET_FACES
+    corners = local.shape[1]
+    faces = cells[:, local].reshape(-1, corners)
     p = x[faces]
-    normal = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
-    away = p.mean(axis=1) - np.repeat(x[cells].mean(axis=1), len(HEX_FACES), axis=0)
+    normal = np.cross(p[:, 2] - p[:, 0], p[:, -1] - p[:, 1])
+    away = p.mean(axis=1) - np.repeat(x[cells].mean(axis=1), len(local), axis=0)
     inward = np.einsum("ij,ij->i", normal, away) < 0
     faces[inward] = faces[inward][:, ::-1]
     first = np.argmin(faces, axis=1)
-    return np.take_along_axis(faces, (first[:, None] + np.arange(4)) % 4, axis=1)
+    return np.take_along_axis(faces, (first[:, None] + np.arange(corners)) % corners, axis=1)
 
 
-def boundary_quads(cells: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """The outward faces (:func:`outward_faces`) of hexahedra ``cells`` that belong to one
-    cell only: the mesh's outer surface, q × 4."""
+def boundary_faces(cells: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The outward faces (:func:`outward_faces`) of ``cells`` that belong to one cell only:
+    the mesh's outer surface (quadrilaterals of hexahedra, triangles of tetrahedra)."""
     faces = outward_faces(cells, x)
     _, inverse, counts = np.unique(np.sort(faces, axis=1), axis=0, return_inverse=True,
                                    return_counts=True)
@@ -126,17 +129,8 @@ def split_quads(quads: np.ndarray) -> np.ndarray:
 def boundary_triangles(cells: np.ndarray, x: np.ndarray) -> np.ndarray:
     """The outer surface of hexahedra (c × 8) or tetrahedra (c × 4) ``cells`` as outward
     triangles."""
-    if cells.shape[1] == 8:
-        return split_quads(boundary_quads(cells, x))
-    faces = cells[:, TET_FACES].reshape(-1, 3)
-    p = x[faces]
-    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
-    away = p.mean(axis=1) - np.repeat(x[cells].mean(axis=1), len(TET_FACES), axis=0)
-    inward = np.einsum("ij,ij->i", normal, away) < 0
-    faces[inward] = faces[inward][:, ::-1]
-    _, inverse, counts = np.unique(np.sort(faces, axis=1), axis=0, return_inverse=True,
-                                   return_counts=True)
-    return faces[counts[inverse.ravel()] == 1]
+    faces = boundary_faces(cells, x)
+    return split_quads(faces) if faces.shape[1] == 4 else faces
 
 
 def deformed_surface(mesh: GatheredMesh) -> Surface:
