@@ -547,7 +547,7 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
     info: dict = {}
     outputs = None
     try:
-        kind = settings.model.kind
+        kind, why = scene.model
         prefix = _options_prefix(scene.name)
         actuation = None
         if kind == "plate":
@@ -581,7 +581,7 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         mesh = problem.plate.mesh
         dofs = solid.u.function_space.dofmap.index_map
         info = {
-            "model": {"kind": kind, "why": "the scene's [model] kind"},
+            "model": {"kind": kind, "why": why},
             "cells": mesh.topology.index_map(mesh.topology.dim).size_global,
             "dofs": dofs.size_global * solid.u.function_space.dofmap.index_map_bs,
             "ranks": comm.size,

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
 from hydrofold.bilayer.layers import ACTIVE, LayerMaterials
 from hydrofold.config import (
@@ -286,8 +288,12 @@ class MeshOverride:
     symmetry: list[str | float] | None = None
 
 
-#: The mechanics a scene runs on (``[model] kind``).
-MODEL_KINDS = ("solid", "plate")
+#: The mechanics a scene runs on (``[model] kind``; ``auto`` picks by :func:`choose_model`).
+MODEL_KINDS = ("solid", "plate", "auto")
+#: The thickness against the outline's smaller extent up to which ``auto`` picks the plate:
+#: the plate model is validated there (the square, 0.2 / 10 mm: μ_c within 1 % of the solid,
+#: the folded shape within 0.5 % of the size; benchmarks/RESULTS.md, 2026-12-23).
+PLATE_MAX_SLENDERNESS = 0.02
 #: The supports the plate model takes: each removes the rigid motions only (no reaction to
 #: the swelling), so the plate holds its mid-surface by the 3-2-1 support for all three.
 PLATE_SUPPORTS = ("rigid", "mirror", "midplanes")
@@ -302,6 +308,32 @@ class Model:
 
     kind: str = choice(MODEL_KINDS, "solid")
     plate: PlateSettings = field(default_factory=PlateSettings)
+
+
+def choose_model(settings: SceneFile, geometry: PlateGeometry) -> tuple[str, str]:
+    """The model a scene runs on and why: its ``[model] kind``, or for ``auto`` the plate
+    where it is validated (a gel scene with band rims only, a reaction-free support, an
+    unstructured mesh, thickness / size at most PLATE_MAX_SLENDERNESS), else the solid."""
+    kind = settings.model.kind
+    if kind != "auto":
+        return kind, "the scene's [model] kind"
+    extent = np.ptp(geometry.outline.polyline(), axis=0).min()
+    slenderness = geometry.thickness / extent
+    reasons = []
+    if not isinstance(settings.loading, GelLoading):
+        reasons.append("not a gel scene")
+    if any(rim.is_beam for rim in geometry.rims):
+        reasons.append("beam rims")
+    if settings.support.kind not in PLATE_SUPPORTS:
+        reasons.append(f"support {settings.support.kind!r}")
+    if geometry.mesh.structured:
+        reasons.append("a structured mesh (the plate meshes triangles)")
+    if slenderness > PLATE_MAX_SLENDERNESS:
+        reasons.append(f"thickness / size {slenderness:.3g} > {PLATE_MAX_SLENDERNESS}")
+    if reasons:
+        return "solid", "auto: " + ", ".join(reasons)
+    return "plate", (f"auto: thickness / size {slenderness:.3g} <= {PLATE_MAX_SLENDERNESS}, "
+                     "a gel scene with band rims and a reaction-free support")
 
 
 @dataclass(frozen=True)
@@ -335,6 +367,11 @@ class Scene:
     @property
     def name(self) -> str:
         return self.settings.name
+
+    @property
+    def model(self) -> tuple[str, str]:
+        """The model the scene runs on and why (:func:`choose_model`)."""
+        return choose_model(self.settings, self.geometry)
 
 
 #: Material kinds of a ``[materials.NAME]`` table and their parameters.
@@ -475,7 +512,7 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
 def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
     """What the plate model cannot express is refused: it runs gel scenes (mu) on triangles,
     with band rims, held by a reaction-free support (at the mid-surface)."""
-    if settings.model.kind != "plate":
+    if settings.model.kind != "plate":  # auto picks the plate only where it can run
         return
     where = f"{path}: [model] kind = \"plate\""
     if not isinstance(settings.loading, GelLoading):

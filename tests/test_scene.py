@@ -112,7 +112,8 @@ def test_good_scene_loads_with_defaults(tmp_path):
         (SCENE.replace("mu_end = -0.011", "mu_end = nan"), GEOMETRY,
          "loading.mu_end: expected a finite number, got nan"),
         # The plate model: what it cannot express.
-        (SCENE + "[model]\nkind = 'shell'\n", GEOMETRY, "'shell' is not one of solid, plate"),
+        (SCENE + "[model]\nkind = 'shell'\n", GEOMETRY,
+         "'shell' is not one of solid, plate, auto"),
         (SCENE + "[model]\nkind = 'plate'\n", GEOMETRY,
          "the plate meshes triangles; set [mesh] structured = false"),
         (SCENE + "[model]\nkind = 'plate'\n[mesh]\nstructured = false\n"
@@ -226,3 +227,17 @@ def test_run_branch_option_needs_a_point_to_decide_the_side(tmp_path, capsys):
     assert not out.exists()
     scene = load_scene(str(write(tmp_path)), [("loading.branch", "-")])
     assert scene.settings.loading.branch == "-"
+
+
+def test_auto_model_picks_the_plate_only_where_it_is_validated():
+    """[model] kind = "auto": the plate for the thin rimmed square on triangles (thickness /
+    size 0.02, where the plate is validated), the solid on a structured mesh or for a
+    thicker plate, each with the reason run.json and the screen give."""
+    kind, why = load_scene("square-plate", [("model.kind", "auto")]).model
+    assert kind == "plate" and "thickness / size 0.02 <= 0.02" in why
+    kind, why = load_scene("square-ci", [("model.kind", "auto")]).model
+    assert kind == "solid" and "structured mesh" in why
+    kind, why = load_scene("square-plate", [("model.kind", "auto"),
+                                            ("geometry.layers.film.thickness", 0.3)]).model
+    assert kind == "solid" and "thickness / size 0.04 > 0.02" in why
+    assert load_scene("square-plate").model == ("plate", "the scene's [model] kind")
