@@ -302,9 +302,9 @@ PLATE_SUPPORTS = ("rigid", "mirror", "midplanes")
 @dataclass(frozen=True)
 class Model:
     """``[model]``: ``solid``, the 3D solid (Q2 hexahedra through each layer,
-    :mod:`hydrofold.model`), or ``plate``, the stack's mid-surface (Kirchhoff–Love on P2
-    triangles, :mod:`hydrofold.plate`; gel scenes with band rims and the rigid support),
-    discretised by ``[model.plate]``."""
+    :mod:`hydrofold.model`), ``plate``, the stack's mid-surface (Kirchhoff–Love on P2
+    triangles, :mod:`hydrofold.plate`; gel scenes with band rims and a reaction-free
+    support), discretised by ``[model.plate]``, or ``auto`` (:func:`choose_model`)."""
 
     kind: str = choice(MODEL_KINDS, "solid")
     plate: PlateSettings = field(default_factory=PlateSettings)
