@@ -310,7 +310,10 @@ def band_edge_shapes(geometry: PlateGeometry) -> list[Shape]:
     """The closed curves that bound the band rims inside the plate: the outline's band
     ``width`` inside the outline, a hole's outside the hole (rims along single straight
     sides or on paths have none: their bands are the cells whose midpoints lie within
-    ``width``)."""
+    ``width``). None at all on a plate with rims on paths: their lines are embedded in one
+    surface per symmetry wedge, which the band edges would split."""
+    if any(rim.path is not None for rim in geometry.rims):
+        return []
     spacing = geometry.mesh.rim_size or geometry.mesh.size / 2
     holes = {h.name: h for h in geometry.all_holes()}
     shapes = []

@@ -203,9 +203,18 @@ class PlateSolid(ChemicalPotential):
         A = a.T * a
         scale = dolfinx.fem.Constant(mesh, 1.0 / self.stress_scale)
 
-        # Cells: Σ over stacks of their energy per area; facets: the interior penalty.
-        densities = {tag: self._area_energy(stack, A, B, stretches)
-                     for tag, stack in surface.stacks.items()}
+        # Cells: Σ over stacks of their energy per area; facets: the interior penalty. Stacks
+        # alike (the same layers, both band rims or neither) share one integral and one
+        # probe, so the forms and their compilation grow with the kinds of stack, not
+        # their number, and are the same on every rank.
+        bands = {RIM_TAG + j for j in range(len(surface.geometry.rims))}
+        kinds: dict[tuple, list[int]] = {}
+        for tag, stack in surface.stacks.items():
+            kinds.setdefault((tuple(stack), tag in bands), []).append(tag)
+        #: Tuples of the tags of each kind of stack.
+        self.groups = [tuple(sorted(group)) for group in kinds.values()]
+        densities = {group: self._area_energy(surface.stacks[group[0]], A, B, stretches)
+                     for group in self.groups}
         tags = surface.cell_tags
         #: The local cells (owned and ghost) of each stack that has any here.
         self._cells_of = {tag: tags.indices[tags.values == tag] for tag in surface.stacks
@@ -219,11 +228,13 @@ class PlateSolid(ChemicalPotential):
 
         # The facets' moment: each stack's laminate at its natural state (see StackProbe),
         # as per-cell coefficients, renewed whenever mu changes.
-        self._probes = {tag: StackProbe(mesh, cells[0],
-                                        lambda A_, B_, z, stack=surface.stacks[tag]:
-                                        self._area_energy(stack, A_, B_, z),
-                                        self.points)
-                        for tag, cells in self._cells_of.items()}
+        # W does not depend on the position: any local cell evaluates it (cell 0 here), so
+        # every rank makes every probe (their compilation is collective).
+        self._probes = {group: StackProbe(mesh, 0,
+                                          lambda A_, B_, z, stack=surface.stacks[group[0]]:
+                                          self._area_energy(stack, A_, B_, z),
+                                          self.points)
+                        for group in self.groups}
         laminate_space = dolfinx.fem.functionspace(mesh, ("DG", 0, (LAMINATE_SIZE,)))
         self.laminate = dolfinx.fem.Function(laminate_space, name="laminate")
         self.laminate_rate = dolfinx.fem.Function(laminate_space, name="laminate_rate")
@@ -245,8 +256,9 @@ class PlateSolid(ChemicalPotential):
         self.rim_frame = dolfinx.fem.Function(
             dolfinx.fem.functionspace(mesh, ("DG", 0, (3,))), name="rim_frame")
         torsion_energy, torsion_moment = self._band_torsion(surface, materials, B)
-        for tag, energy in torsion_energy.items():
-            densities[tag] = densities[tag] + energy
+        for group in self.groups:
+            if group[0] in bands:
+                densities[group] = densities[group] + torsion_energy
 
         def corrected_normal_moment(side: str):
             return normal_moment(side) + ufl.dot(nu(side), torsion_moment(side) * nu(side))
@@ -254,7 +266,7 @@ class PlateSolid(ChemicalPotential):
         moment = 0.5 * (corrected_normal_moment("+") + corrected_normal_moment("-"))  # {ν·Mν}
         facet = -moment * theta + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * theta**2
         #: Π / S, the scaled energy the solvers work with: the cells' and the facets' parts.
-        self.cell_energy = scale * sum(W * self.dx(tag) for tag, W in densities.items())
+        self.cell_energy = scale * sum(W * self.dx(group) for group, W in densities.items())
         self.facet_energy = scale * facet * self.dS
         self.energy = self.cell_energy + self.facet_energy
         #: ∂(Π/S)/∂mu (None without a gel): the cells' through the gels' energies, the
@@ -263,8 +275,8 @@ class PlateSolid(ChemicalPotential):
         if self._mu:
             rate = 0.5 * (normal_moment("+", rate=True) + normal_moment("-", rate=True))
             self._load_form = scale * (
-                sum(sum(ufl.diff(W, mu) for mu in self._mu.values()) * self.dx(tag)
-                    for tag, W in densities.items())
+                sum(sum(ufl.diff(W, mu) for mu in self._mu.values()) * self.dx(group)
+                    for group, W in densities.items())
                 - rate * theta * self.dS)
         self._update_laminates()
 
@@ -289,7 +301,9 @@ class PlateSolid(ChemicalPotential):
         self._laminate_mu = mu
         values = self.laminate.x.array.reshape(-1, LAMINATE_SIZE)
         rates = self.laminate_rate.x.array.reshape(-1, LAMINATE_SIZE)
-        for tag, probe in self._probes.items():
+        for group, probe in self._probes.items():
+            cells = np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
+                                    for tag in group])
             here = probe.laminate()
             if self._mu:
                 natural = probe.state
@@ -299,17 +313,21 @@ class PlateSolid(ChemicalPotential):
                 below = probe.laminate()
                 ChemicalPotential.mu.fset(self, mu)
                 probe.state = natural  # the next search starts from mu's natural state
-                rates[self._cells_of[tag]] = (above - below) / (2 * MU_STEP)
-            values[self._cells_of[tag]] = here
+                rates[cells] = (above - below) / (2 * MU_STEP)
+            values[cells] = here
+
+    def probe(self, tag: int) -> StackProbe:
+        """The :class:`StackProbe` of the stack of cell tag ``tag`` (shared by stacks alike)."""
+        return next(p for group, p in self._probes.items() if tag in group)
 
     def _band_torsion(self, surface: MidSurface, materials: Mapping[str, PlateMaterial], B):
         """The band rims' torsion correction: a band of width b through the stack of height
         h is, as a Kirchhoff–Love strip, ½ G (b h³/3) τ² stiff in twist (τ = t·B·m, t and m
         the rim's unit tangent and normal); as the solid rectangle it is, ½ G J τ² with
         Saint-Venant's J (:attr:`~hydrofold.geometry.Section.torsion_constant`, 0.75 of
-        b h³/3 at b/h = 2.5). Returns the energy per area −½ G (b h³/3 − J)/b τ² of each
-        band's cell tag and its moment ∂/∂B as a function of the facet side. The rim's
-        frame (t_x, t_y, G (b h³/3 − J)/b per cell) is ``rim_frame``."""
+        b h³/3 at b/h = 2.5). Returns the energy per area −½ G (b h³/3 − J)/b τ² of the
+        band cells and its moment ∂/∂B as a function of the facet side. The rim's frame
+        (t_x, t_y, G (b h³/3 − J)/b per cell, zero outside the bands) is ``rim_frame``."""
         geometry = surface.geometry
         h = self.thickness
         frame = self.rim_frame.x.array.reshape(-1, 3)
@@ -327,8 +345,7 @@ class PlateSolid(ChemicalPotential):
         stiffness = self.rim_frame[2]
 
         twist = ufl.dot(t, B * m)
-        energy = {RIM_TAG + j: -0.5 * stiffness * twist**2
-                  for j in range(len(geometry.rims)) if RIM_TAG + j in self._cells_of}
+        energy = -0.5 * stiffness * twist**2
 
         def moment(side: str):
             t_, m_ = t(side), m(side)

@@ -82,7 +82,7 @@ def test_the_laminates_natural_state_follows_mu(plate_square):
     convex: B < 0 with n pointing up to the film) by ever more; the rim, gel-free, stays.
     Each state is a minimum: the probe's gradient vanishes there, its Hessian is positive."""
     solid = plate_square
-    plain, rim = solid._probes[0], solid._probes[RIM_TAG]
+    plain, rim = solid.probe(0), solid.probe(RIM_TAG)
     reference = np.r_[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
     np.testing.assert_allclose(plain.state[:6], reference, atol=1e-10)
     curvatures = []
@@ -108,7 +108,7 @@ def test_the_laminate_moment_vanishes_at_the_natural_state_and_is_linear(plate_s
 
     solid = plate_square
     solid.mu = -0.011
-    here = solid._probes[0].laminate()
+    here = solid.probe(0).laminate()
     natural = here[18:]
 
     def moment(coefficients, x):
@@ -124,7 +124,7 @@ def test_the_laminate_moment_vanishes_at_the_natural_state_and_is_linear(plate_s
                                                     [0.005 * rows[2, 3], 0.01 * rows[1, 3]]],
                                rtol=1e-12)
     solid.mu = -0.011 + 1e-5
-    above = solid._probes[0].laminate()
+    above = solid.probe(0).laminate()
     solid.mu = -0.011
     rate = (above - here) / 1e-5
     A = ufl.as_matrix([[bent[0], bent[2]], [bent[2], bent[1]]])
@@ -236,7 +236,7 @@ def test_narrow_free_strip_takes_its_laminates_natural_curvature():
     for mu in (-0.0101, -0.0102):
         solid.mu = mu
         assert problem.minimiser.solve().converged
-    natural = solid._probes[0].state
+    natural = solid.probe(0).state
     curvature, stretch = abs(natural[3]) / natural[0], np.sqrt(natural[0])
     u = solid.displacement()
     x = u.function_space.tabulate_dof_coordinates()
