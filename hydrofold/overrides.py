@@ -35,8 +35,27 @@ def parse_setting(text: str, multiple: bool = False) -> tuple[str, list[Any]]:
     if not sep or not key or not value.strip():
         raise ConfigError(f"--set {text!r}: expected KEY=VALUE"
                           + (" or KEY=V1,V2,..." if multiple else ""))
-    parts = value.split(",") if multiple else [value]
+    parts = _top_level_items(value) if multiple else [value]
     return key, [parse_value(p.strip()) for p in parts]
+
+
+def _top_level_items(text: str) -> list[str]:
+    """``text`` split at the commas outside brackets, braces and quotes, so one value of
+    several may be a list: ``["x=0", "y=x"],["x=0"]`` is two values."""
+    items, depth, quote, start = [], 0, None, 0
+    for i, c in enumerate(text):
+        if quote:
+            quote = None if c == quote else quote
+        elif c in "\"'":
+            quote = c
+        elif c in "[{":
+            depth += 1
+        elif c in "]}":
+            depth -= 1
+        elif c == "," and depth == 0:
+            items.append(text[start:i])
+            start = i + 1
+    return [*items, text[start:]]
 
 
 def split_overrides(overrides: Sequence[tuple[str, Any]]

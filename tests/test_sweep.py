@@ -16,6 +16,9 @@ from hydrofold.sweep import check_points, fold_summary, parse_shard, sweep_point
 def test_settings_parse_as_toml_scalars():
     assert parse_setting("loading.mu_end=-0.02") == ("loading.mu_end", [-0.02])
     assert parse_setting("a.b=1,2.5,true,film", multiple=True) == ("a.b", [1, 2.5, True, "film"])
+    # a value of several may be a list (commas inside brackets or quotes do not split)
+    assert parse_setting('m.s=["x=0", "y=x"],["x=0"],"a,b"', multiple=True) == (
+        "m.s", [["x=0", "y=x"], ["x=0"], "a,b"])
     with pytest.raises(ConfigError, match="expected KEY=VALUE"):
         parse_setting("loading.mu_end")
 
