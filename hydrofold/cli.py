@@ -427,7 +427,9 @@ def _check_report(scene) -> list[str]:
     """The report of ``check``: comments, then the scene as TOML with every default spelled
     out (a valid scene file, saved beside the original: ``geometry`` stays relative)."""
     resolved = _resolved(scene)
-    lines = [f"hydrofold check: {scene.path} is a valid scene (sha256 {scene.sha256[:12]})"]
+    kind, why = scene.model
+    lines = [f"hydrofold check: {scene.path} is a valid scene (sha256 {scene.sha256[:12]})",
+             f"it runs on the {kind} model ({why})"]
     lines += ["", *_geometry_report(scene.geometry, _geometry_path(scene)), "",
               "The scene with every default written out and the materials resolved "
               "(keys: docs/scenes.md):"]

@@ -316,7 +316,7 @@ def choose_model(settings: SceneFile, geometry: PlateGeometry) -> tuple[str, str
     unstructured mesh, thickness / size at most PLATE_MAX_SLENDERNESS), else the solid."""
     kind = settings.model.kind
     if kind != "auto":
-        return kind, "the scene's [model] kind"
+        return kind, f'[model] kind = "{kind}"'
     extent = np.ptp(geometry.outline.polyline(), axis=0).min()
     slenderness = geometry.thickness / extent
     reasons = []
