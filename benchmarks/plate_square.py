@@ -24,7 +24,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from hydrofold.bilayer.measure import owned_nodes
+from hydrofold.model import owned_node
 from hydrofold.plate import PlateSettings, mesh_midsurface
 from hydrofold.problem import build_plate_problem
 from hydrofold.scene import load_scene
@@ -72,12 +72,9 @@ def run_plate(size: float, rim_size: float, mu_end: float, settings: PlateSettin
 
 def displacement_near(u, point) -> np.ndarray:
     """The displacement (mm) of ``u`` at its node nearest ``point``, on every rank."""
-    coords, values = owned_nodes(u.function_space, u)
-    comm = u.function_space.mesh.comm
-    distance = np.linalg.norm(coords - np.asarray(point), axis=1)
-    k = int(np.argmin(distance)) if len(distance) else -1
-    best = comm.allreduce((float(distance[k]) if k >= 0 else np.inf, comm.rank), op=MPI.MINLOC)
-    return comm.bcast(values[k] if comm.rank == best[1] else None, root=best[1])
+    _, i = owned_node(u.function_space, point)
+    value = np.zeros(3) if i is None else u.x.array[3 * i: 3 * i + 3].copy()
+    return u.function_space.mesh.comm.allreduce(value, op=MPI.SUM)
 
 
 def main() -> None:

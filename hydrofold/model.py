@@ -244,6 +244,17 @@ def nearest_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]) -> np.nda
     return comm.bcast(node, root=owner)
 
 
+def owned_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]
+               ) -> tuple[np.ndarray, int | None]:
+    """The node of (collapsed) ``V`` nearest to ``point`` (:func:`nearest_node`, the same on
+    every rank) and its index among this rank's owned nodes, None where another rank owns
+    it."""
+    node = nearest_node(V, point)
+    coords, _ = owned_nodes(V)
+    hits = np.flatnonzero(np.linalg.norm(coords - node, axis=1) < 1e-10)
+    return node, int(hits[0]) if len(hits) else None
+
+
 def point_constraints(
     V: dolfinx.fem.FunctionSpace, point: Sequence[float], components: Sequence[int]
 ) -> list[dolfinx.fem.DirichletBC]:

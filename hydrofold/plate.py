@@ -42,7 +42,6 @@ stresses MPa, mu by kT.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -59,7 +58,7 @@ from hydrofold.energy import (
     gel_energy_invariants,
     neo_hookean_invariants,
 )
-from hydrofold.geometry import REGION_TAG, RIM_TAG, PlateGeometry, points_inside
+from hydrofold.geometry import REGION_TAG, RIM_TAG, PlateGeometry, Section, points_inside
 from hydrofold.materials import ElasticParameters, GelParameters
 from hydrofold.solver.settings import PlateSettings
 
@@ -337,9 +336,9 @@ class PlateSolid(ChemicalPotential):
                 continue
             width = 2 * rim.width if rim.path is not None else rim.width
             shear = materials[rim.material].shear_modulus
-            section = dataclasses.replace(rim.band_section(h), width=width)
+            J = Section(kind="rectangle", width=width, height=h).torsion_constant
             frame[cells, :2] = _rim_tangents(rim, geometry, self.mesh, cells)
-            frame[cells, 2] = shear * (width * h**3 / 3 - section.torsion_constant) / width
+            frame[cells, 2] = shear * (width * h**3 / 3 - J) / width
         t = ufl.as_vector([self.rim_frame[0], self.rim_frame[1]])
         m = ufl.as_vector([-self.rim_frame[1], self.rim_frame[0]])
         stiffness = self.rim_frame[2]

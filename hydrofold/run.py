@@ -58,7 +58,6 @@ from mpi4py import MPI
 
 import hydrofold
 from hydrofold import interrupt
-from hydrofold.bilayer.measure import owned_nodes
 from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SequentialActuation
 from hydrofold.config import ConfigError
@@ -80,7 +79,7 @@ from hydrofold.io.tables import write_csv
 from hydrofold.materials import ElasticParameters
 from hydrofold.measures import evaluate_measures, measure_columns
 from hydrofold.mesh import mesh_plate
-from hydrofold.model import SwellingSolid, nearest_node
+from hydrofold.model import SwellingSolid, owned_node
 from hydrofold.plate import PlateSolid, mesh_midsurface
 from hydrofold.problem import Problem, build_plate_problem, build_problem
 from hydrofold.scene import (
@@ -112,13 +111,9 @@ class PointTracker:
     """Displacement of the node nearest a point, available on every rank."""
 
     def __init__(self, solid: SwellingSolid, point) -> None:
-        V = solid.V
-        self.node = nearest_node(V, point)
-        coords, _ = owned_nodes(V)
-        hits = np.flatnonzero(np.linalg.norm(coords - self.node, axis=1) < 1e-10)
-        self.local = int(hits[0]) if len(hits) else None
+        self.node, self.local = owned_node(solid.V, point)
         self.u = solid.u
-        self.comm = V.mesh.comm
+        self.comm = solid.V.mesh.comm
 
     def displacement(self) -> np.ndarray:
         value = np.zeros(3)
@@ -550,7 +545,7 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         kind, why = scene.model
         prefix = _options_prefix(scene.name)
         actuation = None
-        if kind == "plate":
+        if kind == "plate":  # a gel scene (the scene's checks)
             with TIMINGS.measure("mesh"):
                 surface = mesh_midsurface(scene.geometry, comm)
             problem = build_plate_problem(surface, scene.materials, settings.support, prefix,
@@ -559,19 +554,20 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         else:
             with TIMINGS.measure("mesh"):
                 plate = mesh_plate(scene.geometry, comm)
-        if isinstance(loading, WaterLoading):
-            actuation = SequentialActuation(
-                plate, {}, prefix=prefix, materials=scene.materials, support=settings.support,
-                wet_faces=loading.wet_faces, control=loading,
-                diffusion_steps=loading.diffusion_steps, options=settings.solver.petsc)
-            problem = actuation.problem
-            start, end, extra = 0.0, loading.times[-1], {
-                "mean_concentration_mol_per_L": actuation.water.mean_concentration}
-        else:
-            if kind == "solid":
+            if isinstance(loading, WaterLoading):
+                actuation = SequentialActuation(
+                    plate, {}, prefix=prefix, materials=scene.materials,
+                    support=settings.support, wet_faces=loading.wet_faces, control=loading,
+                    diffusion_steps=loading.diffusion_steps, options=settings.solver.petsc)
+                problem = actuation.problem
+            else:
                 problem = build_problem(plate, scene.materials, settings.support, prefix,
                                         options=settings.solver.petsc,
                                         quadrature_degree=settings.solver.quadrature_degree)
+        if actuation is not None:
+            start, end, extra = 0.0, loading.times[-1], {
+                "mean_concentration_mol_per_L": actuation.water.mean_concentration}
+        else:
             path_settings = loading.continuation()
             start, end, extra = path_settings.load_start, path_settings.load_end, {}
         solid, minimiser = problem.solid, problem.minimiser

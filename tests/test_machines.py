@@ -131,6 +131,16 @@ def test_asymmetric_corner_holes_fold_along_one_diagonal_whatever_the_imperfecti
     assert down.final_angle(diagonal) == pytest.approx(up.final_angle(diagonal), abs=1.0)
 
 
+def test_a_corner_hole_on_the_plate_model_folds_the_same_diagonal(machine):
+    """corner-holes-1-ci on the plate model (`--set model.kind=plate`): the antidiagonal
+    folds as a mountain, as on the solid (the solid's CI mesh gave −16.1° at −0.0109, the
+    plate −15.7°: benchmarks/RESULTS.md, "The plate model against the solid")."""
+    run = machine("corner-holes-1-ci", **{"model.kind": "plate"})
+    assert_complete_and_stable(run)
+    assert folded_diagonal(run) == "antidiagonal"
+    assert run.final_angle("antidiagonal") < -5.0
+
+
 # -- hole rows ------------------------------------------------------------------------------
 @pytest.mark.parametrize("name", ["hole-row-straight-ci", "hole-row-bent-ci"])
 def test_a_row_of_holes_sets_the_axis_the_square_folds_about(machine, name):

@@ -255,20 +255,3 @@ def test_narrow_free_strip_takes_its_laminates_natural_curvature():
     assert arc / (X[-1] - X[0]) == pytest.approx(stretch, rel=1e-4)
     problem.destroy()
 
-
-def test_a_machine_on_the_plate_folds_the_solids_diagonal(shared_tmp):
-    """corner-holes-1-ci on the plate model (`--set model.kind=plate`): the antidiagonal,
-    the diagonal without the hole, folds as a mountain, as on the solid
-    (tests/test_machines.py; the solid's CI mesh gave −16.1° at −0.0109, the plate −15.7°,
-    benchmarks/RESULTS.md)."""
-    from hydrofold.cli import main
-
-    out = shared_tmp("corner-holes-1-plate") / "out"
-    assert main(["run", "corner-holes-1-ci", "--set", "model.kind=plate", "--out", str(out),
-                 "--quiet"]) == 0
-    rows = np.genfromtxt(out / "folds.csv", delimiter=",", names=True, dtype=None,
-                         encoding="utf-8")
-    last = rows["step"] == rows["step"][-1]
-    angles = dict(zip(rows["fold"][last], rows["angle_deg"][last]))
-    assert angles["antidiagonal"] < -5.0
-    assert abs(angles["antidiagonal"]) > abs(angles["diagonal"])

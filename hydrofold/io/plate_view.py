@@ -19,7 +19,7 @@ from petsc4py import PETSc
 from scipy.spatial import cKDTree
 
 from hydrofold import compat
-from hydrofold.model import nearest_node
+from hydrofold.model import owned_node
 from hydrofold.plate import PlateSolid, unit_normal
 
 #: The four triangles of a P2 triangle by its nodes (basix: vertices 0-2, then the
@@ -77,14 +77,12 @@ class ThinSolid:
     def point_force(self, xy, value) -> PETSc.Vec:
         """A vector of the plate's unknowns: the force ``value`` (3, in the solver's scaled
         units) at the mid-surface node nearest ``xy``, nothing else (collective)."""
-        node = nearest_node(self.V2, (*xy, 0.0))
-        coords = self.V2.tabulate_dof_coordinates()[:self._owned]
-        hits = np.flatnonzero(np.linalg.norm(coords - node, axis=1) < 1e-10)
+        _, i = owned_node(self.V2, (*xy, 0.0))
         force = self.solid.u.x.petsc_vec.duplicate()
         with force.localForm() as local:
             local.set(0.0)
-            if len(hits):  # owned by this rank
-                local.array[self._dofs[3 * hits[0]: 3 * hits[0] + 3]] = value
+            if i is not None:  # owned by this rank
+                local.array[self._dofs[3 * i: 3 * i + 3]] = value
         return force
 
     def mode(self, vector) -> dolfinx.fem.Function:
