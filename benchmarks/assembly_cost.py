@@ -46,8 +46,8 @@ def main() -> None:
     print(f"compiler flags: {flags or 'hydrofold defaults'}")
     print(f"jit (s, 0 if cached): {time.perf_counter() - start:.2f}")
     solid.mu = -0.0102
-    residual = mean_seconds(lambda: dolfinx.fem.petsc.assemble_vector(minimiser.residual_form))
-    tangent = mean_seconds(lambda: dolfinx.fem.petsc.assemble_matrix(minimiser.tangent_form))
+    residual = mean_seconds(lambda: dolfinx.fem.petsc.assemble_vector(minimiser.parts[0][1]))
+    tangent = mean_seconds(lambda: dolfinx.fem.petsc.assemble_matrix(minimiser.parts[0][2]))
     print(f"residual assembly (s): {residual:.4f}")
     print(f"tangent assembly (s): {tangent:.4f}")
     seconds, factor = factorisation_seconds(minimiser, solid)

@@ -61,6 +61,7 @@ from hydrofold.energy import (
 from hydrofold.geometry import REGION_TAG, RIM_TAG, PlateGeometry, Section, points_inside
 from hydrofold.materials import ElasticParameters, GelParameters
 from hydrofold.solver.settings import PlateSettings
+from hydrofold.solver.snes import EnergyPart
 
 PlateMaterial = GelParameters | ElasticParameters
 
@@ -183,8 +184,6 @@ class PlateSolid(ChemicalPotential):
         self.u = dolfinx.fem.Function(self.W, name="plate_state")
         self.u.sub(1).interpolate(lambda x: np.ones((self.points, x.shape[1])))
         self.u.x.scatter_forward()
-        self.dx = ufl.Measure("dx", domain=mesh, subdomain_data=surface.cell_tags,
-                              metadata={"quadrature_degree": settings.quadrature_degree})
         self.dS = ufl.Measure("dS", domain=mesh,
                               metadata={"quadrature_degree": settings.quadrature_degree})
         gels = {n: m for n, m in materials.items() if n in used and isinstance(m, GelParameters)}
@@ -202,18 +201,16 @@ class PlateSolid(ChemicalPotential):
         A = a.T * a
         scale = dolfinx.fem.Constant(mesh, 1.0 / self.stress_scale)
 
-        # Cells: Σ over stacks of their energy per area; facets: the interior penalty. Stacks
-        # alike (the same layers, both band rims or neither) share one integral and one
-        # probe, so the forms and their compilation grow with the kinds of stack, not
-        # their number, and are the same on every rank.
+        # Cells: Σ over stacks of their energy per area W(A, B, λ); facets: the interior
+        # penalty. Stacks alike (the same layers, both band rims or neither) share one
+        # integral and one probe, so the forms and their compilation grow with the kinds of
+        # stack, not their number, and are the same on every rank.
         bands = {RIM_TAG + j for j in range(len(surface.geometry.rims))}
         kinds: dict[tuple, list[int]] = {}
         for tag, stack in surface.stacks.items():
             kinds.setdefault((tuple(stack), tag in bands), []).append(tag)
         #: Tuples of the tags of each kind of stack.
         self.groups = [tuple(sorted(group)) for group in kinds.values()]
-        densities = {group: self._area_energy(surface.stacks[group[0]], A, B, stretches)
-                     for group in self.groups}
         tags = surface.cell_tags
         #: The local cells (owned and ghost) of each stack that has any here.
         self._cells_of = {tag: tags.indices[tags.values == tag] for tag in surface.stacks
@@ -224,6 +221,26 @@ class PlateSolid(ChemicalPotential):
         for tag, cells in self._cells_of.items():
             self.bending_stiffness.x.array[cells] = _bending_stiffness(
                 surface.stacks[tag], materials, self.thickness)
+
+        # The band rims' torsion: the Kirchhoff–Love strip's b h³/3 lowered to the band's
+        # Saint-Venant constant (see _band_torsion); its moment enters the facets too.
+        self.rim_frame = dolfinx.fem.Function(
+            dolfinx.fem.functionspace(mesh, ("DG", 0, (3,))), name="rim_frame")
+        self._set_band_torsion(surface, materials)
+
+        def cell_density(group):
+            """W of the group's stack as a function of the cell's strain coordinates."""
+            stack = surface.stacks[group[0]]
+
+            def density(z):
+                A_, B_ = _strain_matrices(z)
+                W = self._area_energy(stack, A_, B_, [z[6 + i] for i in range(self.points)])
+                return W + self._torsion_energy(B_) if group[0] in bands else W
+            return density
+
+        densities = {group: cell_density(group) for group in self.groups}
+        cell_strains = ufl.as_vector([*_strain_coordinates(A, B),
+                                      *(stretches[i] for i in range(self.points))])
 
         # The facets' moment: each stack's laminate at its natural state (see StackProbe),
         # as per-cell coefficients, renewed whenever mu changes.
@@ -244,38 +261,55 @@ class PlateSolid(ChemicalPotential):
         h = ufl.avg(ufl.CellDiameter(mesh))
         beta = dolfinx.fem.Constant(mesh, settings.penalty)
 
-        def normal_moment(side: str, rate: bool = False):
-            M = (laminate_moment_rate(self.laminate(side), self.laminate_rate(side),
-                                      A(side), B(side)) if rate
-                 else laminate_moment(self.laminate(side), A(side), B(side)))
+        def normal_moment(side: str, A_, B_, rate: bool = False):
+            """ν·Mν on ``side`` at that side's (A, B): the laminate's moment (or its
+            mu-derivative) and the band torsion's."""
+            if rate:
+                return ufl.dot(nu(side), laminate_moment_rate(
+                    self.laminate(side), self.laminate_rate(side), A_, B_) * nu(side))
+            M = laminate_moment(self.laminate(side), A_, B_) + self._torsion_moment(B_, side)
             return ufl.dot(nu(side), M * nu(side))
 
-        # The band rims' torsion: the Kirchhoff–Love strip's b h³/3 lowered to the band's
-        # Saint-Venant constant (see _band_torsion); its moment enters the facets too.
-        self.rim_frame = dolfinx.fem.Function(
-            dolfinx.fem.functionspace(mesh, ("DG", 0, (3,))), name="rim_frame")
-        torsion_energy, torsion_moment = self._band_torsion(surface, materials, B)
-        for group in self.groups:
-            if group[0] in bands:
-                densities[group] = densities[group] + torsion_energy
+        def facet_density(z):
+            """The penalty's energy per facet length in the facet's coordinates z = (A⁺,
+            B⁺, A⁻, B⁻ as strain coordinates, θ)."""
+            (A_plus, B_plus), (A_minus, B_minus) = _strain_matrices(z), _strain_matrices(z, 6)
+            moment = 0.5 * (normal_moment("+", A_plus, B_plus)
+                            + normal_moment("-", A_minus, B_minus))  # {ν·Mν}
+            return -moment * z[12] + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * z[12]**2
 
-        def corrected_normal_moment(side: str):
-            return normal_moment(side) + ufl.dot(nu(side), torsion_moment(side) * nu(side))
+        facet_strains = ufl.as_vector([*_strain_coordinates(A("+"), B("+")),
+                                       *_strain_coordinates(A("-"), B("-")), theta])
 
-        moment = 0.5 * (corrected_normal_moment("+") + corrected_normal_moment("-"))  # {ν·Mν}
-        facet = -moment * theta + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * theta**2
-        #: Π / S, the scaled energy the solvers work with: the cells' and the facets' parts.
-        self.cell_energy = scale * sum(W * self.dx(group) for group, W in densities.items())
-        self.facet_energy = scale * facet * self.dS
+        # Π / S, the scaled energy the solvers work with, and its first and second
+        # variations by the chain rule through the strain coordinates (the same derivatives
+        # as UFL's of the energy, in a kernel a fraction of the size: see strain_energy).
+        cells = [strain_energy(W, cell_strains, self.u) for W in densities.values()]
+        facets = strain_energy(facet_density, facet_strains, self.u)
+        # Each kind of stack's cells as subdomain i + 1 of dx (i its index in groups).
+        self.dx = self._cells_measure(self.groups)
+        dx = [self.dx(i + 1) for i in range(len(self.groups))]
+        #: The cells' and the facets' part of Π / S.
+        self.cell_energy = scale * sum(c[0] * m for c, m in zip(cells, dx))
+        self.facet_energy = scale * facets[0] * self.dS
         self.energy = self.cell_energy + self.facet_energy
+        #: Π / S in parts with their variations, for the minimiser: each kind of stack and
+        #: the facets, compiled one by one, so that a new geometry compiles only its new
+        #: kinds of stack (the facets' part is the same for every plate). Each kind's cells
+        #: are subdomain 1 of a marker of its own: the subdomain ids are in a form's
+        #: signature, so the part is the same form, its kernel reusable, in every geometry.
+        own = [self._cells_measure([group])(1) for group in self.groups]
+        self.parts = [EnergyPart(*(scale * term * measure for term in terms))
+                      for terms, measure in [*zip(cells, own), (facets, self.dS)]]
         #: ∂(Π/S)/∂mu (None without a gel): the cells' through the gels' energies, the
         #: facets' through the laminates' dependence on mu.
         self._load_form = None
         if self._mu:
-            rate = 0.5 * (normal_moment("+", rate=True) + normal_moment("-", rate=True))
+            rate = 0.5 * (normal_moment("+", A("+"), B("+"), rate=True)
+                          + normal_moment("-", A("-"), B("-"), rate=True))
             self._load_form = scale * (
-                sum(sum(ufl.diff(W, mu) for mu in self._mu.values()) * self.dx(group)
-                    for group, W in densities.items())
+                sum(sum(ufl.diff(c[0], mu) for mu in self._mu.values()) * m
+                    for c, m in zip(cells, dx))
                 - rate * theta * self.dS)
         self._update_laminates()
 
@@ -315,18 +349,35 @@ class PlateSolid(ChemicalPotential):
                 rates[cells] = (above - below) / (2 * MU_STEP)
             values[cells] = here
 
+    def _cells_measure(self, groups: Sequence[tuple[int, ...]]) -> ufl.Measure:
+        """dx with the local cells of the stacks of ``groups[i]`` as subdomain i + 1."""
+        tdim = self.mesh.topology.dim
+        cells, values = [np.zeros(0, np.int32)], [np.zeros(0, np.int32)]
+        for i, group in enumerate(groups):
+            for tag in group:
+                here = self._cells_of.get(tag, np.zeros(0, np.int32))
+                cells.append(here)
+                values.append(np.full(len(here), i + 1, dtype=np.int32))
+        cells, values = np.concatenate(cells), np.concatenate(values)
+        order = np.argsort(cells)
+        marker = dolfinx.mesh.meshtags(self.mesh, tdim, cells[order].astype(np.int32),
+                                       values[order])
+        return ufl.Measure("dx", domain=self.mesh, subdomain_data=marker,
+                           metadata={"quadrature_degree": self.settings.quadrature_degree})
+
     def probe(self, tag: int) -> StackProbe:
         """The :class:`StackProbe` of the stack of cell tag ``tag`` (shared by stacks alike)."""
         return next(p for group, p in self._probes.items() if tag in group)
 
-    def _band_torsion(self, surface: MidSurface, materials: Mapping[str, PlateMaterial], B):
+    def _set_band_torsion(self, surface: MidSurface,
+                          materials: Mapping[str, PlateMaterial]) -> None:
         """The band rims' torsion correction: a band of width b through the stack of height
         h is, as a Kirchhoff–Love strip, ½ G (b h³/3) τ² stiff in twist (τ = t·B·m, t and m
         the rim's unit tangent and normal); as the solid rectangle it is, ½ G J τ² with
         Saint-Venant's J (:attr:`~hydrofold.geometry.Section.torsion_constant`, 0.75 of
-        b h³/3 at b/h = 2.5). Returns the energy per area −½ G (b h³/3 − J)/b τ² of the
-        band cells and its moment ∂/∂B as a function of the facet side. The rim's frame
-        (t_x, t_y, G (b h³/3 − J)/b per cell, zero outside the bands) is ``rim_frame``."""
+        b h³/3 at b/h = 2.5). Sets the rim's frame ``rim_frame`` (t_x, t_y,
+        G (b h³/3 − J)/b per cell, zero outside the bands) of :meth:`_torsion_energy` and
+        :meth:`_torsion_moment`."""
         geometry = surface.geometry
         h = self.thickness
         frame = self.rim_frame.x.array.reshape(-1, 3)
@@ -339,19 +390,22 @@ class PlateSolid(ChemicalPotential):
             J = Section(kind="rectangle", width=width, height=h).torsion_constant
             frame[cells, :2] = _rim_tangents(rim, geometry, self.mesh, cells)
             frame[cells, 2] = shear * (width * h**3 / 3 - J) / width
-        t = ufl.as_vector([self.rim_frame[0], self.rim_frame[1]])
-        m = ufl.as_vector([-self.rim_frame[1], self.rim_frame[0]])
-        stiffness = self.rim_frame[2]
 
-        twist = ufl.dot(t, B * m)
-        energy = -0.5 * stiffness * twist**2
+    def _rim_axes(self, side: str | None = None):
+        """The rim frame's tangent t, normal m and torsion stiffness (on a facet ``side``)."""
+        frame = self.rim_frame if side is None else self.rim_frame(side)
+        return (ufl.as_vector([frame[0], frame[1]]), ufl.as_vector([-frame[1], frame[0]]),
+                frame[2])
 
-        def moment(side: str):
-            t_, m_ = t(side), m(side)
-            return -stiffness(side) * ufl.dot(t_, B(side) * m_) * 0.5 * (
-                ufl.outer(t_, m_) + ufl.outer(m_, t_))
+    def _torsion_energy(self, B) -> ufl.core.expr.Expr:
+        """The band cells' torsion correction per area, −½ G (b h³/3 − J)/b (t·B·m)²."""
+        t, m, stiffness = self._rim_axes()
+        return -0.5 * stiffness * ufl.dot(t, B * m) ** 2
 
-        return energy, moment
+    def _torsion_moment(self, B, side: str) -> ufl.core.expr.Expr:
+        """∂/∂B of :meth:`_torsion_energy` on a facet ``side`` at that side's B."""
+        t, m, stiffness = self._rim_axes(side)
+        return -stiffness * ufl.dot(t, B * m) * 0.5 * (ufl.outer(t, m) + ufl.outer(m, t))
 
     def displacement(self) -> dolfinx.fem.Function:
         """The mid-surface displacement (mm) as a Function of its own ([P2]³)."""
@@ -413,6 +467,37 @@ MU_STEP = 1e-6
 def _strain_coordinates(A, B):
     """(A11, A22, A12, B11, B22, B12): the coordinates of the probe and the laminates."""
     return ufl.as_vector([A[0, 0], A[1, 1], A[0, 1], B[0, 0], B[1, 1], B[0, 1]])
+
+
+def _strain_matrices(z, offset: int = 0):
+    """(A, B) as symmetric 2 × 2 matrices from strain coordinates z[offset:offset + 6]."""
+    A = ufl.as_matrix([[z[offset], z[offset + 2]], [z[offset + 2], z[offset + 1]]])
+    B = ufl.as_matrix([[z[offset + 3], z[offset + 5]], [z[offset + 5], z[offset + 4]]])
+    return A, B
+
+
+def strain_energy(density, strains, u: dolfinx.fem.Function):
+    """An energy density W(e(u)) of strain coordinates e (a vector expression of ``u``) and
+    its first and second variations by the chain rule:
+
+        δW = W_e · δe,   δ²W = δe · W_ee · Δe + W_e · δΔe,
+
+    with W_e, W_ee the derivatives in e (``ufl.diff`` of ``density`` at the variable e)
+    and δe, δΔe the variations of the kinematics alone. These are UFL's derivatives of W,
+    term by term (tests/test_plate.py compares the assembled tangents); arranged so, the
+    small derivatives of W are computed once per quadrature point instead of being
+    expanded through every through-thickness point: the plate's tangent kernel is 4 times
+    faster to compile and 1.7 times faster to run (benchmarks/RESULTS.md). Returns the
+    integrands (W, δW, δ²W) with test and trial functions of ``u``'s space."""
+    e = ufl.variable(strains)
+    W = density(e)
+    gradient = ufl.diff(W, e)
+    V = u.function_space
+    test, trial = ufl.TestFunction(V), ufl.TrialFunction(V)
+    variation = ufl.derivative(strains, u, test)
+    return (W, ufl.dot(gradient, variation),
+            ufl.dot(variation, ufl.diff(gradient, e) * ufl.derivative(strains, u, trial))
+            + ufl.dot(gradient, ufl.derivative(variation, u, trial)))
 
 
 def laminate_moment(coefficients, A, B):

@@ -87,7 +87,8 @@ def build_plate_problem(surface: MidSurface, materials: Mapping[str, Material],
     bcs = rigid_support(solid.V, (cx, cy, 0.0), support.arm)
     for x, y in support.held:
         bcs += point_constraints(solid.V, (x, y, 0.0), (2,))
-    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options)
+    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options,
+                                parts=solid.parts)
     return Problem(surface, solid, bcs, minimiser)
 
 

@@ -1,8 +1,8 @@
 """The plate model's pieces: its settings, the stacks of a geometry's cells, the triangle
 mesh of the mid-surface (with the plate's symmetry), and the stacks' laminates (their
 natural states and moments), the band rims (their edges as mesh lines, their torsion),
-and the rimmed square's first buckling against the 3D solid's. No scene uses the model
-yet; benchmarks/plate_square.py and plate_vs_solid.py run it (benchmarks/RESULTS.md)."""
+the chain rule's variations against UFL's derivatives, the rimmed square's first buckling
+against the 3D solid's and a free strip against its laminate."""
 
 import dataclasses
 import json
@@ -189,6 +189,49 @@ def test_band_rims_twist_with_their_section_torsion(plate_square):
     strip = 0.5 * 0.2**3 / 3
     np.testing.assert_allclose(frame[cells, 2], G * (strip - J) / 0.5, rtol=1e-12)
     assert 0.2 < 1 - J / strip < 0.3
+
+
+def test_chain_rule_variations_are_the_energys_derivatives(plate_square):
+    """The residual and tangent the plate hands the minimiser (strain_energy's chain rule
+    through the strain coordinates) are UFL's derivatives of its energy, cells and facets,
+    band torsion included, at a curved, stretched state past mu0."""
+    import dolfinx
+    import ufl
+    from dolfinx.fem.petsc import assemble_matrix, assemble_vector
+
+    solid = plate_square
+    saved = solid.u.x.array.copy()
+    solid.mu = -0.011
+    solid.u.sub(0).interpolate(lambda x: np.stack([
+        0.01 * x[1], -0.002 * x[0] * x[1], 0.05 * x[0] * x[1] - 0.02 * x[0] ** 2]))
+    solid.u.sub(1).interpolate(lambda x: 1.0 + 0.01 * np.arange(solid.points)[:, None]
+                               * np.ones((1, x.shape[1])))
+    solid.u.x.scatter_forward()
+    fast = {"cffi_extra_compile_args": ["-O0"]}  # only compiled here: no need to optimise
+
+    def assembled(form):
+        compiled = dolfinx.fem.form(form, jit_options=fast)
+        if len(form.arguments()) == 1:
+            return assemble_vector(compiled)
+        matrix = assemble_matrix(compiled)
+        matrix.assemble()
+        return matrix
+
+    try:
+        for part in solid.parts:  # each kind of stack's cells, then the facets
+            residual = ufl.derivative(part.energy, solid.u)
+            for chain, auto in ((part.residual, residual),
+                                (part.tangent, ufl.derivative(residual, solid.u))):
+                x, y = assembled(chain), assembled(auto)
+                norm = y.norm()
+                y.axpy(-1.0, x)
+                assert norm > 1e-3 and y.norm() < 1e-11 * norm
+        parts = sum(dolfinx.fem.assemble_scalar(dolfinx.fem.form(part.energy, jit_options=fast))
+                    for part in solid.parts)
+        total = dolfinx.fem.assemble_scalar(dolfinx.fem.form(solid.energy, jit_options=fast))
+        assert parts == pytest.approx(total, rel=1e-13)
+    finally:
+        solid.u.x.array[:] = saved
 
 
 @pytest.mark.mpi

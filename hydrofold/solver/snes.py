@@ -73,6 +73,16 @@ class SolveResult:
     chord_iterations: int = 0
 
 
+@dataclass(frozen=True)
+class EnergyPart:
+    """A part of Π with its first and second variations (UFL forms: a scalar, a linear form
+    in ``u``'s test function, a bilinear form in its test and trial functions)."""
+
+    energy: ufl.Form
+    residual: ufl.Form
+    tangent: ufl.Form
+
+
 class EnergyMinimiser:
     """Find stationary points of Π(u) with SNES, starting from the current value of ``u``.
 
@@ -100,6 +110,12 @@ class EnergyMinimiser:
         kernels (the beams of :class:`hydrofold.model.BeamRim`, whose tangent takes 2.5
         minutes to compile at -O2 and 45 s at -O1; at -O0, 5 s, but a Newton iteration of
         tests/test_beams.py then took 4 times longer).
+    parts
+        Optional: Π in parts with their variations as the caller arranged them (the plate's
+        chain rule, :func:`hydrofold.plate.strain_energy`; test and trial functions of
+        ``u``'s space), each compiled on its own, so the JIT cache keeps each part and a
+        new geometry compiles only the parts it has new. They replace UFL's derivatives of
+        ``energy``, which must be their sum.
     """
 
     def __init__(
@@ -112,6 +128,7 @@ class EnergyMinimiser:
         jit_options: Mapping[str, object] | None = None,
         external_force: PETSc.Vec | None = None,
         extra_energy: ufl.Form | None = None,
+        parts: Sequence[EnergyPart] | None = None,
     ) -> None:
         self.external_force = external_force
         #: Whether a solve that PETSc calls converged must also meet the residual tolerance
@@ -129,26 +146,25 @@ class EnergyMinimiser:
         self.u = u
         self.bcs = list(bcs)
         jit_options = OPTIMISED_JIT if jit_options is None else jit_options
-        residual = ufl.derivative(energy, u, ufl.TestFunction(V))
-        tangent = ufl.derivative(residual, u, ufl.TrialFunction(V))
+        if parts is None:
+            residual = ufl.derivative(energy, u, ufl.TestFunction(V))
+            parts = [EnergyPart(energy, residual,
+                                ufl.derivative(residual, u, ufl.TrialFunction(V)))]
+        parts = [(part, jit_options) for part in parts]
+        if extra_energy is not None:
+            extra_residual = ufl.derivative(extra_energy, u, ufl.TestFunction(V))
+            parts.append((EnergyPart(extra_energy, extra_residual, ufl.derivative(
+                extra_residual, u, ufl.TrialFunction(V))), {**(jit_options or {}),
+                                                            **UNOPTIMISED_JIT}))
         with TIMINGS.measure("jit"):
-            self.energy_form = dolfinx.fem.form(energy, jit_options=jit_options)
-            self.residual_form = dolfinx.fem.form(residual, jit_options=jit_options)
-            self.tangent_form = dolfinx.fem.form(tangent, jit_options=jit_options)
-            #: (energy, residual, tangent) forms of ``extra_energy``, if any.
-            self.extra_forms = None
-            if extra_energy is not None:
-                extra_residual = ufl.derivative(extra_energy, u, ufl.TestFunction(V))
-                extra_tangent = ufl.derivative(extra_residual, u, ufl.TrialFunction(V))
-                unoptimised = {**(jit_options or {}), **UNOPTIMISED_JIT}
-                self.extra_forms = tuple(dolfinx.fem.form(f, jit_options=unoptimised)
-                                         for f in (extra_energy, extra_residual,
-                                                   extra_tangent))
-
-        self.b = compat.create_vector(self.residual_form)
+            #: The compiled (energy, residual, tangent) of each part of Π.
+            self.parts = [tuple(dolfinx.fem.form(f, jit_options=options)
+                                for f in (part.energy, part.residual, part.tangent))
+                          for part, options in parts]
+        self.b = compat.create_vector(self.parts[0][1])
         self.A = dolfinx.fem.petsc.create_matrix(
-            self.tangent_form if extra_energy is None
-            else _pattern_form(u, extra_energy, jit_options))
+            self.parts[0][2] if len(parts) == 1
+            else _pattern_form(u, [part.tangent for part, _ in parts], jit_options))
         self.A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         self.x = u.x.petsc_vec.copy()
 
@@ -238,10 +254,7 @@ class EnergyMinimiser:
                    structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
 
     def _residual_tangent_pairs(self) -> list[tuple[dolfinx.fem.Form, dolfinx.fem.Form]]:
-        pairs = [(self.residual_form, self.tangent_form)]
-        if self.extra_forms is not None:
-            pairs.append(self.extra_forms[1:])
-        return pairs
+        return [(residual, tangent) for _, residual, tangent in self.parts]
 
     # -- public ----------------------------------------------------------------------------
     def solve(self, max_iterations: int | None = None, rtol: float | None = None) -> SolveResult:
@@ -341,9 +354,7 @@ class EnergyMinimiser:
 
     def assemble_energy(self) -> float:
         """Π (− f·u with an external force) at the current ``u``, summed over ranks."""
-        local = dolfinx.fem.assemble_scalar(self.energy_form)
-        if self.extra_forms is not None:
-            local += dolfinx.fem.assemble_scalar(self.extra_forms[0])
+        local = sum(dolfinx.fem.assemble_scalar(energy) for energy, _, _ in self.parts)
         energy = self.u.function_space.mesh.comm.allreduce(local)
         if self.external_force is not None:
             energy -= self.external_force.dot(self.u.x.petsc_vec)
@@ -356,14 +367,14 @@ class EnergyMinimiser:
         self.x.destroy()
 
 
-def _pattern_form(u: dolfinx.fem.Function, extra_energy: ufl.Form,
+def _pattern_form(u: dolfinx.fem.Function, tangents: Sequence[ufl.Form],
                   jit_options: Mapping[str, object] | None) -> dolfinx.fem.Form:
-    """A cheap bilinear form whose sparsity holds the solid's tangent (every cell) and that of
-    ``extra_energy`` (its interior-facet integrals couple the two cells of a facet)."""
+    """A cheap bilinear form whose sparsity holds that of all ``tangents``: every cell, and
+    the two cells of each facet of their interior-facet integrals."""
     V = u.function_space
     trial, test = ufl.TrialFunction(V), ufl.TestFunction(V)
     form = ufl.inner(trial, test) * ufl.dx(domain=V.mesh)
-    for integral in extra_energy.integrals():
+    for integral in (i for tangent in tangents for i in tangent.integrals()):
         if integral.integral_type() == "interior_facet":
             dS = ufl.Measure("dS", domain=V.mesh, subdomain_data=integral.subdomain_data(),
                              subdomain_id=integral.subdomain_id())
