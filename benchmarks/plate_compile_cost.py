@@ -1,53 +1,69 @@
-"""Code-generation cost of the plate model's forms (hydrofold.plate), per form and number of
-through-thickness points: how long FFCx takes to turn each residual and tangent into C.
+"""Compile and assembly cost of the plate model's tangent (hydrofold.plate): each part (a
+kind of stack's cells, the facets) as the model hands it to the minimiser (the chain rule
+through the strain coordinates, hydrofold.plate.strain_energy) against UFL's second
+derivative of the same part's energy (how the model built it before).
 
-    env/run python3 benchmarks/plate_compile_cost.py [Z_POINTS ...]   (default: 1 2)
+    env/run python3 benchmarks/plate_compile_cost.py [SCENE]   (default: square-plate)
 
-The rimmed square of geometries/square.toml on a coarse unstructured triangle mesh (the
-mesh does not change the generated code). Prints, per number of Gauss points per layer,
-the FFCx seconds and the size of the generated C (MB) of the cells' and the facets'
-residual and tangent; no C compiler runs (that comes on top: see benchmarks/RESULTS.md).
+Each form is compiled into a fresh JIT cache (a temporary folder) with hydrofold's
+optimisation flags, so the times are those of a first build: FFCx and the C compiler.
+Assembly: the mean of 5 assemblies of the tangent at a curved, stretched state. Prints one
+row per part and kind of tangent.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import sys
+import tempfile
 import time
 
-import ffcx.compiler
-import ffcx.options
+import dolfinx
+import numpy as np
 import ufl
+from dolfinx.fem.petsc import assemble_matrix
 
-from hydrofold.geometry import load_geometry
-from hydrofold.materials import DEFAULT_MATERIALS
-from hydrofold.plate import PlateSettings, PlateSolid, mesh_midsurface
+from hydrofold.plate import PlateSolid, mesh_midsurface
+from hydrofold.scene import load_scene
+from hydrofold.solver.snes import OPTIMISED_JIT
 
 
-def generated(form: ufl.Form) -> tuple[float, float]:
-    """FFCx seconds and MB of C for ``form``."""
+def compiled(form: ufl.Form, cache: str) -> tuple[dolfinx.fem.Form, float]:
+    """``form`` compiled into the JIT cache ``cache``, and the seconds it took."""
     start = time.perf_counter()
-    code = ffcx.compiler.compile_ufl_objects([form], options=ffcx.options.get_options())
-    seconds = time.perf_counter() - start
-    return seconds, sum(len(part) for part in code) / 1e6
+    result = dolfinx.fem.form(form, jit_options={**OPTIMISED_JIT, "cache_dir": cache})
+    return result, time.perf_counter() - start
 
 
-def main(z_points: list[int]) -> None:
-    geometry = load_geometry("square")
-    geometry = dataclasses.replace(geometry, mesh=dataclasses.replace(
-        geometry.mesh, structured=False, size=2.0, rim_size=1.0))
-    surface = mesh_midsurface(geometry)
-    print("points/layer  form              FFCx s   C MB")
-    for points in z_points:
-        solid = PlateSolid(surface, DEFAULT_MATERIALS, PlateSettings(z_points=points))
-        for name, energy in (("cells", solid.cell_energy), ("facets", solid.facet_energy)):
-            residual = ufl.derivative(energy, solid.u)
-            for kind, form in (("residual", residual),
-                               ("tangent", ufl.derivative(residual, solid.u))):
-                seconds, size = generated(form)
-                print(f"{points:12d}  {name:6s} {kind:9s} {seconds:8.1f} {size:6.2f}",
+def assembly_seconds(form: dolfinx.fem.Form, repeat: int = 5) -> float:
+    start = time.perf_counter()
+    for _ in range(repeat):
+        matrix = assemble_matrix(form)
+        matrix.assemble()
+        matrix.destroy()
+    return (time.perf_counter() - start) / repeat
+
+
+def main(name: str) -> None:
+    scene = load_scene(name)
+    solid = PlateSolid(mesh_midsurface(scene.geometry), scene.materials,
+                       scene.settings.model.plate)
+    solid.mu = -0.011
+    solid.u.sub(0).interpolate(lambda x: np.stack([
+        0.01 * x[1], -0.002 * x[0] * x[1], 0.05 * x[0] * x[1] - 0.02 * x[0] ** 2]))
+    solid.u.x.scatter_forward()
+    names = [f"cells {group}" for group in solid.groups] + ["facets"]
+    print(f"{name}: {solid.W.dofmap.index_map.size_global * solid.W.dofmap.index_map_bs} "
+          "dofs")
+    print("part            tangent      compile (s)  assembly (s)")
+    for label, part in zip(names, solid.parts):
+        residual = ufl.derivative(part.energy, solid.u)
+        for kind, form in (("chain rule", part.tangent),
+                           ("UFL", ufl.derivative(residual, solid.u))):
+            with tempfile.TemporaryDirectory() as cache:
+                tangent, seconds = compiled(form, cache)
+                print(f"{label:15s} {kind:12s} {seconds:11.1f} {assembly_seconds(tangent):13.4f}",
                       flush=True)
 
 
 if __name__ == "__main__":
-    main([int(a) for a in sys.argv[1:]] or [1, 2])
+    main(sys.argv[1] if len(sys.argv) > 1 else "square-plate")

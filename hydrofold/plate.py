@@ -486,9 +486,9 @@ def strain_energy(density, strains, u: dolfinx.fem.Function):
     and δe, δΔe the variations of the kinematics alone. These are UFL's derivatives of W,
     term by term (tests/test_plate.py compares the assembled tangents); arranged so, the
     small derivatives of W are computed once per quadrature point instead of being
-    expanded through every through-thickness point: the plate's tangent kernel is 4 times
-    faster to compile and 1.7 times faster to run (benchmarks/RESULTS.md). Returns the
-    integrands (W, δW, δ²W) with test and trial functions of ``u``'s space."""
+    expanded through every through-thickness point: the cells' tangent kernels compile
+    about twice as fast and run faster (benchmarks/RESULTS.md). Returns the integrands
+    (W, δW, δ²W) with test and trial functions of ``u``'s space."""
     e = ufl.variable(strains)
     W = density(e)
     gradient = ufl.diff(W, e)

@@ -627,7 +627,8 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             if actuation is not None:
                 failure, iterations = _follow_water(actuation, loading, on_state)
             else:
-                failure, iterations = _follow_path(scene, problem, path_settings, on_state,
+                failure, iterations = _follow_path(scene, problem, view or solid,
+                                                   path_settings, on_state,
                                                    outputs.on_critical, saved,
                                                    replay if resume else None)
             if failure is None:
@@ -672,21 +673,31 @@ def _interrupted(status: dict, text: str, outputs: _Outputs | None, load_name: s
         status[f"last_converged_{load_name}"] = outputs.records[-1].load
 
 
-def _follow_path(scene: Scene, problem: Problem, settings: ContinuationSettings, on_state,
-                 on_critical, saved: checkpoint.Checkpoint,
-                 replay: Callable[[], Resume] | None) -> tuple[PathFailure | None,
-                                                              dict[str, int]]:
-    """A ``mu`` or ``eigenstretch`` path by :class:`Continuation`, its cursor saved before
-    every step, resumed from ``replay()`` if given; the failure (None when it reached its
-    end) and the iterations: all (Newton, chord and descent), full Newton (an assembly and
-    a factorisation each) and chord (a residual and two solves each)."""
+def _branch_dof(scene: Scene, body: SwellingSolid | ThinSolid) -> int | None:
+    """The local index, among the unknowns, of u_z at the scene's branch point (the solid's
+    node at the film's underside, the plate's on its mid-surface); None on other ranks."""
+    point = scene.geometry.points[branch_point(scene.settings)]
+    if isinstance(body, ThinSolid):
+        dofs = body.dofs(point)
+        return None if dofs is None else int(dofs[2])
+    tracker = PointTracker(body, (*point, scene.geometry.interfaces()[1]))
+    return None if tracker.local is None else 3 * tracker.local + 2
+
+
+def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid,
+                 settings: ContinuationSettings, on_state, on_critical,
+                 saved: checkpoint.Checkpoint, replay: Callable[[], Resume] | None
+                 ) -> tuple[PathFailure | None, dict[str, int]]:
+    """A ``mu`` or ``eigenstretch`` path by :class:`Continuation` of ``problem`` (seen as
+    ``body``: the solid, or the plate's thin-solid view), its cursor saved before every
+    step, resumed from ``replay()`` if given; the failure (None when it reached its end) and
+    the iterations: all (Newton, chord and descent), full Newton (an assembly and a
+    factorisation each) and chord (a residual and two solves each)."""
     loading = scene.settings.loading
     solid = problem.solid
     pushes = None
     if isinstance(loading, GelLoading) and loading.branch != "either":
-        tracker = PointTracker(solid, (*scene.geometry.points[branch_point(scene.settings)],
-                                       scene.geometry.interfaces()[1]))
-        dof = None if tracker.local is None else 3 * tracker.local + 2
+        dof = _branch_dof(scene, body)
         sign = 1.0 if loading.branch == "+" else -1.0
         pushes = lambda modes: mode_sum_signed(modes, dof, sign, solid.V.mesh.comm)  # noqa: E731
     elif isinstance(loading, EigenstretchLoading) and loading.pushes == "cylinders":

@@ -1,7 +1,7 @@
 """The first paper's machines fold as designed: their CI scenes (scenes/*-ci.toml, the full
-scenes' meshes and paths stopped early), serially. What each checks is what the paper says
-the design does; where the model makes a choice the paper leaves open (which diagonal), the
-test holds the result benchmarks/RESULTS.md reports."""
+scenes' mesh sizes and paths stopped early, most on the plate model), serially. What each
+checks is what the paper says the design does; where the model makes a choice the paper
+leaves open (which diagonal), the test holds the result benchmarks/RESULTS.md reports."""
 
 from __future__ import annotations
 
@@ -75,16 +75,23 @@ def folded_diagonal(run: Finished) -> str:
 @pytest.mark.parametrize("name", ["corner-holes-4-ci"])
 def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy(machine,
                                                                                   name):
-    """Two diagonals "with equal probability": on a mesh with the pattern's mirror, the first
-    critical point is a simple pitchfork; its two sides (--branch + and -) fold along mirror
-    images of each other, with equal energies."""
+    """Two diagonals "with equal probability", on a mesh with the pattern's mirrors. The
+    first critical point is a simple pitchfork into a roll parallel to a side, which folds
+    both diagonals alike (on the plate, and on the solid's finer meshes, the roll's
+    threshold lies 3e-5 before the diagonal mode's: benchmarks/RESULTS.md); from the roll a
+    second pitchfork folds one diagonal. Its two sides (--branch + and -) fold the two
+    diagonals, mirror images of each other with equal energies."""
     plus, minus = machine(name, **{"loading.branch": "+"}), machine(
         name, **{"loading.branch": "-"})
     for run in (plus, minus):
         assert_complete_and_stable(run)
-        first = run.critical[0]
+        first, *later = run.critical
         assert first["kind"] == "bifurcation" and first["multiplicity"] == 1
-        assert first["switched"]
+        assert first["switched"] and later
+        roll = next(i for i, r in enumerate(run.rows) if r["kind"] == "switch")
+        assert run.folds["diagonal"][roll] == pytest.approx(run.folds["antidiagonal"][roll],
+                                                            abs=0.01)
+        assert run.folds["diagonal"][roll] < -1.0
     assert plus.critical[0]["mu_c"] == pytest.approx(minus.critical[0]["mu_c"], abs=1e-9)
     assert plus.column("energy_mJ")[-1] == pytest.approx(minus.column("energy_mJ")[-1],
                                                          rel=1e-8)
@@ -92,15 +99,16 @@ def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy
     assert plus.column("corner_pp_uz_mm")[-1] > 0 > minus.column("corner_pp_uz_mm")[-1]
     assert folded_diagonal(plus) != folded_diagonal(minus)
     big = abs(plus.final_angle(folded_diagonal(plus)))
-    assert big > 10.0
+    assert big > 20.0
     assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=0.05)
 
 
 def test_two_adjacent_corner_holes_keep_their_mirror_to_the_ci_end(machine):
-    """Holes at the two corners of one side: no critical point before mu = -0.0112 (the
-    pitchfork that breaks the mirror x = 0 comes at mu = -0.01925, benchmarks/RESULTS.md,
-    beyond a CI-size run); until then the state is exactly mirror-symmetric, corner for
-    corner, and both diagonals fold alike."""
+    """Holes at the two corners of one side, on the scene's 1 mm solid mesh: no critical
+    point before mu = -0.0112 (on this mesh the pitchfork that breaks the mirror x = 0 comes
+    at mu = -0.01925); until then the state is exactly mirror-symmetric, corner for corner,
+    and both diagonals fold alike. Not the converged answer: finer meshes and the plate find
+    the pitchfork near -0.0104 (benchmarks/RESULTS.md, "The plate's forms in parts")."""
     run = machine("corner-holes-2-adjacent-ci")
     assert_complete_and_stable(run)
     assert run.critical == []
@@ -131,11 +139,12 @@ def test_asymmetric_corner_holes_fold_along_one_diagonal_whatever_the_imperfecti
     assert down.final_angle(diagonal) == pytest.approx(up.final_angle(diagonal), abs=1.0)
 
 
-def test_a_corner_hole_on_the_plate_model_folds_the_same_diagonal(machine):
-    """corner-holes-1-ci on the plate model (`--set model.kind=plate`): the antidiagonal
-    folds as a mountain, as on the solid (the solid's CI mesh gave −16.1° at −0.0109, the
-    plate −15.7°: benchmarks/RESULTS.md, "The plate model against the solid")."""
-    run = machine("corner-holes-1-ci", **{"model.kind": "plate"})
+def test_a_corner_hole_on_the_solid_folds_the_same_diagonal(machine):
+    """corner-holes-1-ci on the 3D solid (`--set model.kind=solid`; the CI scene runs on the
+    plate): the antidiagonal folds as a mountain, as on the plate (the solid's CI mesh gave
+    −16.1° at −0.0109, the plate −15.7°: benchmarks/RESULTS.md, "The plate model against
+    the solid")."""
+    run = machine("corner-holes-1-ci", **{"model.kind": "solid"})
     assert_complete_and_stable(run)
     assert folded_diagonal(run) == "antidiagonal"
     assert run.final_angle("antidiagonal") < -5.0

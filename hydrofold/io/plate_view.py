@@ -41,6 +41,11 @@ class ThinSolid:
                                               compat.interpolation_points(self.V2))
         index_map = self.V2.dofmap.index_map
         self._owned = index_map.size_local
+        #: The owned cells' P2 nodes (local), and how many owned cells of any rank hold
+        #: each node (the mean normal's divisor).
+        self._cells = np.arange(solid.mesh.topology.index_map(2).size_local, dtype=np.int32)
+        self._cell_nodes = self.V2.dofmap.list[self._cells]
+        self._sharing = self._summed_over_cells(np.ones((*self._cell_nodes.shape, 3)))
         levels = np.asarray(levels, dtype=float)
         n_levels = len(levels)
         # Nodes: P2 node g at level k is g * n_levels + k, so each rank gives the
@@ -66,7 +71,7 @@ class ThinSolid:
     def update(self) -> None:
         """The view's displacement from the plate's current state (collective)."""
         self.u2.x.array[:] = self.solid.u.x.array[self._dofs]
-        self.normal.interpolate(self._normal)
+        self.normal.x.array[:] = self._mean_normal()
         comm = self.mesh.comm
         owned = slice(0, 3 * self._owned)
         u = np.concatenate(comm.allgather(self.u2.x.array[owned])).reshape(-1, 3)
@@ -74,15 +79,39 @@ class ThinSolid:
         tilt = n[self._node] - np.array([0.0, 0.0, 1.0])
         self.u.x.array[:] = (u[self._node] + self._zeta[:, None] * tilt).ravel()
 
+    def _summed_over_cells(self, values: np.ndarray) -> np.ndarray:
+        """Per P2 node (local, ghosts included), the sum over the owned cells of every rank
+        of the cells' ``values`` (cells × their nodes × 3) at it (collective)."""
+        total = dolfinx.fem.Function(self.V2)
+        array = total.x.array.reshape(-1, 3)
+        np.add.at(array, self._cell_nodes.ravel(), values.reshape(-1, 3))
+        total.x.scatter_reverse(dolfinx.la.InsertMode.add)
+        total.x.scatter_forward()
+        return total.x.array.reshape(-1, 3).copy()
+
+    def _mean_normal(self) -> np.ndarray:
+        """The unit normal at each P2 node: the mean of its cells' normals there, renormed
+        (n from the P2 field's gradient jumps between cells; a mean is the same choice for
+        mirror-image nodes, where interpolation takes any one cell's)."""
+        values = self._normal.eval(self.solid.mesh, self._cells)
+        mean = self._summed_over_cells(values) / self._sharing
+        return (mean / np.linalg.norm(mean, axis=1, keepdims=True)).ravel()
+
+    def dofs(self, xy) -> np.ndarray | None:
+        """The local indices, among the plate's unknowns, of the displacement (x, y, z) of
+        the mid-surface node nearest ``xy``; None where another rank owns it (collective)."""
+        _, i = owned_node(self.V2, (*xy, 0.0))
+        return None if i is None else self._dofs[3 * i: 3 * i + 3]
+
     def point_force(self, xy, value) -> PETSc.Vec:
         """A vector of the plate's unknowns: the force ``value`` (3, in the solver's scaled
         units) at the mid-surface node nearest ``xy``, nothing else (collective)."""
-        _, i = owned_node(self.V2, (*xy, 0.0))
+        dofs = self.dofs(xy)
         force = self.solid.u.x.petsc_vec.duplicate()
         with force.localForm() as local:
             local.set(0.0)
-            if i is not None:  # owned by this rank
-                local.array[self._dofs[3 * i: 3 * i + 3]] = value
+            if dofs is not None:  # owned by this rank
+                local.array[dofs] = value
         return force
 
     def mode(self, vector) -> dolfinx.fem.Function:
