@@ -283,16 +283,14 @@ class PlateSolid(ChemicalPotential):
 
         # Π / S, the scaled energy the solvers work with, and its first and second
         # variations by the chain rule through the strain coordinates (the same derivatives
-        # as UFL's of the energy, in a kernel a fraction of the size: see strain_energy).
+        # as UFL's of the energy, in smaller kernels: see strain_energy).
         cells = [strain_energy(W, cell_strains, self.u) for W in densities.values()]
         facets = strain_energy(facet_density, facet_strains, self.u)
         # Each kind of stack's cells as subdomain i + 1 of dx (i its index in groups).
         self.dx = self._cells_measure(self.groups)
         dx = [self.dx(i + 1) for i in range(len(self.groups))]
-        #: The cells' and the facets' part of Π / S.
-        self.cell_energy = scale * sum(c[0] * m for c, m in zip(cells, dx))
-        self.facet_energy = scale * facets[0] * self.dS
-        self.energy = self.cell_energy + self.facet_energy
+        #: Π / S as one form (the sum of ``parts``).
+        self.energy = scale * (sum(c[0] * m for c, m in zip(cells, dx)) + facets[0] * self.dS)
         #: Π / S in parts with their variations, for the minimiser: each kind of stack and
         #: the facets, compiled one by one, so that a new geometry compiles only its new
         #: kinds of stack (the facets' part is the same for every plate). Each kind's cells
