@@ -1,7 +1,7 @@
 """Compile and assembly cost of the plate model's tangent (hydrofold.plate): each part (a
-kind of stack's cells, the facets) as the model hands it to the minimiser (the chain rule
-through the strain coordinates, hydrofold.plate.strain_energy) against UFL's second
-derivative of the same part's energy (how the model built it before).
+kind of stack's cells, the facets) as the model hands it to the minimiser (the cells' by
+the chain rule through their strain coordinates, hydrofold.plate.strain_energy; the
+facets' by UFL) against UFL's second derivative of the same part's energy.
 
     env/run python3 benchmarks/plate_compile_cost.py [SCENE]   (default: square-plate)
 
@@ -57,7 +57,7 @@ def main(name: str) -> None:
     print("part            tangent      compile (s)  assembly (s)")
     for label, part in zip(names, solid.parts):
         residual = ufl.derivative(part.energy, solid.u)
-        for kind, form in (("chain rule", part.tangent),
+        for kind, form in (("the model's", part.tangent),
                            ("UFL", ufl.derivative(residual, solid.u))):
             with tempfile.TemporaryDirectory() as cache:
                 tangent, seconds = compiled(form, cache)

@@ -270,22 +270,18 @@ class PlateSolid(ChemicalPotential):
             M = laminate_moment(self.laminate(side), A_, B_) + self._torsion_moment(B_, side)
             return ufl.dot(nu(side), M * nu(side))
 
-        def facet_density(z):
-            """The penalty's energy per facet length in the facet's coordinates z = (A⁺,
-            B⁺, A⁻, B⁻ as strain coordinates, θ)."""
-            (A_plus, B_plus), (A_minus, B_minus) = _strain_matrices(z), _strain_matrices(z, 6)
-            moment = 0.5 * (normal_moment("+", A_plus, B_plus)
-                            + normal_moment("-", A_minus, B_minus))  # {ν·Mν}
-            return -moment * z[12] + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * z[12]**2
-
-        facet_strains = ufl.as_vector([*_strain_coordinates(A("+"), B("+")),
-                                       *_strain_coordinates(A("-"), B("-")), theta])
+        moment = 0.5 * (normal_moment("+", A("+"), B("+"))
+                        + normal_moment("-", A("-"), B("-")))  # {ν·Mν}
+        facet = -moment * theta + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * theta**2
 
         # Π / S, the scaled energy the solvers work with, and its first and second
-        # variations by the chain rule through the strain coordinates (the same derivatives
-        # as UFL's of the energy, in smaller kernels: see strain_energy).
+        # variations: the cells' by the chain rule through their strain coordinates (the
+        # same derivatives as UFL's, in smaller kernels: see strain_energy), the facets' by
+        # UFL (there the chain rule's kernel compiled faster but ran 1.4 times slower,
+        # benchmarks/RESULTS.md; and the facets' part compiles once for every plate).
         cells = [strain_energy(W, cell_strains, self.u) for W in densities.values()]
-        facets = strain_energy(facet_density, facet_strains, self.u)
+        facet_residual = ufl.derivative(facet, self.u)
+        facets = (facet, facet_residual, ufl.derivative(facet_residual, self.u))
         # Each kind of stack's cells as subdomain i + 1 of dx (i its index in groups).
         self.dx = self._cells_measure(self.groups)
         dx = [self.dx(i + 1) for i in range(len(self.groups))]
@@ -467,11 +463,10 @@ def _strain_coordinates(A, B):
     return ufl.as_vector([A[0, 0], A[1, 1], A[0, 1], B[0, 0], B[1, 1], B[0, 1]])
 
 
-def _strain_matrices(z, offset: int = 0):
-    """(A, B) as symmetric 2 × 2 matrices from strain coordinates z[offset:offset + 6]."""
-    A = ufl.as_matrix([[z[offset], z[offset + 2]], [z[offset + 2], z[offset + 1]]])
-    B = ufl.as_matrix([[z[offset + 3], z[offset + 5]], [z[offset + 5], z[offset + 4]]])
-    return A, B
+def _strain_matrices(z):
+    """(A, B) as symmetric 2 × 2 matrices from the strain coordinates z[:6]."""
+    return (ufl.as_matrix([[z[0], z[2]], [z[2], z[1]]]),
+            ufl.as_matrix([[z[3], z[5]], [z[5], z[4]]]))
 
 
 def strain_energy(density, strains, u: dolfinx.fem.Function):
