@@ -223,7 +223,7 @@ class PlateSolid(ChemicalPotential):
                 surface.stacks[tag], materials, self.thickness)
 
         # The band rims' torsion: the Kirchhoff–Love strip's b h³/3 lowered to the band's
-        # Saint-Venant constant (see _band_torsion); its moment enters the facets too.
+        # Saint-Venant constant (see _set_band_torsion); its moment enters the facets too.
         self.rim_frame = dolfinx.fem.Function(
             dolfinx.fem.functionspace(mesh, ("DG", 0, (3,))), name="rim_frame")
         self._set_band_torsion(surface, materials)
@@ -261,17 +261,17 @@ class PlateSolid(ChemicalPotential):
         h = ufl.avg(ufl.CellDiameter(mesh))
         beta = dolfinx.fem.Constant(mesh, settings.penalty)
 
-        def normal_moment(side: str, A_, B_, rate: bool = False):
-            """ν·Mν on ``side`` at that side's (A, B): the laminate's moment (or its
-            mu-derivative) and the band torsion's."""
+        def normal_moment(side: str, rate: bool = False):
+            """ν·Mν on ``side``: the laminate's moment and the band torsion's (or the
+            laminate's mu-derivative)."""
+            A_, B_ = A(side), B(side)
             if rate:
                 return ufl.dot(nu(side), laminate_moment_rate(
                     self.laminate(side), self.laminate_rate(side), A_, B_) * nu(side))
             M = laminate_moment(self.laminate(side), A_, B_) + self._torsion_moment(B_, side)
             return ufl.dot(nu(side), M * nu(side))
 
-        moment = 0.5 * (normal_moment("+", A("+"), B("+"))
-                        + normal_moment("-", A("-"), B("-")))  # {ν·Mν}
+        moment = 0.5 * (normal_moment("+") + normal_moment("-"))  # {ν·Mν}
         facet = -moment * theta + 0.5 * beta * ufl.avg(self.bending_stiffness) / h * theta**2
 
         # Π / S, the scaled energy the solvers work with, and its first and second
@@ -299,8 +299,7 @@ class PlateSolid(ChemicalPotential):
         #: facets' through the laminates' dependence on mu.
         self._load_form = None
         if self._mu:
-            rate = 0.5 * (normal_moment("+", A("+"), B("+"), rate=True)
-                          + normal_moment("-", A("-"), B("-"), rate=True))
+            rate = 0.5 * (normal_moment("+", rate=True) + normal_moment("-", rate=True))
             self._load_form = scale * (
                 sum(sum(ufl.diff(c[0], mu) for mu in self._mu.values()) * m
                     for c, m in zip(cells, dx))
@@ -479,8 +478,8 @@ def strain_energy(density, strains, u: dolfinx.fem.Function):
     and δe, δΔe the variations of the kinematics alone. These are UFL's derivatives of W,
     term by term (tests/test_plate.py compares the assembled tangents); arranged so, the
     small derivatives of W are computed once per quadrature point instead of being
-    expanded through every through-thickness point: the cells' tangent kernels compile
-    about twice as fast and run faster (benchmarks/RESULTS.md). Returns the integrands
+    expanded through every through-thickness point: the gel/film stack's tangent kernel
+    compiles 3 times and runs 1.4 times faster (benchmarks/RESULTS.md). Returns the integrands
     (W, δW, δ²W) with test and trial functions of ``u``'s space."""
     e = ufl.variable(strains)
     W = density(e)
