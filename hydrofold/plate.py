@@ -20,11 +20,12 @@ energy: the gel's at the current mu, the film's, a rim band's.
 Across interior facets the slope of a C0 field jumps. The C0 interior penalty terms (as in
 dolfinx's biharmonic demo, here for the nonlinear energy) add, per facet,
 −{M_νν} θ + ½ (β {D} / h) θ², with θ the rotation of the normal across the facet
-(θ = ½ (n⁺ · a⁻ν⁻ + n⁻ · a⁺ν⁺), the jump of ∂w/∂ν for small slopes) and D a bending
-stiffness of each cell's stack. The moment M is each stack's laminate at its natural state
-(:class:`StackProbe`): W expanded to second order about the (A, B) where it is least at the
-current mu, the transverse stretches condensed out, so M is linear in A and B with
-coefficients that depend on mu only. (The exact ∂W/∂B on both sides of every facet made a
+(θ = ½ (n⁺ · a⁻ν⁻ + n⁻ · a⁺ν⁺), the jump of ∂w/∂ν for small slopes), D a bending
+stiffness of each cell's stack and h the smaller of the two cells' heights over the facet.
+The moment M is each stack's laminate at its natural state (:class:`StackProbe`): W
+expanded to second order about the (A, B) where it is least at the current mu, the
+transverse stretches condensed out, so M is linear in A and B with coefficients that depend
+on mu only. (The exact ∂W/∂B on both sides of every facet made a
 tangent whose generated C took minutes to compile, benchmarks/RESULTS.md.) Consistency needs
 M only where θ → 0, next to the exact solution, and there the two agree to the
 second order in the distance from the natural state (checked on the rimless square at
@@ -258,7 +259,12 @@ class PlateSolid(ChemicalPotential):
 
         nu = ufl.FacetNormal(mesh)
         theta = 0.5 * (ufl.dot(n("+"), a("-") * nu("-")) + ufl.dot(n("-"), a("+") * nu("+")))
-        h = ufl.avg(ufl.CellDiameter(mesh))
+        # The length of the penalty: the smaller of the two cells' heights over the facet
+        # (2|K|/|e|). The mean diameter let a small cell next to a large one go unpenalised
+        # (the butterfly's flat start had two negative eigenvalues at beta = 32;
+        # benchmarks/RESULTS.md, "The interior penalty's length").
+        h = 2.0 * ufl.min_value(ufl.CellVolume(mesh)("+"),
+                                ufl.CellVolume(mesh)("-")) / ufl.FacetArea(mesh)
         beta = dolfinx.fem.Constant(mesh, settings.penalty)
 
         def normal_moment(side: str, rate: bool = False):

@@ -103,21 +103,29 @@ def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy
     assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=0.05)
 
 
-def test_two_adjacent_corner_holes_keep_their_mirror_to_the_ci_end(machine):
-    """Holes at the two corners of one side, on the scene's 1 mm solid mesh: no critical
-    point before mu = -0.0112 (on this mesh the pitchfork that breaks the mirror x = 0 comes
-    at mu = -0.01925); until then the state is exactly mirror-symmetric, corner for corner,
-    and both diagonals fold alike. Not the converged answer: finer meshes and the plate find
-    the pitchfork near -0.0104 (benchmarks/RESULTS.md, "The plate's forms in parts")."""
-    run = machine("corner-holes-2-adjacent-ci")
-    assert_complete_and_stable(run)
-    assert run.critical == []
-    for a, b in (("corner_pp", "corner_mp"), ("corner_pm", "corner_mm")):
-        assert run.column(f"{a}_uz_mm")[-1] == pytest.approx(run.column(f"{b}_uz_mm")[-1],
-                                                             abs=1e-9)
-    assert run.final_angle("diagonal") == pytest.approx(run.final_angle("antidiagonal"),
-                                                        abs=1e-6)
-    assert run.final_angle("diagonal") < -2.0
+def test_two_adjacent_corner_holes_pitchfork_into_mirror_image_diagonals(machine):
+    """Holes at the two corners of one side, on a mesh with their mirror x = 0: the first
+    critical point is a simple pitchfork near mu = -0.010416 (the plate's threshold on
+    finer meshes: -0.010414, benchmarks/RESULTS.md) straight into a diagonal fold. Its two
+    sides (--branch + and -) fold the two diagonals, mirror images of each other with equal
+    energies: the paper's "two folding diagonals of equal probability"."""
+    plus, minus = machine("corner-holes-2-adjacent-ci", **{"loading.branch": "+"}), machine(
+        "corner-holes-2-adjacent-ci", **{"loading.branch": "-"})
+    for run in (plus, minus):
+        assert_complete_and_stable(run)
+        [first] = run.critical
+        assert first["kind"] == "bifurcation" and first["multiplicity"] == 1
+        assert first["switched"]
+        assert first["mu_c"] == pytest.approx(-0.010416, abs=5e-6)
+        assert abs(first["bracket"][0] - first["bracket"][1]) <= 1e-6
+    assert plus.critical[0]["mu_c"] == pytest.approx(minus.critical[0]["mu_c"], abs=1e-9)
+    assert plus.column("energy_mJ")[-1] == pytest.approx(minus.column("energy_mJ")[-1],
+                                                         rel=1e-8)
+    assert plus.column("corner_pp_uz_mm")[-1] > 0 > minus.column("corner_pp_uz_mm")[-1]
+    assert folded_diagonal(plus) != folded_diagonal(minus)
+    big = abs(plus.final_angle(folded_diagonal(plus)))
+    assert big > 10.0
+    assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=1e-4)
 
 
 @pytest.mark.parametrize("name", ["corner-holes-1-ci", "corner-holes-2-opposite-ci",

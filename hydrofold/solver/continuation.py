@@ -502,6 +502,14 @@ class Continuation:
         while abs(load_hi - load_lo) > s.bisection_tol:
             load_mid = self._trial_point(load_lo, f_lo, load_hi, f_hi)
             result = self._solve_at(load_mid, x_lo, direction, load_lo)
+            for _ in range(s.bisection_retries):
+                if result.converged:
+                    break
+                # Past the critical point, where the tangent is nearly singular along the
+                # mode, Newton can stagnate (the plate of corner-holes-2-adjacent-ci 2.7e-5
+                # past it, while 2.5e-7 past it converged): a trial nearer the known side.
+                load_mid = 0.5 * (load_lo + load_mid)
+                result = self._solve_at(load_mid, x_lo, direction, load_lo)
             if not result.converged:
                 break  # keep the bracket we have
             mid = self._inertia()
@@ -704,7 +712,10 @@ class Continuation:
         (a stable branch that ends where it meets another, as a subcritical pitchfork's side
         branch does: its lowest eigenvalue vanishes linearly there while its states move as
         the square root of the distance, which is why Newton fails ever closer to it);
-        returned when the failed step reached at least half-way there, else None."""
+        returned when the failed step reached at least half-way there but not past it, else
+        None (a shorter step is tried first: the extrapolation can mislead, as when the
+        lowest eigenvalue of the states before was another mode's, and a step short of the
+        end may converge and find the critical point by its inertia)."""
         s = self.settings
         if not (s.jump and s.check_stability) or self._jump_tried_at == load:
             return None
@@ -718,7 +729,7 @@ class Continuation:
             return None
         slope = (last.lowest_eigenvalue - before.lowest_eigenvalue) / (last.load - before.load)
         end = last.load - last.lowest_eigenvalue / slope
-        if abs(load_failed - load) < 0.5 * abs(end - load):
+        if not 0.5 * abs(end - load) <= abs(load_failed - load) <= abs(end - load):
             return None
         return float(end)
 

@@ -40,6 +40,7 @@ class StepControl:
     chord_iterations: int = 12
     check_stability: bool = True
     bisection_tol: float = 1e-6  # width of the final load bracket of a critical point
+    bisection_retries: int = 3  # trials halved towards the stable end when Newton fails
     switch_branch: bool = True
     perturbation: float = 0.1  # switching amplitude: max |δu| = perturbation · length_scale
     max_switch_attempts: int = 4
@@ -196,10 +197,12 @@ class PlateSettings:
     """Discretisation of the plate model."""
 
     z_points: int = 2  # Gauss–Legendre points through each layer
-    #: β of the interior-penalty term β {D} / h θ² / 2. With 8 (the biharmonic demo's) the
-    #: rimless square's mu_c on 0.5 mm triangles was 16 % off its value on 0.25 mm, with 32
-    #: within 0.2 % (2026-12-21, benchmarks/RESULTS.md).
-    penalty: float = 32.0
+    #: β of the interior-penalty term β {D} / h θ² / 2, h the smaller of the facet's two
+    #: cells' heights over it. With 16 the rimmed square's mu_c − mu0 is within 0.6 % of the
+    #: plate's converged value on 1 mm triangles, and the butterfly's flat start (small
+    #: triangles next to large ones) has no negative eigenvalue; 8 was stable there too
+    #: (2026-12-24, benchmarks/RESULTS.md, "The interior penalty's length").
+    penalty: float = 16.0
     #: In-plane quadrature of the cells and facets. On the rimmed square (1.0/0.5 mm
     #: triangles) degree 2 moved μ_c by 5e-9 and the folded corners at μ = −0.0112 by
     #: 0.4 µm against degree 4, with the same Newton iterations, 1.45× faster (2026-12-23,
