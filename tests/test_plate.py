@@ -260,6 +260,27 @@ def test_square_plate_scene_against_the_solid(shared_tmp):
         assert (out / name).exists(), name
 
 
+def test_the_square_plates_two_branches_are_images_with_equal_energy(shared_tmp):
+    """Perfect symmetry, no imperfection: the holeless square's first pitchfork followed to
+    either side (--branch + and -) gives images of one state under the square's symmetry,
+    the corner that went up on one side going down on the other, with equal energies."""
+    from hydrofold.cli import main
+
+    finals = {}
+    for sign in "+-":
+        out = shared_tmp(f"square-plate{sign}") / "out"
+        assert main(["run", "square-plate", "--branch", sign, "--out", str(out),
+                     "--quiet"]) == 0
+        rows = np.genfromtxt(out / "path.csv", delimiter=",", names=True, dtype=None,
+                             encoding="utf-8")
+        assert all(rows["negative_eigenvalues"] == 0)
+        finals[sign] = rows[-1]
+    plus, minus = finals["+"], finals["-"]
+    assert plus["energy_mJ"] == pytest.approx(minus["energy_mJ"], rel=1e-9)
+    assert plus["corner_uz_mm"] > 0 > minus["corner_uz_mm"]
+    assert plus["corner2_uz_mm"] < 0 < minus["corner2_uz_mm"]
+
+
 def test_narrow_free_strip_takes_its_laminates_natural_curvature():
     """A free 10 × 1 mm gel/film strip (no rims) at μ = −0.0102 on the plate model takes the
     stack's natural state by itself: the centreline's curvature and stretch are the
