@@ -205,7 +205,7 @@ def _plate_surfaces(geometry: PlateGeometry, gmsh, algorithm: int, band_edges: b
         surfaces = _sector_surfaces(geometry.outline.polyline(), size, occ, gmsh)
     elif geometry.mesh.structured:
         _structured_rectangle(geometry, gmsh, surface)
-    paths = _embed_paths(geometry, occ, gmsh, surfaces)
+    paths = _embed_paths(geometry, occ, gmsh, surfaces, bands=not band_edges)
     if geometry.mesh.symmetry:
         _copy_wedge_meshes(geometry, gmsh, surfaces)
     if not geometry.mesh.structured:
@@ -216,13 +216,16 @@ def _plate_surfaces(geometry: PlateGeometry, gmsh, algorithm: int, band_edges: b
     return surfaces
 
 
-def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces) -> list[int]:
+def _embed_paths(geometry: PlateGeometry, occ, gmsh, surfaces, bands: bool = True
+                 ) -> list[int]:
     """Make the rims' open paths lines of the 2D mesh (so the extruded mesh has faces along
-    them: a beam's, a band's edge follows them better); returns their gmsh curves. On a
+    them: a beam's, a band's edge follows them better; with ``bands`` false only the
+    beams', the bands' edges being mesh lines already); returns their gmsh curves. On a
     symmetric mesh (one surface per wedge, the fundamental one first) the paths in the
     fundamental wedge are embedded there, their images in the images of the wedge, each
     image periodic with its original (gmsh copies the wedge's mesh with its lines)."""
-    paths = [np.asarray(rim.path, dtype=float) for rim in geometry.rims if rim.path is not None]
+    paths = [np.asarray(rim.path, dtype=float) for rim in geometry.rims
+             if rim.path is not None and (bands or rim.is_beam)]
     if not paths:
         return []
     elements = [None]
@@ -268,7 +271,8 @@ def _refine_near_curves(geometry: PlateGeometry, gmsh, surfaces, paths: list[int
         return
     base_curves = [t for _, t in gmsh.model.getBoundary(surfaces, oriented=False)]
     rimmed = [name for rim in geometry.rims for name in rim.curves]
-    near = [*geometry.all_holes(), *[region.shape for region in geometry.regions]]
+    near = [*geometry.all_holes(), *[region.shape for region in geometry.regions],
+            *path_band_shapes(geometry)]
     curves = _curves_near(gmsh, base_curves, near)
     curves += [t for t in base_curves if t not in curves and any(
         geometry.curve_distance(name, _curve_midpoint(gmsh, t)[None])[0] < 1e-6
@@ -308,15 +312,12 @@ def _threshold(distance: float, fine: float, size: float, band: float) -> float:
 
 def band_edge_shapes(geometry: PlateGeometry) -> list[Shape]:
     """The closed curves that bound the band rims inside the plate: the outline's band
-    ``width`` inside the outline, a hole's outside the hole (rims along single straight
-    sides or on paths have none: their bands are the cells whose midpoints lie within
-    ``width``). None at all on a plate with rims on paths: their lines are embedded in one
-    surface per symmetry wedge, which the band edges would split."""
-    if any(rim.path is not None for rim in geometry.rims):
-        return []
+    ``width`` inside the outline, a hole's outside the hole, a path's the curve ``width``
+    around it (:func:`path_band_shapes`). Rims along single straight sides have none: their
+    bands are the cells whose midpoints lie within ``width``."""
     spacing = geometry.mesh.rim_size or geometry.mesh.size / 2
     holes = {h.name: h for h in geometry.all_holes()}
-    shapes = []
+    shapes = path_band_shapes(geometry)
     for rim in geometry.rims:
         if rim.is_beam or rim.path is not None:
             continue
@@ -326,6 +327,27 @@ def band_edge_shapes(geometry: PlateGeometry) -> list[Shape]:
             for hole in holes.values() if name == "holes" else [holes.get(name)]:
                 if hole is not None:
                     shapes.append(offset_shape(hole, rim.width, spacing))
+    return shapes
+
+
+def path_band_shapes(geometry: PlateGeometry) -> list[Shape]:
+    """The closed curve around each band rim on a path: the points ``width`` from it (its
+    round ends as polygons of about ``rim_size`` sides), the edge of the cells that are the
+    band."""
+    spacing = geometry.mesh.rim_size or geometry.mesh.size / 2
+    rims = [rim for rim in geometry.rims if rim.path is not None and not rim.is_beam]
+    paths = [(np.asarray(rim.path, dtype=float), rim.width) for rim in rims]
+    if geometry.mesh.symmetry and paths:  # the fundamental wedge's and their exact images
+        group = symmetry_group(geometry.mesh.symmetry)
+        tol = geometry.symmetry_tolerance()
+        paths = [(p @ g.matrix.T, w) for p, w in paths if in_wedge(group, p, tol)
+                 for g in group.elements]
+    shapes = []
+    for path, width in paths:
+        segments = max(2, math.ceil(math.pi * width / 2 / spacing))  # per quarter circle
+        band = shapely.LineString(path).buffer(width, quad_segs=segments)
+        corners = np.asarray(band.exterior.coords)[:-1]
+        shapes.append(Shape(kind="polygon", points=[(float(x), float(y)) for x, y in corners]))
     return shapes
 
 

@@ -582,14 +582,30 @@ class StackProbe:
 
 def _rim_tangents(rim, geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh,
                   cells: np.ndarray, step: float = 1e-5) -> np.ndarray:
-    """The rim's unit tangent in the plane (n, 2) at ``cells``' midpoints: normal to the
-    gradient of the distance to its curves (central differences over ``step`` mm)."""
+    """The rim's unit tangent in the plane (n, 2) at ``cells``' midpoints: a path's, the
+    direction of its segment nearest the midpoint; a curve's, normal to the gradient of the
+    distance to it (central differences over ``step`` mm; not for a path, whose band cells
+    straddle it, where that gradient vanishes)."""
     midpoints = dolfinx.mesh.compute_midpoints(mesh, mesh.topology.dim, cells)[:, :2]
+    if rim.path is not None:
+        return _nearest_segment_directions(np.asarray(rim.path, dtype=float), midpoints)
     gradient = np.stack([rim.distance(geometry, midpoints + step * e)
                          - rim.distance(geometry, midpoints - step * e)
                          for e in np.eye(2)], axis=1) / (2 * step)
     gradient /= np.maximum(np.linalg.norm(gradient, axis=1, keepdims=True), 1e-12)
     return np.stack([-gradient[:, 1], gradient[:, 0]], axis=1)
+
+
+def _nearest_segment_directions(path: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The unit direction (n, 2) of the segment of the polyline ``path`` (k, 2) nearest each
+    of ``points`` (n, 2)."""
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    t = np.clip(np.einsum("nkd,kd->nk", points[:, None, :] - a, ab)
+                / np.einsum("kd,kd->k", ab, ab), 0.0, 1.0)
+    distance = np.linalg.norm(a + t[..., None] * ab - points[:, None, :], axis=2)
+    nearest = ab[np.argmin(distance, axis=1)]
+    return nearest / np.linalg.norm(nearest, axis=1, keepdims=True)
 
 
 def _bending_stiffness(stack: Sequence[Slice], materials: Mapping[str, PlateMaterial],

@@ -166,6 +166,33 @@ def test_band_edges_are_mesh_lines():
     assert np.all(distance[in_band] <= width + 1e-9)
     assert np.all(distance[~in_band] >= width - 1e-9)
     assert np.count_nonzero(np.isclose(distance, width, atol=1e-9)) > 0
+    # Around a band on a path (the propeller's beams, C3 mesh): the band's cells are the
+    # polygon of the points within its width of the path, inside the outline's band.
+    import shapely
+
+    from hydrofold.geometry import offset_shape
+    from hydrofold.mesh import path_band_shapes
+
+    surface, geometry = mesh_of("propeller")
+    dx = ufl.Measure("dx", domain=surface.mesh, subdomain_data=surface.cell_tags)
+    band = shapely.Polygon(path_band_shapes(geometry)[0].points)
+    outline_band = geometry.rims[-1]
+    assert outline_band.curves == ["outline"]
+    inside = shapely.Polygon(offset_shape(geometry.outline, -outline_band.width, 1.0).points)
+    form = dolfinx.fem.form(1.0 * dx(RIM_TAG, domain=surface.mesh))
+    area = surface.mesh.comm.allreduce(dolfinx.fem.assemble_scalar(form))
+    assert area == pytest.approx(band.intersection(inside).area, rel=1e-9)
+
+
+def test_a_path_bands_tangent_is_its_segments_direction_on_the_path_too():
+    """The torsion frame of a band on a path: the nearest segment's direction, also at a
+    midpoint on the path itself, where the distance's gradient vanishes."""
+    from hydrofold.plate import _nearest_segment_directions
+
+    path = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 3.0]])
+    points = np.array([[1.0, 0.0], [1.0, 0.1], [2.0, 2.0], [2.1, 1.0], [-0.5, 0.2]])
+    expected = [[1, 0], [1, 0], [0, 1], [0, 1], [1, 0]]
+    np.testing.assert_allclose(_nearest_segment_directions(path, points), expected)
 
 
 def test_band_rims_twist_with_their_section_torsion(plate_square):
