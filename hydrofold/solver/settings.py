@@ -67,6 +67,8 @@ class StepControl:
                      *(("jump_offset",) if self.jump_offset is not None else ())):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not self.bisection_retries >= 0:
+            raise ValueError(f"bisection_retries must be >= 0, got {self.bisection_retries}")
         if self.load_tolerance is not None and not self.load_tolerance > 0:
             raise ValueError(f"load_tolerance must be > 0, got {self.load_tolerance}")
         if self.min_step > self.step or self.step > self.max_step:
@@ -198,8 +200,8 @@ class PlateSettings:
 
     z_points: int = 2  # Gauss–Legendre points through each layer
     #: β of the interior-penalty term β {D} / h θ² / 2, h the smaller of the facet's two
-    #: cells' heights over it. With 16 the rimmed square's mu_c − mu0 is within 0.6 % of the
-    #: plate's converged value on 1 mm triangles, and the butterfly's flat start (small
+    #: cells' heights over it. With 16 the rimmed square's mu_c − mu0 on 1 mm triangles is
+    #: 0.54 % from the 3D solid's converged value, and the butterfly's flat start (small
     #: triangles next to large ones) has no negative eigenvalue; 8 was stable there too
     #: (2026-12-24, benchmarks/RESULTS.md, "The interior penalty's length").
     penalty: float = 16.0
