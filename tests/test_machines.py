@@ -71,6 +71,21 @@ def folded_diagonal(run: Finished) -> str:
     return max(("diagonal", "antidiagonal"), key=lambda f: abs(run.final_angle(f)))
 
 
+def assert_mirror_image_diagonals(plus: Finished, minus: Finished, least_angle: float,
+                                  angle_tol: float) -> None:
+    """The two sides of a pitchfork (--branch + and -) are mirror images: the same critical
+    point and energy, the corner one raises the other lowers, and the folded diagonals swap,
+    the larger fold beyond ``least_angle`` (°) and equal within ``angle_tol``."""
+    assert plus.critical[0]["mu_c"] == pytest.approx(minus.critical[0]["mu_c"], abs=1e-9)
+    assert plus.column("energy_mJ")[-1] == pytest.approx(minus.column("energy_mJ")[-1],
+                                                         rel=1e-8)
+    assert plus.column("corner_pp_uz_mm")[-1] > 0 > minus.column("corner_pp_uz_mm")[-1]
+    assert folded_diagonal(plus) != folded_diagonal(minus)
+    big = abs(plus.final_angle(folded_diagonal(plus)))
+    assert big > least_angle
+    assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=angle_tol)
+
+
 # -- corner holes (FIG. 3) ----------------------------------------------------------------
 @pytest.mark.parametrize("name", ["corner-holes-4-ci"])
 def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy(machine,
@@ -92,15 +107,7 @@ def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy
         assert run.folds["diagonal"][roll] == pytest.approx(run.folds["antidiagonal"][roll],
                                                             abs=0.01)
         assert run.folds["diagonal"][roll] < -1.0
-    assert plus.critical[0]["mu_c"] == pytest.approx(minus.critical[0]["mu_c"], abs=1e-9)
-    assert plus.column("energy_mJ")[-1] == pytest.approx(minus.column("energy_mJ")[-1],
-                                                         rel=1e-8)
-    # Mirror images: the corner one raises, the other lowers, and the folds swap.
-    assert plus.column("corner_pp_uz_mm")[-1] > 0 > minus.column("corner_pp_uz_mm")[-1]
-    assert folded_diagonal(plus) != folded_diagonal(minus)
-    big = abs(plus.final_angle(folded_diagonal(plus)))
-    assert big > 20.0
-    assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=0.05)
+    assert_mirror_image_diagonals(plus, minus, least_angle=20.0, angle_tol=0.05)
 
 
 def test_two_adjacent_corner_holes_pitchfork_into_mirror_image_diagonals(machine):
@@ -118,14 +125,7 @@ def test_two_adjacent_corner_holes_pitchfork_into_mirror_image_diagonals(machine
         assert first["switched"]
         assert first["mu_c"] == pytest.approx(-0.010416, abs=5e-6)
         assert abs(first["bracket"][0] - first["bracket"][1]) <= 1e-6
-    assert plus.critical[0]["mu_c"] == pytest.approx(minus.critical[0]["mu_c"], abs=1e-9)
-    assert plus.column("energy_mJ")[-1] == pytest.approx(minus.column("energy_mJ")[-1],
-                                                         rel=1e-8)
-    assert plus.column("corner_pp_uz_mm")[-1] > 0 > minus.column("corner_pp_uz_mm")[-1]
-    assert folded_diagonal(plus) != folded_diagonal(minus)
-    big = abs(plus.final_angle(folded_diagonal(plus)))
-    assert big > 10.0
-    assert abs(minus.final_angle(folded_diagonal(minus))) == pytest.approx(big, abs=1e-4)
+    assert_mirror_image_diagonals(plus, minus, least_angle=10.0, angle_tol=1e-4)
 
 
 @pytest.mark.parametrize("name", ["corner-holes-1-ci", "corner-holes-2-opposite-ci",
