@@ -11,10 +11,10 @@ test-env:
 	env/check-paths
 
 test-serial:
-	$(RUN) python3 -m pytest -p no:cacheprovider --durations=25
+	$(RUN) python3 -m pytest -p no:cacheprovider
 
 test-mpi:
-	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900 --durations=25
+	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900
 
 # The tests that need no FEniCSx (schema, swelling, analytic bilayer, CLI), on the python3 on
 # PATH with numpy, scipy, matplotlib and pytest; modules marked dolfinx are not collected.

@@ -325,7 +325,12 @@ def offset_shape(shape: Shape, distance: float, spacing: float) -> Shape:
     if not isinstance(offset, shapely.Polygon) or offset.is_empty:
         raise ValueError(f"{label}: the curve {abs(distance)} mm "
                          f"{'outside' if distance > 0 else 'inside'} it is not one closed curve")
-    corners = np.asarray(offset.exterior.coords)[:-1]
+    return polygon_shape(offset)
+
+
+def polygon_shape(polygon: shapely.Polygon) -> Shape:
+    """A shapely polygon's outer ring as a ``polygon`` Shape (mm)."""
+    corners = np.asarray(polygon.exterior.coords)[:-1]
     return Shape(kind="polygon", points=[(float(x), float(y)) for x, y in corners])
 
 

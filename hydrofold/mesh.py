@@ -33,6 +33,7 @@ from hydrofold.geometry import (
     offset_shape,
     path_facet_tag,
     points_inside,
+    polygon_shape,
     polyline_distance,
     shapely_curve,
     side_distances,
@@ -345,9 +346,7 @@ def path_band_shapes(geometry: PlateGeometry) -> list[Shape]:
     shapes = []
     for path, width in paths:
         segments = max(2, math.ceil(math.pi * width / 2 / spacing))  # per quarter circle
-        band = shapely.LineString(path).buffer(width, quad_segs=segments)
-        corners = np.asarray(band.exterior.coords)[:-1]
-        shapes.append(Shape(kind="polygon", points=[(float(x), float(y)) for x, y in corners]))
+        shapes.append(polygon_shape(shapely.LineString(path).buffer(width, quad_segs=segments)))
     return shapes
 
 
