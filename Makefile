@@ -11,7 +11,7 @@ test-env:
 	env/check-paths
 
 test-serial:
-	$(RUN) python3 -m pytest -p no:cacheprovider
+	$(RUN) python3 -m pytest -p no:cacheprovider --durations=30
 
 test-mpi:
 	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900
