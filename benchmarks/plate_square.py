@@ -53,7 +53,8 @@ def run_plate(size: float, rim_size: float, mu_end: float, settings: PlateSettin
     ready = time.perf_counter()
     continuation = dataclasses.replace(scene.settings.loading.continuation(), load_end=mu_end)
     path = Continuation(solid, problem.minimiser, continuation,
-                        length_scale=geometry.thickness).run()
+                        length_scale=geometry.thickness,
+                        rigid_motions=problem.rigid_motions).run()
     done = time.perf_counter()
     dofs = solid.W.dofmap.index_map.size_global * solid.W.dofmap.index_map_bs
     return {

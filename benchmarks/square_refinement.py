@@ -45,7 +45,8 @@ def threshold(size: float, cells: int, mu_end: float, scene_name: str = "square-
     solid, minimiser = problem.solid, problem.minimiser
     settings = dataclasses.replace(scene.settings.loading.continuation(), load_end=mu_end,
                                    switch_branch=False, bisection_tol=1e-7)
-    path = Continuation(solid, minimiser, settings, length_scale=geometry.thickness)
+    path = Continuation(solid, minimiser, settings, length_scale=geometry.thickness,
+                        rigid_motions=problem.rigid_motions)
     first = {}
 
     def stop_after_first(point, modes):

@@ -289,6 +289,30 @@ def rigid_support(
     )
 
 
+def rigid_motions(V: dolfinx.fem.FunctionSpace, u: dolfinx.fem.Function
+                  ) -> list[dolfinx.fem.Function]:
+    """The six infinitesimal rigid motions of the current configuration X + u (mm) as
+    Functions on u's space, nonzero on the displacement ``V`` only (a subspace of it for the
+    plate): the translations e_x, e_y, e_z, then the rotations e_i × (X + u), i = x, y, z."""
+    W = u.function_space
+    if V.component():
+        collapsed, dofs = V.collapse()
+    else:
+        collapsed, dofs = V, np.arange(len(u.x.array))
+    nodes = collapsed.tabulate_dof_coordinates()
+    n = len(dofs) // 3
+    position = nodes[:n] + u.x.array[dofs].reshape(n, 3)
+    axes = np.eye(3)
+    fields = [np.broadcast_to(e, (n, 3)) for e in axes]
+    fields += [np.cross(e, position) for e in axes]
+    motions = []
+    for field in fields:
+        r = dolfinx.fem.Function(W)
+        r.x.array[dofs] = field.ravel()
+        motions.append(r)
+    return motions
+
+
 def clamp(V: dolfinx.fem.FunctionSpace, facets: np.ndarray) -> dolfinx.fem.DirichletBC:
     """u = 0 on the given boundary facets."""
     fdim = V.mesh.topology.dim - 1

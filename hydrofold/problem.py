@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import dolfinx
 import numpy as np
+from mpi4py import MPI
 
 from hydrofold.geometry import path_facet_tag
 from hydrofold.materials import ElasticParameters
@@ -23,6 +24,7 @@ from hydrofold.model import (
     SwellingSolid,
     clamp,
     point_constraints,
+    rigid_motions,
     rigid_support,
 )
 from hydrofold.plate import MidSurface, PlateSettings, PlateSolid
@@ -39,6 +41,17 @@ class Problem:
     solid: SwellingSolid | PlateSolid
     bcs: list[dolfinx.fem.DirichletBC]
     minimiser: EnergyMinimiser
+    #: Which of the six rigid motions (:func:`~hydrofold.model.rigid_motions`) the
+    #: conditions hold at points only, without reaction: the plate's free motions.
+    free_motions: tuple[int, ...] = ()
+
+    def rigid_motions(self) -> list[dolfinx.fem.Function]:
+        """The free motions of the current configuration (the deflation space of
+        :class:`~hydrofold.solver.stability.TangentAnalysis`)."""
+        if not self.free_motions:
+            return []
+        motions = rigid_motions(self.solid.V, self.solid.u)
+        return [motions[i] for i in self.free_motions]
 
     def destroy(self) -> None:
         self.minimiser.destroy()
@@ -65,10 +78,11 @@ def build_problem(plate: PlateMesh, materials: Mapping[str, Material], support: 
                           degree=plate.geometry.mesh.degree,
                           quadrature_degree=quadrature_degree, stretch_fields=stretch_fields,
                           beams=beam_rims(plate, materials))
-    bcs = support_conditions(support, plate, solid.V)
+    points, others = _support_parts(support, plate, solid.V)
+    bcs = points + others
     minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options,
                                 extra_energy=solid.beam_energy)
-    return Problem(plate, solid, bcs, minimiser)
+    return Problem(plate, solid, bcs, minimiser, free_motions(solid, points, others))
 
 
 def build_plate_problem(surface: MidSurface, materials: Mapping[str, Material],
@@ -84,12 +98,29 @@ def build_plate_problem(surface: MidSurface, materials: Mapping[str, Material],
                          f"{', '.join(PLATE_SUPPORTS)}")
     solid = PlateSolid(surface, materials, settings or PlateSettings())
     cx, cy = support.centre
-    bcs = rigid_support(solid.V, (cx, cy, 0.0), support.arm)
-    for x, y in support.held:
-        bcs += point_constraints(solid.V, (x, y, 0.0), (2,))
-    minimiser = EnergyMinimiser(solid.energy, solid.u, bcs, prefix=prefix, options=options,
-                                parts=solid.parts)
-    return Problem(surface, solid, bcs, minimiser)
+    points = rigid_support(solid.V, (cx, cy, 0.0), support.arm)
+    others = held_points(support, solid.V)
+    minimiser = EnergyMinimiser(solid.energy, solid.u, points + others, prefix=prefix,
+                                options=options, parts=solid.parts)
+    return Problem(surface, solid, points + others, minimiser,
+                   free_motions(solid, points, others))
+
+
+def free_motions(solid: SwellingSolid | PlateSolid, points: list[dolfinx.fem.DirichletBC],
+                 others: list[dolfinx.fem.DirichletBC]) -> tuple[int, ...]:
+    """The rigid motions (indices into :func:`~hydrofold.model.rigid_motions`) that the
+    reaction-free ``points`` hold and the ``others`` (faces, held points) allow: those that
+    vanish on every dof of ``others``; none without ``points``."""
+    if not points:
+        return ()
+    dofs = np.concatenate([bc.dof_indices()[0] for bc in others] or [np.zeros(0, np.int32)])
+    comm = solid.u.function_space.mesh.comm
+    free = []
+    for i, motion in enumerate(rigid_motions(solid.V, solid.u)):
+        largest = float(np.max(np.abs(motion.x.array[dofs]), initial=0.0))
+        if comm.allreduce(largest, op=MPI.MAX) <= 1e-12:
+            free.append(i)
+    return tuple(free)
 
 
 def beam_rims(plate: PlateMesh, materials: Mapping[str, Material]) -> list[BeamRim]:
@@ -135,36 +166,51 @@ def support_conditions(support: Support, plate: PlateMesh, V: dolfinx.fem.Functi
                        ) -> list[dolfinx.fem.DirichletBC]:
     """The Dirichlet conditions of ``support`` (the kinds of :class:`~hydrofold.scene.
     Support`) on the displacement space ``V`` of ``plate``."""
+    points, others = _support_parts(support, plate, V)
+    return points + others
+
+
+def _support_parts(support: Support, plate: PlateMesh, V: dolfinx.fem.FunctionSpace
+                   ) -> tuple[list[dolfinx.fem.DirichletBC], list[dolfinx.fem.DirichletBC]]:
+    """The conditions of ``support`` in two parts: the points that remove rigid motions
+    only (no reaction to a self-equilibrated load), and the rest (faces, held points)."""
     geometry = plate.geometry
     top = geometry.thickness
     z = support.z if support.z is not None else geometry.interfaces()[1]
     cx, cy = support.centre
     arm = support.arm
+    others = []
     if support.kind == "rigid":
-        bcs = rigid_support(V, (cx, cy, z), arm)
+        points = rigid_support(V, (cx, cy, z), arm)
     elif support.kind == "mirror":
         z = support.z if support.z is not None else 0.0
-        bcs = (point_constraints(V, (cx, cy, z), (0, 1, 2))
-               + point_constraints(V, (cx, cy, top), (0,))
-               + point_constraints(V, (cx, cy + arm, z), (0, 2)))
+        points = (point_constraints(V, (cx, cy, z), (0, 1, 2))
+                  + point_constraints(V, (cx, cy, top), (0,))
+                  + point_constraints(V, (cx, cy + arm, z), (0, 2)))
     elif support.kind == "midplanes":
-        bcs = (point_constraints(V, (cx, cy, z), (0, 1, 2))
-               + point_constraints(V, (cx, cy, top), (0, 1))
-               + point_constraints(V, (cx + arm, cy, z), (1,)))
+        points = (point_constraints(V, (cx, cy, z), (0, 1, 2))
+                  + point_constraints(V, (cx, cy, top), (0, 1))
+                  + point_constraints(V, (cx + arm, cy, z), (1,)))
     elif support.kind == "symmetry":
         fdim = V.mesh.topology.dim - 1
-        bcs = []
         for face in support.faces:
             component = SYMMETRY_FACES[face]
             dofs = dolfinx.fem.locate_dofs_topological(V.sub(component), fdim,
                                                        plate.facets(face))
-            bcs.append(dolfinx.fem.dirichletbc(np.float64(0.0), dofs, V.sub(component)))
-        bcs += point_constraints(V, (cx, cy, z), (2,))
+            others.append(dolfinx.fem.dirichletbc(np.float64(0.0), dofs, V.sub(component)))
+        points = point_constraints(V, (cx, cy, z), (2,))
     elif support.kind == "clamp":
-        bcs = [clamp(V, plate.facets(face)) for face in support.faces]
+        points = []
+        others = [clamp(V, plate.facets(face)) for face in support.faces]
     else:
         raise ValueError(f"support kind {support.kind!r} is not one of rigid, mirror, "
                          "midplanes, symmetry, clamp")
+    return points, others + held_points(support, V)
+
+
+def held_points(support: Support, V: dolfinx.fem.FunctionSpace) -> list[dolfinx.fem.DirichletBC]:
+    """u_z = 0 at the nodes nearest the support's held points (at z = 0)."""
+    bcs = []
     for x, y in support.held:
         bcs += point_constraints(V, (x, y, 0.0), (2,))
     return bcs

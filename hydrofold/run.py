@@ -715,7 +715,8 @@ def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid
                         length_scale=scene.geometry.thickness, on_state=on_state,
                         on_critical=on_critical,
                         eigenvalue_count=scene.settings.solver.eigenvalues,
-                        switch_directions=pushes, on_cursor=on_cursor)
+                        switch_directions=pushes, on_cursor=on_cursor,
+                        rigid_motions=problem.rigid_motions)
     try:
         result = path.run(resume=replay() if replay is not None else None)
         return result.failure, {"all": result.iterations, "newton": result.newton_iterations,

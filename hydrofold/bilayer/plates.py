@@ -145,7 +145,8 @@ def run_bending(plate: PlateMesh, loading: EigenstretchLoading = EigenstretchLoa
                         on_state=on_state,
                         on_critical=lambda point, modes: result.critical.append(point),
                         switch_directions=lambda modes: cylinder_pushes(solid, radius,
-                                                                        fit_radius))
+                                                                        fit_radius),
+                        rigid_motions=problem.rigid_motions)
     try:
         failure = path.run().failure  # the solid ends at the last converged state
         result.failure = None if failure is None else failure.reason

@@ -91,7 +91,8 @@ class SequentialActuation:
         #: the current one.
         self.blend = StretchBlend(self.solid, [ACTIVE])
         self.path = Continuation(self.solid, self.newton, control.continuation(),
-                                 length_scale=plate.geometry.thickness, load=self.blend)
+                                 length_scale=plate.geometry.thickness, load=self.blend,
+                                 rigid_motions=self.problem.rigid_motions)
         self.records: list[ActuationRecord] = []
 
     def curvature(self, part: str) -> float:

@@ -24,6 +24,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
+import dolfinx
 import numpy as np
 import ufl
 from petsc4py import PETSc
@@ -120,6 +121,8 @@ class Continuation:
     ``on_critical(point, modes)`` for every critical point.
     ``length_scale`` (mm) sets the size of the branch-switching perturbation;
     ``switch_directions(modes)`` gives the pushes (default: the sum of the modes, ± it).
+    ``rigid_motions()``: the rigid motions the supports hold at points only, in the current
+    configuration (``Problem.rigid_motions``; see :mod:`hydrofold.solver.stability`).
     :meth:`run` may be called again (e.g. after the load's target moved).
     """
 
@@ -135,13 +138,15 @@ class Continuation:
         switch_directions: Callable[[list[PETSc.Vec]], list[PETSc.Vec]] | None = None,
         load: LoadParameter | None = None,
         on_cursor: Callable[[PathCursor, Continuation], None] | None = None,
+        rigid_motions: Callable[[], list[dolfinx.fem.Function]] | None = None,
     ) -> None:
         self.solid = solid
         self.minimiser = minimiser
         self.settings = settings
         self.length_scale = length_scale
         self.parameter: LoadParameter = load if load is not None else solid
-        self.analysis = TangentAnalysis(minimiser, self.parameter.load_derivative_energy())
+        self.analysis = TangentAnalysis(minimiser, self.parameter.load_derivative_energy(),
+                                        rigid_motions=rigid_motions)
         self.on_state = on_state or (lambda record, solid: None)
         self.on_critical = on_critical or (lambda point, modes: None)
         self.eigenvalue_count = eigenvalue_count

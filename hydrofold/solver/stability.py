@@ -10,12 +10,21 @@
   to a critical point, come from subspace iteration on the factorisation already made for
   the inertia (:meth:`TangentAnalysis.eigenvalues_nearest_zero`): a few triangular solves,
   where SLEPc would factorise again. SLEPc computes the modes at critical points.
+* Free motions: a plate held at three points (the 3-2-1 support) has near-rigid modes, a
+  rigid motion undone next to the points, whose eigenvalues in the L² mass are far below
+  the deformation modes' and do not tell how close the path is to a critical point. With
+  the rigid motions the support holds at points (``rigid_motions``), the mass is taken of
+  the part M-orthogonal to them, M̃ = M − M R (Rᵀ M R)⁻¹ Rᵀ M: the eigenvalues are then
+  those of the free plate's deformation modes, whatever points hold it (its tangent
+  restricted to the supported space is the free plate's, whose kernel the rigid motions
+  of the current configuration are). The inertia does not change.
 * Type of a critical point: a mode orthogonal to the load vector ∂R/∂mu is a bifurcation
   (a new branch crosses the path), otherwise a limit point (the path folds back).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import dolfinx
@@ -63,8 +72,11 @@ class TangentAnalysis:
     """
 
     def __init__(self, minimiser: EnergyMinimiser, load_form: ufl.Form,
-                 prefix: str = "hydrofold_stability_") -> None:
+                 prefix: str = "hydrofold_stability_",
+                 rigid_motions: Callable[[], list[dolfinx.fem.Function]] | None = None
+                 ) -> None:
         self.minimiser = minimiser
+        self.rigid_motions = rigid_motions or (lambda: [])
         self.prefix = prefix
         V = minimiser.u.function_space
         self.A = minimiser.A
@@ -74,6 +86,10 @@ class TangentAnalysis:
         )
         self.mass_form = dolfinx.fem.form(mass)
         self._M: PETSc.Mat | None = None
+        self._M_free: PETSc.Mat | None = None  # M̃ as a shell matrix (for SLEPc)
+        self._M_unheld: PETSc.Mat | None = None  # M without the Dirichlet rows and columns
+        self._rigid: list[PETSc.Vec] = []  # M R with Dirichlet rows zeroed
+        self._rigid_gram = np.zeros((0, 0))  # (Rᵀ M R)⁻¹
         self._block: list[PETSc.Vec] = []  # warm start of eigenvalues_nearest_zero
         self.load_form = dolfinx.fem.form(ufl.derivative(load_form, minimiser.u,
                                                          ufl.TestFunction(V)))
@@ -84,6 +100,35 @@ class TangentAnalysis:
         with TIMINGS.measure("stability_assembly"):
             self.minimiser.assemble_tangent(self.A)
         self.refactorise()
+        self._set_free_mass()
+
+    def _set_free_mass(self) -> None:
+        """M R and (Rᵀ M R)⁻¹ of the rigid motions R of the current configuration."""
+        for v in self._rigid:
+            v.destroy()
+        self._rigid = []
+        motions = self.rigid_motions()
+        if not motions:
+            return
+        if self._M_unheld is None:
+            self._M_unheld = dolfinx.fem.petsc.assemble_matrix(self.mass_form)
+            self._M_unheld.assemble()
+        for r in motions:
+            mr = self._M_unheld.createVecLeft()
+            self._M_unheld.mult(r.x.petsc_vec, mr)
+            self._rigid.append(mr)
+        gram = np.array([[r.x.petsc_vec.dot(mr) for mr in self._rigid] for r in motions])
+        self._rigid_gram = np.linalg.inv(0.5 * (gram + gram.T))
+        for mr in self._rigid:
+            dolfinx.fem.petsc.set_bc(mr, self.minimiser.bcs, alpha=0.0)
+
+    def mass_mult(self, x: PETSc.Vec, y: PETSc.Vec) -> None:
+        """y = M̃ x: the mass of the part of x M-orthogonal to the free motions (M itself
+        without them)."""
+        self.mass_matrix().mult(x, y)
+        if self._rigid:
+            c = self._rigid_gram @ np.array([mr.dot(x) for mr in self._rigid])
+            y.maxpy(-c, self._rigid)
 
     def refactorise(self) -> None:
         """Factorise K again (after its matrix was changed in place, e.g. a shift added).
@@ -128,15 +173,27 @@ class TangentAnalysis:
         return du
 
     def mass_matrix(self) -> PETSc.Mat:
+        """M with the Dirichlet rows and columns zeroed."""
         if self._M is None:
             self._M = dolfinx.fem.petsc.assemble_matrix(self.mass_form, self.minimiser.bcs, 0.0)
             self._M.assemble()
         return self._M
 
+    def free_mass(self) -> PETSc.Mat:
+        """M̃ (see :meth:`mass_mult`): M itself without free motions, else a shell."""
+        if not self._rigid:
+            return self.mass_matrix()
+        if self._M_free is None:
+            M = self.mass_matrix()
+            self._M_free = PETSc.Mat().createPython(M.getSizes(), _MassMult(self),
+                                                    comm=M.getComm())
+            self._M_free.setUp()
+        return self._M_free
+
     def modes_nearest_zero(self, count: int, tol: float = 1e-10) -> Modes:
         """The ``count`` eigenpairs of K φ = λ M φ nearest λ = 0, K as last updated."""
         eps = SLEPc.EPS().create(self.A.getComm())
-        eps.setOperators(self.A, self.mass_matrix())
+        eps.setOperators(self.A, self.free_mass())
         eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
         eps.setDimensions(nev=count)
         eps.setTarget(0.0)
@@ -205,7 +262,7 @@ class TangentAnalysis:
         del block[size:]
         Mv = [M.createVecLeft() for _ in block]
         for v, w in zip(block, Mv):
-            M.mult(v, w)
+            self.mass_mult(v, w)
         previous, found = None, None
         with TIMINGS.measure("eigen_subspace"):
             for _ in range(max_iterations):
@@ -213,7 +270,7 @@ class TangentAnalysis:
                 MY = [v.duplicate() for v in block]
                 for y, my, w in zip(Y, MY, Mv):
                     self.ksp.solve(w, y)
-                    M.mult(y, my)
+                    self.mass_mult(y, my)
                 Kr = np.array([[y.dot(w) for w in Mv] for y in Y])
                 Mr = np.array([[y.dot(my) for my in MY] for y in Y])
                 try:
@@ -248,10 +305,21 @@ class TangentAnalysis:
         return value
 
     def destroy(self) -> None:
-        for v in self._block:
+        for v in (*self._block, *self._rigid):
             v.destroy()
-        if self._M is not None:
-            self._M.destroy()
+        for matrix in (self._M, self._M_free, self._M_unheld):
+            if matrix is not None:
+                matrix.destroy()
+
+
+class _MassMult:
+    """PETSc python-matrix context of :meth:`TangentAnalysis.mass_mult`."""
+
+    def __init__(self, analysis: TangentAnalysis) -> None:
+        self.analysis = analysis
+
+    def mult(self, mat: PETSc.Mat, x: PETSc.Vec, y: PETSc.Vec) -> None:
+        self.analysis.mass_mult(x, y)
 
 
 def nearest_of_sign(values, sign: float) -> float:
