@@ -3,11 +3,12 @@ forms' compilation), critical points and the designed folds' final angles of eac
 JSON line per scene and model.
 
     env/run python3 benchmarks/machines_plate_vs_solid.py [--model plate|solid|both]
-        [--out FILE.jsonl] SCENE...
+        [--set KEY=VALUE ...] [--out FILE.jsonl] SCENE...
 
 Each scene runs as `hydrofold run` would (its own mesh, support and imperfection); on the
 plate model with `model.kind = "plate"` and `geometry.mesh.structured = false` (the plate
-meshes triangles with the geometry's sizes and symmetry). Results go to temporary folders;
+meshes triangles with the geometry's sizes and symmetry); `--set` changes a setting of every
+scene as `hydrofold run --set` does (e.g. `geometry.mesh.size=0.5` for a finer run). Results go to temporary folders;
 the lines are appended to --out as they finish (a scene that fails says so).
 """
 
@@ -21,15 +22,17 @@ from pathlib import Path
 
 import numpy as np
 
+from hydrofold.overrides import parse_setting
 from hydrofold.run import run_scene
 from hydrofold.scene import load_scene
 
 PLATE = [("model.kind", "plate"), ("geometry.mesh.structured", False)]
 
 
-def run_one(name: str, model: str) -> dict:
-    """One scene on one model: state, dofs, wall (s), critical points, final fold angles."""
-    overrides = [("output.animation", False), *(PLATE if model == "plate" else [])]
+def run_one(name: str, model: str, settings: list[tuple[str, object]]) -> dict:
+    """One scene on one model (with ``settings`` on top): state, dofs, wall (s), critical
+    points, final fold angles."""
+    overrides = [("output.animation", False), *(PLATE if model == "plate" else []), *settings]
     scene = load_scene(name, overrides)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / name
@@ -45,7 +48,7 @@ def run_one(name: str, model: str) -> dict:
             last = rows["step"] == rows["step"][-1]
             folds = {str(f): round(float(a), 2)
                      for f, a in zip(rows["fold"][last], rows["angle_deg"][last])}
-    return {"scene": name, "model": model, "state": status["state"],
+    return {"scene": name, "model": model, "settings": dict(settings), "state": status["state"],
             "dofs": run["size"].get("dofs"), "wall_s": round(wall, 1),
             "jit_s": run["timings"].get("jit", {}).get("seconds"),
             "mu_end": run["settings"]["loading"]["mu_end"],
@@ -57,12 +60,14 @@ def main() -> None:
     parser.add_argument("scenes", nargs="+")
     parser.add_argument("--model", choices=("plate", "solid", "both"), default="both")
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = parser.parse_args()
+    settings = [(key, values[0]) for key, values in map(parse_setting, args.set)]
     models = ["plate", "solid"] if args.model == "both" else [args.model]
     for name in args.scenes:
         for model in models:
             try:
-                result = run_one(name, model)
+                result = run_one(name, model, settings)
             except Exception as err:  # one scene's failure does not stop the study
                 result = {"scene": name, "model": model, "state": "error",
                           "reason": f"{type(err).__name__}: {err}"}
