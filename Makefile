@@ -1,6 +1,8 @@
 # Everything runs in hydrofold's FEniCSx environment through env/run (bootstraps on first use).
 RUN := env/run
 MPI_RANKS ?= 2
+# Serial tests in parallel processes (pytest-xdist), one per core; a module's tests share one.
+TEST_WORKERS ?= auto
 
 .PHONY: test test-env test-serial test-mpi test-light demo bootstrap lint docker-check
 
@@ -11,10 +13,10 @@ test-env:
 	env/check-paths
 
 test-serial:
-	$(RUN) python3 -m pytest -p no:cacheprovider --durations=30
+	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30
 
 test-mpi:
-	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900
+	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900 --durations=15
 
 # The tests that need no FEniCSx (schema, swelling, analytic bilayer, CLI), on the python3 on
 # PATH with numpy, scipy, matplotlib and pytest; modules marked dolfinx are not collected.

@@ -60,8 +60,16 @@ def pytest_ignore_collect(collection_path: Path, config) -> bool | None:
     return None
 
 
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups
 def pytest_collection_modifyitems(config, items):
-    """Without dolfinx, skip the dolfinx-marked tests of the modules that were collected."""
+    """A module's tests form one group for ``pytest -n N --dist loadgroup`` (make test):
+    they run in one worker process, so module-scoped fixtures (a scene run several tests
+    read) run once; a test marked with its own ``xdist_group`` (a demo, a machine) may run
+    in another. Without dolfinx, skip the dolfinx-marked tests of the modules that were
+    collected."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
     if HAVE_DOLFINX:
         return
     skip = pytest.mark.skip(reason="needs dolfinx (the FEniCSx environment: env/run)")

@@ -114,6 +114,13 @@ def _demo_names() -> list[str]:
     return sorted(path.stem for path in DEMOS.glob("*.py"))
 
 
+def _demo_params() -> list:
+    """Each demo in its own group of ``pytest -n N --dist loadgroup`` (its serial and 2-rank
+    runs in one worker, in that order, for :attr:`SmallestRun.same`)."""
+    return [pytest.param(name, marks=pytest.mark.xdist_group(f"demo-{name}"))
+            for name in sorted(SMALLEST)]
+
+
 def _under_mpi() -> bool:
     return any(int(os.environ.get(var, "1")) > 1 for var in ("OMPI_COMM_WORLD_SIZE",
                                                              "PMI_SIZE"))
@@ -172,18 +179,20 @@ def _columns(path: Path, names: list[str]) -> np.ndarray:
 
 
 @pytest.mark.dolfinx
-@pytest.mark.parametrize("name", sorted(SMALLEST))
+@pytest.mark.parametrize("name", _demo_params())
 def test_demo_runs_serially(name, tmp_path):
     _SERIAL_OUT[name] = _run(name, tmp_path, [])
 
 
 @pytest.mark.dolfinx
-@pytest.mark.parametrize("name", sorted(SMALLEST))
+@pytest.mark.parametrize("name", _demo_params())
 def test_demo_runs_on_two_ranks(name, tmp_path):
     mpirun = shutil.which("mpirun")
     if mpirun is None:
         pytest.skip("no mpirun on PATH")
-    out = _run(name, tmp_path, [mpirun, "-n", "2"])
+    # Unbound ranks that yield while they wait: under `pytest -n N` other tests share the cores.
+    out = _run(name, tmp_path, [mpirun, "-n", "2", "--bind-to", "none",
+                                "--mca", "mpi_yield_when_idle", "1"])
     if name not in _SERIAL_OUT:
         return  # the serial run did not run in this session: nothing to compare with
     for relative, names in SMALLEST[name].same.items():

@@ -87,6 +87,7 @@ def assert_mirror_image_diagonals(plus: Finished, minus: Finished, least_angle: 
 
 
 # -- corner holes (FIG. 3) ----------------------------------------------------------------
+@pytest.mark.xdist_group("machines-corner-holes-4")  # the longest: its own worker
 @pytest.mark.parametrize("name", ["corner-holes-4-ci"])
 def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy(machine,
                                                                                   name):
@@ -110,6 +111,7 @@ def test_symmetric_corner_holes_pitchfork_into_either_diagonal_with_equal_energy
     assert_mirror_image_diagonals(plus, minus, least_angle=20.0, angle_tol=0.05)
 
 
+@pytest.mark.xdist_group("machines-corner-holes-2-adjacent")  # the longest: its own worker
 def test_two_adjacent_corner_holes_pitchfork_into_mirror_image_diagonals(machine):
     """Holes at the two corners of one side, on a mesh with their mirror x = 0: the first
     critical point is a simple pitchfork near mu = -0.010416 (the plate's threshold on
@@ -147,6 +149,7 @@ def test_asymmetric_corner_holes_fold_along_one_diagonal_whatever_the_imperfecti
     assert down.final_angle(diagonal) == pytest.approx(up.final_angle(diagonal), abs=1.0)
 
 
+@pytest.mark.xdist_group("machines-corner-holes-1-solid")  # the longest: its own worker
 def test_a_corner_hole_on_the_solid_folds_the_same_diagonal(machine):
     """corner-holes-1-ci on the 3D solid (`--set model.kind=solid`; the CI scene runs on the
     plate): the antidiagonal folds as a mountain, as on the plate (the solid's CI mesh gave
@@ -211,6 +214,7 @@ def handedness(run: Finished, geometry_name: str) -> list[int]:
     return hands
 
 
+@pytest.mark.xdist_group("machines-propellers")  # the longest: its own worker
 def test_every_blade_folds_with_one_handedness_and_the_mirror_image_with_the_other(machine):
     """"Blades are folded in right-handed direction": the three blades fold the same way,
     by the same angle, along their inclined hinges (the fitted hinge on the designed line),

@@ -713,7 +713,10 @@ class Continuation:
     def _branch_end_ahead(self, load: float, load_failed: float) -> float | None:
         """Where the branch the last state (at ``load``) lies on ends, if a step to
         ``load_failed`` just failed close to it: the lowest eigenvalue of the branch's last two
-        states, falling and below half the branch's largest, extrapolated linearly to zero
+        states, falling and (the last) below 5 % of the branch's largest, as next to a fold
+        (:meth:`_close_to_end`; further away a failed step is halved first: on the square, a
+        chord Newton failed at 60 % of the way to an end 9e-5 away that steps of a quarter
+        of its length passed), extrapolated linearly to zero
         (a stable branch that ends where it meets another, as a subcritical pitchfork's side
         branch does: its lowest eigenvalue vanishes linearly there while its states move as
         the square root of the distance, which is why Newton fails ever closer to it);
@@ -728,9 +731,8 @@ class Continuation:
         if len(branch) < 2:
             return None
         last, before = branch[0], branch[1]
-        largest = _largest_lowest_eigenvalue(branch)
         falling = 0 < last.lowest_eigenvalue < before.lowest_eigenvalue
-        if not (falling and last.lowest_eigenvalue < 0.5 * largest):
+        if not (falling and self._close_to_end()):
             return None
         slope = (last.lowest_eigenvalue - before.lowest_eigenvalue) / (last.load - before.load)
         end = last.load - last.lowest_eigenvalue / slope
