@@ -15,6 +15,12 @@ import sys
 _requested: str | None = None  # the name of the signal that asked for a stop
 
 
+def _rank() -> int:
+    """This process's rank in MPI's world (0 before mpi4py is imported)."""
+    mpi = sys.modules.get("mpi4py.MPI")
+    return mpi.COMM_WORLD.rank if mpi is not None else 0
+
+
 def requested() -> str | None:
     """The name of the signal that asked this rank to stop, or None."""
     return _requested
@@ -40,8 +46,9 @@ def stop_at_next_state():
         if _requested is not None:
             raise KeyboardInterrupt(f"interrupted ({name}, again)")
         _requested = name
-        print(f"hydrofold: {name}: stopping at the next converged state (send it again to "
-              "stop at once)", file=sys.stderr, flush=True)
+        if _rank() == 0:  # under mpirun every rank gets the signal: one line, not N
+            print(f"hydrofold: {name}: stopping at the next converged state (send it again "
+                  "to stop at once)", file=sys.stderr, flush=True)
 
     previous = {s: signal.signal(s, ask) for s in (signal.SIGINT, signal.SIGTERM)}
     try:

@@ -234,7 +234,9 @@ def write_summary(out: Path, points: list[SweepPoint], settings, at: Sequence[fl
         for column in summary:
             if column not in header:
                 header.append(column)
-        rows.append({"index": point.index, **dict(point.settings), **summary})
+        values = {key: json.dumps(v) if isinstance(v, (list, dict)) else v  # as in --set
+                  for key, v in point.settings}
+        rows.append({"index": point.index, **values, **summary})
     if not rows:
         return
     write_csv(out / "sweep.csv", header, [[r.get(c, "") for c in header] for r in rows],

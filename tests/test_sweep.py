@@ -10,7 +10,8 @@ import pytest
 
 from hydrofold.config import ConfigError
 from hydrofold.overrides import parse_setting
-from hydrofold.sweep import check_points, fold_summary, parse_shard, sweep_points
+from hydrofold.sweep import (check_points, fold_summary, parse_shard, sweep_points,
+                             write_summary)
 
 
 def test_settings_parse_as_toml_scalars():
@@ -89,6 +90,23 @@ def test_the_plot_takes_list_values(tmp_path):
     rows = [{"a": a, "b": ["x=0"], "first_mu_c": -0.0104 - 1e-5 * a} for a in (1, 2)]
     _plot(tmp_path / "sweep.png", rows, ["a", "b"], ["a", "b", "first_mu_c"])
     assert (tmp_path / "sweep.png").stat().st_size > 0
+
+
+def test_list_values_in_sweep_csv_read_as_the_set_option_gave_them(tmp_path):
+    """A list-valued setting is written as TOML/JSON (``[0.0, 0.0, -1e-09]``), the form
+    ``--set`` takes it in, not as Python's repr."""
+    points = sweep_points([("imperfection.force", [[0.0, 0.0, -1e-9]]), ("model.kind",
+                                                                         ["plate"])])
+    folder = tmp_path / "points" / points[0].folder_name
+    folder.mkdir(parents=True)
+    (folder / "status.json").write_text(json.dumps({"state": "complete"}))
+    (folder / "path.csv").write_text("step,kind,mu,corner_uz_mm\n0,step,-0.01,0.0\n")
+    write_summary(tmp_path, points, [("imperfection.force", None), ("model.kind", None)], [])
+    with open(tmp_path / "sweep.csv", newline="") as f:
+        row = next(csv.DictReader(f))
+    assert row["imperfection.force"] == "[0.0, 0.0, -1e-09]" and row["model.kind"] == "plate"
+    assert parse_setting(f"imperfection.force={row['imperfection.force']}") == (
+        "imperfection.force", [[0.0, 0.0, -1e-9]])
 
 
 def _sweep(out, *extra):
