@@ -146,6 +146,12 @@ def _run(args: argparse.Namespace) -> int:
             print(f"hydrofold run: {scene.name} {err or 'interrupted (SIGINT)'}; its converged "
                   f"states and status.json are in {out}", file=sys.stderr)
         return 143 if "SIGTERM" in str(err) else 130
+    except OSError as err:  # the disk filled up or the folder became unwritable mid-run
+        if MPI.COMM_WORLD.rank == 0:
+            print(f"hydrofold run: {scene.name} failed: cannot write its results ({err}); "
+                  f"what it wrote is in {out}.partial, which the next run into {out} moves "
+                  "aside", file=sys.stderr)
+        return 1
     if MPI.COMM_WORLD.rank == 0:
         if (out / "status.json").exists():
             print(f"hydrofold run: {run_summary(out)}")

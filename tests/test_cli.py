@@ -302,6 +302,38 @@ def test_run_into_a_folder_that_cannot_be_made_is_one_line(tmp_path, capsys):
     assert [p.name for p in tmp_path.iterdir()] == ["a-file"]
 
 
+@pytest.mark.dolfinx
+def test_a_full_disk_mid_run_is_one_line_and_nothing_a_rerun_trusts(tmp_path, capsys,
+                                                                    monkeypatch):
+    """The disk fills up while the run writes (ENOSPC from its JSON writer, after the
+    converged states' tables): one line naming the cause and where the states are, exit
+    status 1, no results folder, and the next run into it moves the partial one aside."""
+    import errno
+
+    import hydrofold.run
+
+    write_json = hydrofold.run._write_json
+
+    def full_disk(path, data, comm):
+        if path.name == "run.json":
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        write_json(path, data, comm)
+
+    monkeypatch.setattr(hydrofold.run, "_write_json", full_disk)
+    out = tmp_path / "out"
+    argv = ["run", "euler-strip", "--out", str(out), "--quiet",
+            "--set", "loading.mu_end=-0.0099"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "cannot write its results ([Errno 28] No space left on device" in err
+    assert f"{out}.partial" in err
+    assert not out.exists() and (tmp_path / "out.partial" / "path.csv").is_file()
+    monkeypatch.setattr(hydrofold.run, "_write_json", write_json)
+    assert main(argv) == 0
+    assert (out / "status.json").is_file() and (tmp_path / "out.interrupted").is_dir()
+
+
 def test_check_missing_file(tmp_path, capsys):
     err = _one_line_error(capsys, ["check", str(tmp_path / "none.toml")], "check")
     assert "none.toml: no such scene file" in err
