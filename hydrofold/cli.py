@@ -150,7 +150,9 @@ def _run(args: argparse.Namespace) -> int:
         if MPI.COMM_WORLD.rank == 0:
             print(f"hydrofold run: {scene.name} failed: cannot write its results ({err}); "
                   f"what it wrote is in {out}.partial, which the next run into {out} moves "
-                  "aside", file=sys.stderr)
+                  "aside", file=sys.stderr, flush=True)
+        if MPI.COMM_WORLD.size > 1:  # rank 0 writes: the others wait for it in a collective
+            MPI.COMM_WORLD.Abort(1)
         return 1
     if MPI.COMM_WORLD.rank == 0:
         if (out / "status.json").exists():
