@@ -51,6 +51,24 @@ DEFAULT_OPTIONS: dict[str, object] = {
 }
 
 
+#: The largest Newton correction, against the largest displacement, of a state whose
+#: residual has stopped shrinking that counts as converged: its |R| is the round-off floor of
+#: the assembly (cancelling membrane and rim stresses; it grows as a plate folds), not an
+#: error of the state. The butterfly on the plate, folded 4.2 mm at μ ≈ −0.0178: at the
+#: floor (|R| 1.6–3.2e-9 against atol 1.48e-9) the corrections were 0.3–1.6e-13 of it,
+#: every solve above the floor 3.4e-9 of it or more (2026-12-24).
+ROUNDOFF_CORRECTION = 1e-11
+
+
+def _at_roundoff(correction: PETSc.Vec, x: PETSc.Vec) -> bool:
+    """Whether Newton's correction K⁻¹R at ``x`` is below ROUNDOFF_CORRECTION of the largest
+    displacement (infinity norms): ``x`` is then converged as far as double precision
+    goes. Collective."""
+    largest = x.norm(PETSc.NormType.INFINITY)
+    return bool(largest > 0 and correction.norm(PETSc.NormType.INFINITY)
+                <= ROUNDOFF_CORRECTION * largest)
+
+
 #: Newton stops as stagnated (``DIVERGED_STAGNATION``) when the residual norms of the last
 #: ``STAGNATION_WINDOW`` iterations all stay above ``STAGNATION_DECREASE`` times the
 #: smallest one before them. Next to a fold the critical-point line search takes ever
@@ -302,9 +320,10 @@ class EnergyMinimiser:
         solution any nearby tangent will do), so an iteration costs one residual and one
         pair of triangular solves instead of an assembly and a factorisation. Converged on
         SNES's own tolerances (atol, or rtol relative to the first residual), so its states
-        are as converged as Newton's, or on |R| ≤ ``target`` if given; it gives up, ``u``
-        left at the start, when |R| shrinks by less than ``contraction`` in an iteration or
-        after ``max_iterations``."""
+        are as converged as Newton's, or on |R| ≤ ``target`` if given, or where |R| stops
+        shrinking at the round-off floor of its assembly (:func:`_at_roundoff`); it gives up,
+        ``u`` left at the start, when |R| shrinks by less than ``contraction`` in an
+        iteration above that floor, or after ``max_iterations``."""
         rtol, atol, _, _ = self.snes.getTolerances()
         if target is not None:
             rtol, atol = 0.0, target
@@ -326,7 +345,9 @@ class EnergyMinimiser:
                               else "CONVERGED_FNORM_RELATIVE")
                     break
                 if len(norms) > 1 and norms[-1] > contraction * norms[-2]:
-                    reason = "DIVERGED_SLOW_CONTRACTION"
+                    ksp.solve(residual, step)
+                    reason = ("CONVERGED_ROUNDOFF" if _at_roundoff(step, x)
+                              else "DIVERGED_SLOW_CONTRACTION")
                     break
                 if len(norms) > max_iterations:
                     break
