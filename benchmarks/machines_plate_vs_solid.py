@@ -8,8 +8,9 @@ JSON line per scene and model.
 Each scene runs as `hydrofold run` would (its own mesh, support and imperfection); on the
 plate model with `model.kind = "plate"` and `geometry.mesh.structured = false` (the plate
 meshes triangles with the geometry's sizes and symmetry); `--set` changes a setting of every
-scene as `hydrofold run --set` does (e.g. `geometry.mesh.size=0.5` for a finer run). Results go to temporary folders;
-the lines are appended to --out as they finish (a scene that fails says so).
+scene as `hydrofold run --set` does (e.g. `geometry.mesh.size=0.5` for a finer run). Results
+go to temporary folders; the lines are appended to --out as they finish (a scene that fails
+says so).
 """
 
 from __future__ import annotations

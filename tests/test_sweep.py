@@ -10,8 +10,7 @@ import pytest
 
 from hydrofold.config import ConfigError
 from hydrofold.overrides import parse_setting
-from hydrofold.sweep import (check_points, fold_summary, parse_shard, sweep_points,
-                             write_summary)
+from hydrofold.sweep import check_points, fold_summary, parse_shard, sweep_points, write_summary
 
 
 def test_settings_parse_as_toml_scalars():
