@@ -137,7 +137,7 @@ def _run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("results") / (
         scene.name + {"+": "-plus", "-": "-minus", None: ""}[args.branch])
     try:
-        with stop_at_next_state():
+        with stop_at_next_state(announce=MPI.COMM_WORLD.rank == 0):
             status = run_scene(scene, out, progress=not args.quiet, resume=args.resume)
     except (ConfigError, ResultsBusy) as err:  # found before the run starts: nothing written
         raise CliError(str(err)) from None

@@ -15,12 +15,6 @@ import sys
 _requested: str | None = None  # the name of the signal that asked for a stop
 
 
-def _rank() -> int:
-    """This process's rank in MPI's world (0 before mpi4py is imported)."""
-    mpi = sys.modules.get("mpi4py.MPI")
-    return mpi.COMM_WORLD.rank if mpi is not None else 0
-
-
 def requested() -> str | None:
     """The name of the signal that asked this rank to stop, or None."""
     return _requested
@@ -34,10 +28,11 @@ def check(comm) -> None:
 
 
 @contextlib.contextmanager
-def stop_at_next_state():
+def stop_at_next_state(announce: bool = True):
     """Inside the block SIGINT and SIGTERM ask for a stop at the next converged state (SIGINT
     too where it was ignored, as in a command started in the background); a second signal
-    raises KeyboardInterrupt at once."""
+    raises KeyboardInterrupt at once. ``announce``: say so on stderr (one rank of a
+    parallel run does)."""
     global _requested
 
     def ask(signum, frame):
@@ -46,7 +41,7 @@ def stop_at_next_state():
         if _requested is not None:
             raise KeyboardInterrupt(f"interrupted ({name}, again)")
         _requested = name
-        if _rank() == 0:  # under mpirun every rank gets the signal: one line, not N
+        if announce:  # under mpirun every rank gets the signal: rank 0 says so, once
             print(f"hydrofold: {name}: stopping at the next converged state (send it again "
                   "to stop at once)", file=sys.stderr, flush=True)
 

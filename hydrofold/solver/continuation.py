@@ -713,13 +713,13 @@ class Continuation:
     def _branch_end_ahead(self, load: float, load_failed: float) -> float | None:
         """Where the branch the last state (at ``load``) lies on ends, if a step to
         ``load_failed`` just failed close to it: the lowest eigenvalue of the branch's last two
-        states, falling and (the last) below 5 % of the branch's largest, as next to a fold
-        (:meth:`_close_to_end`; further away a failed step is halved first: on the square, a
-        chord Newton failed at 60 % of the way to an end 9e-5 away that steps of a quarter
-        of its length passed), extrapolated linearly to zero
-        (a stable branch that ends where it meets another, as a subcritical pitchfork's side
-        branch does: its lowest eigenvalue vanishes linearly there while its states move as
-        the square root of the distance, which is why Newton fails ever closer to it);
+        states, extrapolated linearly to zero, once it is falling and, at the last state,
+        below 5 % of the branch's largest (:meth:`_close_to_end`, as at a fold; further away
+        the step is halved first: on the square a chord Newton failed 60 % of the way to an
+        end 9e-5 away that shorter steps then passed). Such a branch ends where it meets
+        another, as a subcritical pitchfork's side branch does: its lowest eigenvalue vanishes
+        linearly there while its states move as the square root of the distance, which is
+        why Newton fails ever closer to it. The end is
         returned when the failed step reached at least half-way there but not past it, else
         None (a shorter step is tried first: the extrapolation can mislead, as when the
         lowest eigenvalue of the states before was another mode's, and a step short of the
