@@ -226,22 +226,27 @@ class SwellingSolid(ChemicalPotential):
         return self._inverse_scale * total
 
 
+#: Nodes whose distances to a point differ by less than this (relative) are equally near.
+NEAREST_TIE = 1e-9
+
+
 def nearest_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]) -> np.ndarray:
-    """Coordinates of the displacement node nearest to ``point``, identical on every rank
-    (``V`` may be a subspace: the plate's displacement in its mixed space)."""
+    """Coordinates of the displacement node nearest to ``point``, identical on every rank and
+    for every partition (``V`` may be a subspace: the plate's displacement in its mixed
+    space). Of equally near nodes (``NEAREST_TIE``; a point inside a hole of a mirrored mesh
+    has two) the one with the smallest (x, y, z) to 1e-9 mm wins: the order of ranks or cells
+    would hold another node, and so fix another rigid motion, on another number of ranks."""
     comm = V.mesh.comm
     if V.component():
         V, _ = V.collapse()
     coords, _ = owned_nodes(V)
-    if len(coords):
-        distances = np.linalg.norm(coords - np.asarray(point, dtype=float), axis=1)
-        k = int(np.argmin(distances))
-        local = (float(distances[k]), comm.rank)
-    else:
-        local = (np.inf, comm.rank)
-    _, owner = comm.allreduce(local, op=MPI.MINLOC)
-    node = coords[k] if comm.rank == owner else None
-    return comm.bcast(node, root=owner)
+    distances = np.linalg.norm(coords - np.asarray(point, dtype=float), axis=1)
+    nearest = comm.allreduce(float(np.min(distances, initial=np.inf)), op=MPI.MIN)
+    tie = NEAREST_TIE * max(nearest, 1.0)
+    candidates = [tuple(map(float, c)) for c in coords[distances <= nearest + tie]]
+    # Coordinates to 1e-9 mm: a node's x may differ from its mirror image's in round-off.
+    return np.array(min(sum(comm.allgather(candidates), []),
+                        key=lambda c: tuple(round(v, 9) for v in c)))
 
 
 def owned_node(V: dolfinx.fem.FunctionSpace, point: Sequence[float]

@@ -9,7 +9,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from hydrofold.materials import FILM, GelParameters
-from hydrofold.model import SwellingSolid, rigid_support
+from hydrofold.model import SwellingSolid, nearest_node, rigid_support
 from hydrofold.solver.snes import EnergyMinimiser
 from hydrofold.swelling import free_swelling_stretch
 
@@ -72,3 +72,19 @@ def test_gel_block_swells_homogeneously():
         # error / |X| bounds the relative error of the stretch λ = λ0 (1 + ∂u/∂X).
         assert error <= 1e-8 * np.max(np.abs(X)), (mu, error)
     solver.destroy()
+
+
+def test_of_two_equally_near_nodes_every_partition_holds_the_same_one():
+    """A point midway between two nodes (a support arm ending in a hole of a mirrored mesh):
+    the node with the smaller (x, y, z), on one rank or many, whatever the cells' order. The
+    4-rank run of hole-row-bent-ci held the other one and so folded rotated (2026-12-24)."""
+    mesh, tags = layered_box()
+    solid = SwellingSolid(mesh, tags, {"gel": [1], "film": [2]}, {"gel": GelParameters(),
+                                                                    "film": FILM})
+    # Q2 nodes every 0.125 mm in x and y, 0.1 mm in z.
+    for point, expected in [((0.5, 0.3125, 0.2), (0.5, 0.25, 0.2)),
+                            ((0.5625, 0.5, 0.15), (0.5, 0.5, 0.1)),
+                            ((0.5, 0.5, 0.2), (0.5, 0.5, 0.2))]:
+        node = nearest_node(solid.V, point)
+        assert np.allclose(node, expected, atol=1e-12), (point, node)
+        assert mesh.comm.allgather(tuple(node)) == [tuple(node)] * mesh.comm.size
