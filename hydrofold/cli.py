@@ -12,6 +12,7 @@ import json
 import numbers
 import os
 import sys
+import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -154,6 +155,16 @@ def _run(args: argparse.Namespace) -> int:
         if MPI.COMM_WORLD.size > 1:  # rank 0 writes: the others wait for it in a collective
             MPI.COMM_WORLD.Abort(1)
         return 1
+    except Exception:
+        if MPI.COMM_WORLD.size == 1:
+            raise
+        # The other ranks wait for this one in a collective: stop them all, with the cause.
+        partial = Path(f"{out}.partial")
+        kept = f" (what it wrote is in {partial})" if partial.exists() else ""
+        print(f"hydrofold run: {scene.name} failed on rank {MPI.COMM_WORLD.rank} of "
+              f"{MPI.COMM_WORLD.size}; stopping every rank{kept}:\n"
+              f"{traceback.format_exc()}", file=sys.stderr, flush=True)
+        MPI.COMM_WORLD.Abort(1)
     if MPI.COMM_WORLD.rank == 0:
         if (out / "status.json").exists():
             print(f"hydrofold run: {run_summary(out)}")

@@ -402,3 +402,41 @@ def test_check_round_trips_gel_free_scenes(name, capsys, monkeypatch, tmp_path):
     settings = scene_file({**parsed, "materials": {}}, "check output")
     assert settings == dataclasses.replace(scene.settings, materials={})
     assert parsed["materials"]["pegda"]["kind"] == "eigenstrain"
+
+
+#: A 2-rank `hydrofold run` whose rank 1 fails as its run starts (a bug's stand-in): rank 0
+#: is then in the mesh's first collective, waiting for it.
+_FAILING_RANK = '''
+import sys
+from mpi4py import MPI
+import hydrofold.run
+from hydrofold.cli import main
+if MPI.COMM_WORLD.rank == 1:
+    def broken(*args, **kwargs):
+        raise RuntimeError("a bug on rank 1")
+    hydrofold.run.run_scene = broken
+sys.exit(main(sys.argv[1:]))
+'''
+
+
+@pytest.mark.dolfinx
+def test_an_error_on_one_rank_stops_every_rank_with_its_traceback(tmp_path):
+    """Any exception on one rank of an MPI run ends the whole run with exit status 1 and the
+    exception's traceback, instead of leaving the other ranks in a collective forever."""
+    import shutil
+    import subprocess
+
+    mpirun = shutil.which("mpirun")
+    if mpirun is None or any(os.environ.get(v) for v in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE")):
+        pytest.skip("needs mpirun, outside an MPI launcher")
+    script = tmp_path / "failing_rank.py"
+    script.write_text(_FAILING_RANK)
+    out = tmp_path / "out"
+    done = subprocess.run(
+        [mpirun, "-n", "2", "--bind-to", "none", sys.executable, str(script), "run",
+         "euler-strip", "--out", str(out), "--quiet"],
+        capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode != 0
+    assert "euler-strip failed on rank 1 of 2; stopping every rank" in done.stderr
+    assert "RuntimeError: a bug on rank 1" in done.stderr
+    assert not out.exists()
