@@ -44,3 +44,14 @@ def test_summary_says_when_states_are_unstable_or_unchecked_and_why_a_run_failed
     unchecked = PATH.replace("2.1e-07", "nan").replace("2.2e-07", "nan").replace("1.0e-08", "nan")
     assert "stability not checked" in run_summary(write_run(tmp_path / "b", path=unchecked))
     assert "folds" not in run_summary(write_run(tmp_path / "c", folds=""))
+
+
+def test_a_critical_point_known_only_by_its_bracket_is_given_as_the_bracket(tmp_path):
+    """A step as large as min_step fails and a jump passes the point: the run knows it lies
+    between the two loads, and says so (its mu_c is the bracket's end, not an estimate)."""
+    folder = write_run(tmp_path / "run")
+    (folder / "critical.json").write_text(json.dumps(
+        [{"mu_c": -0.01, "bracket": [-0.01, -0.03], "kind": "bifurcation", "multiplicity": 1},
+         {"mu_c": -0.0104, "bracket": [-0.0103999, -0.0104001], "kind": "bifurcation"}]))
+    assert ("critical mu = between -0.01 and -0.03 (bifurcation), -0.0104 (bifurcation)"
+            in run_summary(folder))

@@ -14,10 +14,20 @@ from pathlib import Path
 from hydrofold.io.tables import read_rows
 
 
+def _critical_load_text(point: dict, load_name: str) -> str:
+    """Where a critical point lies: its load, or its bracket where the run located it no
+    closer than that (a failed step of min_step passed by a jump: the load is the bracket's
+    end, not an estimate)."""
+    load, bracket = point[f"{load_name}_c"], point.get("bracket")
+    if bracket and min(abs(load - end) for end in bracket) == 0.0 and bracket[0] != bracket[1]:
+        return f"between {bracket[0]:.7g} and {bracket[1]:.7g}"
+    return f"{load:.7g}"
+
+
 def _critical_text(points: list[dict], load_name: str) -> str:
     if not points:
         return "no critical point"
-    parts = [f"{p[f'{load_name}_c']:.7g} ({p['kind']}"
+    parts = [f"{_critical_load_text(p, load_name)} ({p['kind']}"
              + (f", ×{p['multiplicity']}" if p.get("multiplicity", 1) > 1 else "") + ")"
              for p in points]
     return f"critical {load_name} = " + ", ".join(parts)
