@@ -1,0 +1,60 @@
+"""Numerically hard paths end in a true equilibrium or in a failure that says so (issue 14
+§4): the rimmed square on the plate model, on 2 mm triangles (a few seconds a path), through
+``hydrofold run`` as a user runs it."""
+
+import json
+import math
+
+import pytest
+
+from hydrofold.cli import main
+from hydrofold.io.summary import run_summary
+from hydrofold.io.tables import read_rows
+
+pytestmark = pytest.mark.dolfinx
+
+#: square-plate on 2 mm triangles (1 mm at the rims), no pictures.
+COARSE = ["--set", "mesh.size=2.0", "--set", "mesh.rim_size=1.0", "--set", "output.snapshots=[]",
+          "--set", "output.animation=false", "--quiet"]
+
+
+def _run(out, *settings: str) -> int:
+    args = [item for setting in settings for item in ("--set", setting)]
+    return main(["run", "square-plate", "--out", str(out), *COARSE, *args])
+
+
+def _no_nan(rows: list[dict]) -> bool:
+    return all(not math.isnan(float(v)) for row in rows for k, v in row.items()
+               if k not in ("kind", "energy_before_mJ") and v != "")
+
+
+def test_a_step_too_large_to_converge_jumps_to_the_ordinary_paths_end(tmp_path):
+    """One step of 0.02 from -0.01 to -0.03 that may not shrink: Newton fails at once, the
+    path jumps (a descent at -0.03) and ends on the state the ordinary steps reach, stable;
+    the critical points it passed are one, known only by its bracket, and said so."""
+    assert _run(tmp_path / "big", "loading.mu_end=-0.03", "loading.step=0.02",
+                "loading.min_step=0.02", "loading.max_step=0.02") == 0
+    assert _run(tmp_path / "ordinary", "loading.mu_end=-0.03", "loading.max_step=3e-3") == 0
+    big, ordinary = read_rows(tmp_path / "big" / "path.csv"), read_rows(
+        tmp_path / "ordinary" / "path.csv")
+    assert [row["kind"] for row in big] == ["step", "jump"]
+    assert float(big[-1]["mu"]) == float(ordinary[-1]["mu"]) == -0.03
+    assert big[-1]["negative_eigenvalues"] == "0" and _no_nan(big)
+    assert float(big[-1]["energy_mJ"]) == pytest.approx(float(ordinary[-1]["energy_mJ"]),
+                                                        rel=1e-8)
+    critical = json.loads((tmp_path / "big" / "critical.json").read_text())
+    assert [c["bracket"] for c in critical] == [[-0.01, -0.03]]
+    assert "critical mu = between -0.01 and -0.03" in run_summary(tmp_path / "big")
+
+
+def test_a_strongly_swollen_gel_runs_to_mu_zero_and_says_where_it_meets_itself(tmp_path):
+    """Swelling up to mu = 0 (the gel's free J six times its value at mu0): the plate curls the
+    other way until it passes through itself; the run completes, with every state stable
+    and finite, and run.json names the first state that crossed itself."""
+    out = tmp_path / "wet"
+    assert _run(out, "loading.mu_end=0", "loading.max_step=1e-3") == 0
+    rows = read_rows(out / "path.csv")
+    assert float(rows[-1]["mu"]) == 0.0 and _no_nan(rows)
+    assert all(row["negative_eigenvalues"] == "0" for row in rows)
+    contact = json.loads((out / "run.json").read_text())["self_contact"]
+    assert contact is not None and -0.01 < contact["mu"] < 0.0
