@@ -53,11 +53,13 @@ DEFAULT_OPTIONS: dict[str, object] = {
 
 #: The largest Newton correction, against the largest displacement, of a state whose
 #: residual has stopped shrinking that counts as converged: its |R| is the round-off floor of
-#: the assembly (cancelling membrane and rim stresses; it grows as a plate folds), not an
-#: error of the state. The butterfly on the plate, folded 4.2 mm at μ ≈ −0.0178: at the
-#: floor (|R| 1.6–3.2e-9 against atol 1.48e-9) the corrections were 0.3–1.6e-13 of it,
-#: every solve above the floor 3.4e-9 of it or more (2026-12-24).
-ROUNDOFF_CORRECTION = 1e-11
+#: the assembly (cancelling membrane and rim stresses; it grows as a plate folds and with the
+#: dofs), not an error of the state. The butterfly on the plate (14k dofs), folded 4.2 mm at
+#: μ ≈ −0.0178: at the floor (|R| 1.6–3.2e-9 against atol 1.48e-9) the corrections were
+#: 0.3–1.6e-13 of it, every solve above the floor 3.4e-9 of it or more; the propeller on
+#: 0.25 mm triangles (94k dofs, 1 mm at μ ≈ −0.0106): 0.4–5.1e-11 at the floor, 2.9e-7 or
+#: more above it (2026-12-24).
+ROUNDOFF_CORRECTION = 1e-10
 
 
 def _at_roundoff(correction: PETSc.Vec, x: PETSc.Vec) -> bool:
