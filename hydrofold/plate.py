@@ -62,7 +62,7 @@ from hydrofold.energy import (
 from hydrofold.geometry import REGION_TAG, RIM_TAG, PlateGeometry, Section, points_inside
 from hydrofold.materials import ElasticParameters, GelParameters
 from hydrofold.solver.settings import PlateSettings
-from hydrofold.solver.snes import EnergyPart
+from hydrofold.solver.snes import EnergyPart, LoadFailure
 
 PlateMaterial = GelParameters | ElasticParameters
 
@@ -567,7 +567,7 @@ class StackProbe:
             if np.max(np.abs(t * step)) < 1e-10:
                 self.state = z
                 return z
-        raise RuntimeError(f"plate: the natural state of a stack did not converge "
+        raise LoadFailure(f"plate: the natural state of a stack did not converge "
                            f"(last step {np.max(np.abs(t * step)):.2e})")
 
     def laminate(self) -> np.ndarray:

@@ -58,3 +58,21 @@ def test_a_strongly_swollen_gel_runs_to_mu_zero_and_says_where_it_meets_itself(t
     assert all(row["negative_eigenvalues"] == "0" for row in rows)
     contact = json.loads((out / "run.json").read_text())["self_contact"]
     assert contact is not None and -0.01 < contact["mu"] < 0.0
+
+
+def test_a_near_dry_gel_fails_at_its_limit_point_with_a_message_and_finite_states(tmp_path,
+                                                                                 capsys):
+    """Drying towards mu = -1 in steps up to 0.05, no jumps: a large step's prediction asks
+    the plate for a natural state its Newton does not reach (it crashed the run at -0.0155
+    with a traceback); that is a failed step, so the step shrinks and the path goes on to the
+    fold's limit point near -0.1016, where it fails: status failed, exit 1, one message with
+    the last converged state, every written state stable and finite."""
+    out = tmp_path / "dry"
+    assert _run(out, "loading.mu_end=-1", "loading.max_step=0.05", "loading.jump=false") == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "last converged state at mu = -0.1015" in err
+    status = json.loads((out / "status.json").read_text())
+    assert status["state"] == "failed"
+    rows = read_rows(out / "path.csv")
+    assert float(rows[-1]["mu"]) < -0.1 and _no_nan(rows)
+    assert all(row["negative_eigenvalues"] == "0" for row in rows)

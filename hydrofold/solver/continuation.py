@@ -38,7 +38,7 @@ from hydrofold.solver.settings import (
     PathResult,
     StepRecord,
 )
-from hydrofold.solver.snes import EnergyMinimiser, SolveResult
+from hydrofold.solver.snes import EnergyMinimiser, LoadFailure, SolveResult
 from hydrofold.solver.stability import Inertia, TangentAnalysis, nearest_of_sign
 from hydrofold.solver.switching import mode_sum_both_signs, switch_branch
 from hydrofold.timing import TIMINGS
@@ -209,7 +209,10 @@ class Continuation:
         tangent when the settings ask for it and there is one (a tangent prediction), by
         Newton if that does not converge."""
         s = self.settings
-        self._predict(load, start, direction, load_from, curvature)
+        try:
+            self._predict(load, start, direction, load_from, curvature)
+        except LoadFailure as err:
+            return SolveResult(False, str(err), 0)
         chord = None
         if s.corrector == "chord" and s.predictor != "secant" and direction is not None:
             chord = self.minimiser.solve_chord(s.chord_iterations)

@@ -81,6 +81,11 @@ STAGNATION_WINDOW = 6
 STAGNATION_DECREASE = 0.9
 
 
+class LoadFailure(ArithmeticError):
+    """A model that cannot take a load: e.g. the plate's natural state of a stack at that μ
+    did not converge. The continuation takes it as a failed step (and shortens the step)."""
+
+
 @dataclass
 class SolveResult:
     """What one Newton solve did. ``converged`` is PETSc's verdict, never assumed."""
