@@ -568,7 +568,7 @@ class StackProbe:
                 self.state = z
                 return z
         raise LoadFailure(f"plate: the natural state of a stack did not converge "
-                           f"(last step {np.max(np.abs(t * step)):.2e})")
+                          f"(last step {np.max(np.abs(t * step)):.2e})")
 
     def laminate(self) -> np.ndarray:
         """The laminate coefficients (:data:`LAMINATE_SIZE`) at the current mu."""
