@@ -19,7 +19,7 @@ def _critical_load_text(point: dict, load_name: str) -> str:
     closer than that (a failed step of min_step passed by a jump: the load is the bracket's
     end, not an estimate)."""
     load, bracket = point[f"{load_name}_c"], point.get("bracket")
-    if bracket and min(abs(load - end) for end in bracket) == 0.0 and bracket[0] != bracket[1]:
+    if bracket and load in bracket and bracket[0] != bracket[1]:
         return f"between {bracket[0]:.7g} and {bracket[1]:.7g}"
     return f"{load:.7g}"
 
