@@ -270,7 +270,10 @@ def _refine_near_curves(geometry: PlateGeometry, gmsh, surfaces, paths: list[int
     fine = geometry.mesh.rim_size or size / 2
     if not fine < size:
         return
-    base_curves = [t for _, t in gmsh.model.getBoundary(surfaces, oriented=False)]
+    # Each surface's own curves: their union's boundary misses the curves two surfaces share
+    # (the boundaries of conforming regions).
+    base_curves = sorted({t for _, t in gmsh.model.getBoundary(surfaces, combined=False,
+                                                                 oriented=False)})
     rimmed = [name for rim in geometry.rims for name in rim.curves]
     near = [*geometry.all_holes(), *[region.shape for region in geometry.regions],
             *path_band_shapes(geometry)]

@@ -382,6 +382,36 @@ def test_conforming_regions_make_an_oblique_stripe_exact():
         plate.facet_names["top"])) == pytest.approx(12.0, rel=1e-10)
 
 
+@pytest.mark.dolfinx
+def test_cells_along_a_conforming_region_boundary_are_of_rim_size():
+    """A region boundary inside the plate is refined as rims and holes are: edges of
+    ``rim_size`` on it (it is shared by two gmsh surfaces, not on their union's boundary;
+    before 2026-12-24 it kept edges of ``size``: the airplane's creases)."""
+    import gmsh
+
+    from hydrofold.mesh import build_triangle_model
+
+    stripe = Shape(kind="rectangle", center=(0.0, 0.0), width=8.0, height=1.0)
+    geometry = PlateGeometry(
+        name="stripe", outline=Shape(kind="rectangle", width=6.0, height=6.0), layers=LAYERS,
+        regions=[Region(name="stripe", shape=stripe, materials={"film": "gel"})],
+        mesh=MeshSize(size=1.0, rim_size=0.2, conform_regions=True))
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        build_triangle_model(geometry, gmsh)
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        xyz = dict(zip(tags, coords.reshape(-1, 3)))
+        _, _, nodes = gmsh.model.mesh.getElements(2)
+    finally:
+        gmsh.finalize()
+    triangles = np.array([[xyz[t] for t in tri] for tri in nodes[0].reshape(-1, 3)])
+    edges = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+    on_boundary = np.all(np.isclose(np.abs(edges[:, :, 1]), 0.5, atol=1e-9), axis=1)
+    lengths = np.linalg.norm(edges[on_boundary, 0] - edges[on_boundary, 1], axis=1)
+    assert len(lengths) > 0 and lengths.max() < 1.5 * 0.2
+
+
 def test_conforming_regions_need_an_unstructured_mesh():
     with pytest.raises(ValueError, match="conform_regions needs an unstructured mesh"):
         MeshSize(size=0.5, structured=True, conform_regions=True)
