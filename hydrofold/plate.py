@@ -330,7 +330,8 @@ class PlateSolid(ChemicalPotential):
         if not self._probes or mu == self._laminate_mu or (
                 not self._mu and self._laminate_mu is not None):  # no gel: mu is nan
             return
-        self._laminate_mu = mu
+        # Until every stack's laminate is in: after a LoadFailure any mu is computed afresh.
+        self._laminate_mu = None
         values = self.laminate.x.array.reshape(-1, LAMINATE_SIZE)
         rates = self.laminate_rate.x.array.reshape(-1, LAMINATE_SIZE)
         for group, probe in self._probes.items():
@@ -339,14 +340,17 @@ class PlateSolid(ChemicalPotential):
             here = probe.laminate()
             if self._mu:
                 natural = probe.state
-                ChemicalPotential.mu.fset(self, mu + MU_STEP)
-                above = probe.laminate()
-                ChemicalPotential.mu.fset(self, mu - MU_STEP)
-                below = probe.laminate()
-                ChemicalPotential.mu.fset(self, mu)
-                probe.state = natural  # the next search starts from mu's natural state
+                try:
+                    ChemicalPotential.mu.fset(self, mu + MU_STEP)
+                    above = probe.laminate()
+                    ChemicalPotential.mu.fset(self, mu - MU_STEP)
+                    below = probe.laminate()
+                finally:
+                    ChemicalPotential.mu.fset(self, mu)
+                    probe.state = natural  # the next search starts from mu's natural state
                 rates[cells] = (above - below) / (2 * MU_STEP)
             values[cells] = here
+        self._laminate_mu = mu
 
     def _cells_measure(self, groups: Sequence[tuple[int, ...]]) -> ufl.Measure:
         """dx with the local cells of the stacks of ``groups[i]`` as subdomain i + 1."""

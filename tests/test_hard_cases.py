@@ -4,6 +4,7 @@
 
 import json
 import math
+import re
 
 import pytest
 
@@ -63,7 +64,7 @@ def test_a_strongly_swollen_gel_runs_to_mu_zero_and_says_where_it_meets_itself(t
 def test_a_near_dry_gel_fails_at_its_limit_point_with_a_message_and_finite_states(tmp_path,
                                                                                  capsys):
     """Drying towards mu = -1 in steps up to 0.05, no jumps: a large step's prediction asks
-    the plate for a natural state its Newton does not reach (it crashed the run at -0.0155
+    the plate for a natural state its Newton does not reach (it crashed the run at -0.01025
     with a traceback); that is a failed step, so the step shrinks and the path goes on to the
     fold's limit point near -0.1016, where it fails: status failed, exit 1, one message with
     the last converged state, every written state stable and finite."""
@@ -76,3 +77,32 @@ def test_a_near_dry_gel_fails_at_its_limit_point_with_a_message_and_finite_state
     rows = read_rows(out / "path.csv")
     assert float(rows[-1]["mu"]) < -0.1 and _no_nan(rows)
     assert all(row["negative_eigenvalues"] == "0" for row in rows)
+
+
+def test_a_load_where_the_model_has_no_state_fails_the_path_with_a_message(tmp_path, capsys,
+                                                                          monkeypatch):
+    """Past mu = -0.0102 the plate's stacks are made to have no natural state (LoadFailure):
+    the steps there fail and shrink, the jump past the last one asks for a state there too;
+    the path fails at the last state before it (it crashed in the jump with a traceback):
+    exit 1, one message, every written state converged and finite."""
+    from hydrofold.plate import PlateSolid
+    from hydrofold.solver.snes import LoadFailure
+
+    update = PlateSolid._update_laminates
+
+    def no_state_past(self):
+        if self.mu < -0.0102:
+            self._laminate_mu = None
+            raise LoadFailure("made to fail past -0.0102")
+        update(self)
+
+    monkeypatch.setattr(PlateSolid, "_update_laminates", no_state_past)
+    out = tmp_path / "none"
+    assert _run(out, "loading.mu_end=-0.011") == 1
+    err = capsys.readouterr().err
+    last = re.search(r"last converged state at mu = (\S+);", err)
+    assert "Traceback" not in err and last is not None
+    assert json.loads((out / "status.json").read_text())["state"] == "failed"
+    rows = read_rows(out / "path.csv")
+    assert float(rows[-1]["mu"]) == pytest.approx(float(last.group(1)), abs=1e-9)
+    assert -0.0102 <= float(rows[-1]["mu"]) < -0.0101 and _no_nan(rows)

@@ -99,6 +99,34 @@ def test_the_laminates_natural_state_follows_mu(plate_square):
     assert curvatures[0] > curvatures[1] > curvatures[2]
 
 
+def test_a_failed_natural_state_leaves_no_stale_laminate(plate_square, monkeypatch):
+    """A stack whose natural state is not found (LoadFailure: a failed step, whose mu the
+    continuation may set again) leaves mu where it was set and no laminate half-updated:
+    setting that mu again gives the laminates of a fresh computation."""
+    from hydrofold.solver.snes import LoadFailure
+
+    solid = plate_square
+    solid.mu = -0.012
+    expected = solid.laminate.x.array.copy()
+    solid.mu = -0.011
+    probe = solid.probe(0)
+    real, calls = probe.natural_state, []
+
+    def fails_at_the_second_search(*args, **kwargs):  # the search at mu + MU_STEP
+        calls.append(None)
+        if len(calls) == 2:
+            raise LoadFailure("made to fail")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(probe, "natural_state", fails_at_the_second_search)
+    with pytest.raises(LoadFailure, match="made to fail"):
+        solid.mu = -0.012
+    assert solid.mu == -0.012
+    monkeypatch.undo()
+    solid.mu = -0.012
+    np.testing.assert_allclose(solid.laminate.x.array, expected, rtol=1e-8, atol=1e-14)
+
+
 def test_the_laminate_moment_vanishes_at_the_natural_state_and_is_linear(plate_square):
     """M of laminate_moment: zero at the natural (A, B); a change of B11 alone gives the
     condensed Hessian's entries; its mu-rate matches a difference of two mus."""

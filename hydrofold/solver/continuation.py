@@ -785,7 +785,14 @@ class Continuation:
         if fold and load_c is not None:
             offset = max(offset, 2.0 * abs(load_c - load))
         load_to = load + sign * min(offset, abs(s.load_end - load))
-        self._set_state(load_to, x)
+        try:
+            self._set_state(load_to, x)
+        except LoadFailure:  # no state of the model at load_to (e.g. the plate's stacks)
+            for v in modes.vectors:
+                v.destroy()
+            self._set_state(load, x)
+            self._inertia()
+            return None
         before = self._energy()
         result = descend(self.minimiser, self.analysis,
                          settings=DescentSettings(max_iterations=s.jump_iterations))
