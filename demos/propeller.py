@@ -14,9 +14,9 @@
 # bilayer between them is the hinge). Lowering μ, every blade folds its tip down along its
 # inclined hinge, all three the same way round: one handedness. The mirror image
 # (geometries/propeller-left.toml, `hydrofold run propeller-left`) folds the other way round
-# (tests/test_machines.py). The mesh keeps the design's three-fold rotation, so on it the
-# blades fold alike; on a finer mesh that folding loses its stability at μ ≈ −0.0129 to a
-# pair of modes that break the rotation, and the blades part (benchmarks/RESULTS.md).
+# (tests/test_machines.py). The mesh keeps the design's three-fold rotation, so the blades
+# first fold alike; at μ ≈ −0.0133 that folding loses its stability to a pair of modes that
+# break the rotation, and the blades part, all still folding one way (benchmarks/RESULTS.md).
 #
 # Geometry and every value the paper leaves open: geometries/propeller.toml. Units: mm, MPa,
 # mJ, μ in kT.
