@@ -28,12 +28,13 @@ from hydrofold.run import run_scene
 from hydrofold.scene import load_scene
 
 PLATE = [("model.kind", "plate"), ("geometry.mesh.structured", False)]
+SOLID = [("model.kind", "solid")]  # the scenes name the plate
 
 
 def run_one(name: str, model: str, settings: list[tuple[str, object]]) -> dict:
     """One scene on one model (with ``settings`` on top): state, dofs, wall (s), critical
     points, final fold angles."""
-    overrides = [("output.animation", False), *(PLATE if model == "plate" else []), *settings]
+    overrides = [("output.animation", False), *(PLATE if model == "plate" else SOLID), *settings]
     scene = load_scene(name, overrides)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / name

@@ -304,9 +304,10 @@ class Model:
     """``[model]``: ``solid``, the 3D solid (Q2 hexahedra through each layer,
     :mod:`hydrofold.model`), ``plate``, the stack's mid-surface (Kirchhoff–Love on P2
     triangles, :mod:`hydrofold.plate`; gel scenes with band rims and a reaction-free
-    support), discretised by ``[model.plate]``, or ``auto`` (:func:`choose_model`)."""
+    support), discretised by ``[model.plate]``, or ``auto`` (the default:
+    :func:`choose_model`)."""
 
-    kind: str = choice(MODEL_KINDS, "solid")
+    kind: str = choice(MODEL_KINDS, "auto")
     plate: PlateSettings = field(default_factory=PlateSettings)
 
 

@@ -241,4 +241,6 @@ def test_auto_model_picks_the_plate_only_where_it_is_validated():
                                             ("geometry.layers.film.thickness", 0.3)]).model
     assert kind == "solid" and "thickness / size 0.04 > 0.02" in why
     assert load_scene("square-plate").model == ("plate", '[model] kind = "plate"')
-    assert load_scene("square-ci").model == ("solid", '[model] kind = "solid"')  # default
+    # The default is auto: the square's structured grid keeps the solid.
+    assert load_scene("square-ci").model == ("solid", "auto: a structured mesh (the plate "
+                                                      "meshes triangles)")
