@@ -106,3 +106,55 @@ def test_a_load_where_the_model_has_no_state_fails_the_path_with_a_message(tmp_p
     rows = read_rows(out / "path.csv")
     assert float(rows[-1]["mu"]) == pytest.approx(float(last.group(1)), abs=1e-9)
     assert -0.0102 <= float(rows[-1]["mu"]) < -0.0101 and _no_nan(rows)
+
+
+@pytest.mark.parametrize("mu_end", [0.0, -0.05])
+def test_a_poor_solvent_gel_chi_1_2_swells_and_dries_to_true_equilibria(tmp_path, mu_end):
+    """chi = 1.2 (a poor solvent: the free gel's stretch only 1.085 at mu0 = -0.01 against
+    1.88 at chi = 0.1, so the mismatch grows slowly): swollen to mu = 0 and dried to -0.05
+    the path completes, every state stable and finite; drying, the square still folds
+    suddenly, at a pitchfork later than chi = 0.1's -0.0104 (near -0.0268), and switches."""
+    out = tmp_path / "chi"
+    assert _run(out, "materials.gel.chi=1.2", f"loading.mu_end={mu_end}",
+                "loading.max_step=0.005") == 0
+    rows = read_rows(out / "path.csv")
+    assert float(rows[-1]["mu"]) == mu_end and _no_nan(rows)
+    assert all(row["negative_eigenvalues"] == "0" for row in rows)
+    critical = json.loads((out / "critical.json").read_text())
+    if mu_end < -0.01:
+        assert len(critical) == 1 and critical[0]["switched"]
+        assert -0.03 < critical[0]["mu_c"] < -0.02
+    else:
+        assert critical == []
+
+
+@pytest.mark.parametrize("case, settings", [
+    ("rims 1e4 times the gel", ["materials.rim.E=400"]),
+    ("a 1 um film on the 0.1 mm gel", ["geometry.layers.film.thickness=0.001"]),
+    ("size / thickness 100", ["geometry.layers.film.thickness=0.05",
+                              "geometry.layers.gel.thickness=0.05"]),
+])
+def test_extreme_ratios_converge_to_true_equilibria(tmp_path, case, settings):
+    """Issue 14 §4.2 on the rimmed square (the gel's shear modulus N kT = 0.04 MPa, rims
+    3 MPa, a 0.1 mm film of 0.03 MPa, size / thickness 50 by default): past the first fold,
+    every state converged, stable and finite (to -0.03 by hand: benchmarks/RESULTS.md,
+    "Hard cases and faults")."""
+    out = tmp_path / "extreme"
+    assert _run(out, "loading.mu_end=-0.012", *settings) == 0, case
+    rows = read_rows(out / "path.csv")
+    assert float(rows[-1]["mu"]) == -0.012 and _no_nan(rows)
+    assert all(row["negative_eigenvalues"] == "0" for row in rows)
+
+
+def test_a_hole_smaller_than_a_cell_is_meshed_and_folds(tmp_path):
+    """A corner hole of radius 0.2 mm on 2 mm triangles (and one of 1 mm, the size of a
+    cell): gmsh refines around it, its rim band is exact, and the path converges."""
+    for radius in (1.0, 0.2):
+        out = tmp_path / f"hole{radius}"
+        assert main(["run", "corner-holes-1-ci", "--out", str(out), "--set", "mesh.size=2.0",
+                     "--set", "mesh.rim_size=2.0", "--set",
+                     f"geometry.holes.hole_pp.radius={radius}", "--set",
+                     "output.animation=false", "--quiet"]) == 0
+        rows = read_rows(out / "path.csv")
+        assert float(rows[-1]["mu"]) == -0.0109 and _no_nan(rows)
+        assert all(row["negative_eigenvalues"] == "0" for row in rows)
