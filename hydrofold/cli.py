@@ -92,8 +92,9 @@ def _swell(args: argparse.Namespace) -> int:
     for m, lf, lc in zip(mu, free, confined):
         print(f"{m:12.6g} {lf:14.9f} {lf**3:14.9f} {lc:14.9f}")
 
-    atomic.write_text(csv_path, "\n".join([header, *rows]) + "\n")
-    atomic.write_with(plot_path, lambda tmp: _plot_swelling(tmp, mu, free, confined, args))
+    atomic.write_all([  # both or neither
+        (csv_path, lambda tmp: tmp.write_text("\n".join([header, *rows]) + "\n")),
+        (plot_path, lambda tmp: _plot_swelling(tmp, mu, free, confined, args))])
     print(f"wrote {csv_path} and {plot_path}")
     return 0
 
@@ -514,6 +515,13 @@ def _bilayer_material(args: argparse.Namespace):
         raise CliError(str(err)) from None
 
 
+def _out_of_range(args: argparse.Namespace) -> str:
+    """The message for numbers the bilayer model cannot evaluate (overflow, 0/0)."""
+    given = ", ".join(f"--{k.replace('_', '-')} {v:g}" for k, v in sorted(vars(args).items())
+                      if isinstance(v, float))
+    return f"the model's numbers overflow or are undefined for {given}: out of range"
+
+
 def _bilayer_curvature(args: argparse.Namespace) -> int:
     from hydrofold.bilayer.analytic import (
         BilayerInputError,
@@ -532,6 +540,10 @@ def _bilayer_curvature(args: argparse.Namespace) -> int:
     except ValueError as err:  # BilayerInputError, or a bad number in --t
         raise CliError(str(err) if isinstance(err, BilayerInputError)
                        else f"--t: expected comma-separated times in s, got {args.t!r}") from None
+    except ArithmeticError:  # e.g. a thickness so large that its square overflows
+        raise CliError(_out_of_range(args)) from None
+    if not (np.all(np.isfinite(kappa)) and np.isfinite(t85) and np.isfinite(final)):
+        raise CliError(_out_of_range(args))
     print(f"PEGDA h1 = {args.h1} mm, PPGDMA h2 = {args.h2} mm, E1 = {material.E1} MPa, "
           f"E2 = {material.E2} MPa, D = {material.D} mm²/s")
     print(f"final curvature {final:.6g} 1/mm; t{args.fraction * 100:g} = {t85:.6g} s")
@@ -554,7 +566,8 @@ def _bilayer_figure(args: argparse.Namespace) -> int:
 
 
 def _bilayer_design(args: argparse.Namespace) -> int:
-    from hydrofold.bilayer.design import DesignError, design_modulus, design_thicknesses
+    from hydrofold.bilayer.analytic import BilayerInputError
+    from hydrofold.bilayer.design import design_modulus, design_thicknesses
 
     material = _bilayer_material(args)
     try:
@@ -563,8 +576,13 @@ def _bilayer_design(args: argparse.Namespace) -> int:
         else:
             design = design_modulus(args.curvature, args.time, args.total_thickness, material,
                                     args.fraction)
-    except DesignError as err:
+    except BilayerInputError as err:  # a DesignError, or a parameter out of range
         raise CliError(str(err)) from None
+    except ArithmeticError:
+        raise CliError(_out_of_range(args)) from None
+    if not all(np.isfinite([design.h1, design.h2, design.E2, design.final_curvature,
+                            design.actuation_time])):
+        raise CliError(_out_of_range(args))
     print(f"PEGDA h1 = {design.h1:.6g} mm, PPGDMA h2 = {design.h2:.6g} mm, "
           f"E1 = {design.E1:g} MPa, E2 = {design.E2:.6g} MPa")
     print(f"final curvature {design.final_curvature:.6g} 1/mm, "
@@ -781,5 +799,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except CliError as err:
-        print(f"hydrofold {args.command}: error: {err}", file=sys.stderr)
+        print(f"hydrofold {args.command}: error: {_one_line(str(err))}", file=sys.stderr)
         return 2
+    except OSError as err:  # a path the system refuses (too long, not permitted, ...)
+        where = f": {err.filename}" if err.filename else ""
+        print(f"hydrofold {args.command}: error: {_one_line(f'{err.strerror or err}{where}')}",
+              file=sys.stderr)
+        return 2
+
+
+def _one_line(message: str) -> str:
+    """``message`` with line breaks and other control characters (from a user's value)
+    escaped, so that it stays one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)

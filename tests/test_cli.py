@@ -50,6 +50,9 @@ def test_swell_writes_table_csv_and_plot(tmp_path, capsys):
         (["--mu", "-0.03:zero"], "could not convert"),
         (["--Nv", "-1"], "Nv must be"),
         (["--mu", "0.5:1"], "mu must not exceed"),
+        # The plot's name too long for the system: found by tests/test_fuzz_cli.py; the
+        # table was written first and stayed (now both or neither).
+        (["--plot", "9" * 400], "File name too long"),
     ],
 )
 def test_swell_bad_input_fails_cleanly(tmp_path, capsys, argv, message):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -41,3 +41,33 @@ def write_with(path: str | os.PathLike, writer: Callable[[Path], None]) -> None:
     """Call ``writer(tmp_path)`` and move the result onto ``path`` atomically."""
     with atomic_path(path) as tmp:
         writer(tmp)
+
+
+def write_all(files: Sequence[tuple[str | os.PathLike, Callable[[Path], None]]]) -> None:
+    """Write several files all or none: each ``(path, writer)``'s ``writer(tmp_path)`` writes
+    a temporary beside ``path``, and only when every one has succeeded are they moved into
+    place. On a failure the temporaries and the folders this call made are removed."""
+    made: list[Path] = []
+    temporaries: list[tuple[Path, Path]] = []
+    try:
+        for path, writer in files:
+            path = Path(path)
+            made += [p for p in (path.parent, *path.parent.parents) if not p.exists()]
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                       suffix=path.suffix)
+            os.close(fd)
+            os.chmod(tmp, 0o666 & ~_umask())
+            temporaries.append((Path(tmp), path))
+            writer(Path(tmp))
+        for tmp, path in temporaries:
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp, _ in temporaries:
+            tmp.unlink(missing_ok=True)
+        for folder in sorted(set(made), key=lambda p: len(p.parts), reverse=True):
+            try:
+                folder.rmdir()
+            except OSError:
+                pass
+        raise
