@@ -6,7 +6,8 @@ tracked values (issue 14 §5), one JSON line per scene.
 Each scene runs twice as a user runs it, `hydrofold run SCENE --quiet` and `mpirun -n N
 hydrofold run SCENE --quiet`, into temporary folders (no fields, no pictures). Compared:
 the states' loads and kinds (path.csv), the largest relative difference of every numeric
-column of path.csv and folds.csv (against the column's largest magnitude), the critical
+column of path.csv and folds.csv (against the column's largest magnitude; the Newton
+iteration counts apart: the rows where they differ are counted), the critical
 points' loads, and the files each run wrote (the N-rank run must write the same files,
 once). The lines are appended to --out as they finish.
 """
@@ -52,9 +53,12 @@ def table(path: Path) -> tuple[list[str], dict[str, np.ndarray]]:
 
 
 def largest_difference(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> tuple[float, str]:
-    """The largest |a − b| / max|a| over the columns both have, and its column."""
+    """The largest |a − b| / max|a| over the columns both have but the iteration counts
+    (round-off may cost a rank count one Newton iteration more), and its column."""
     worst, where = 0.0, ""
-    for key in a.keys() & b.keys():
+    for key in sorted(a.keys() & b.keys()):
+        if "iterations" in key:
+            continue
         if a[key].shape != b[key].shape:
             return float("inf"), key
         scale = np.nanmax(np.abs(a[key]), initial=0.0) or 1.0
@@ -80,6 +84,10 @@ def compare(scene: str, ranks: int) -> dict:
             worst, column = largest_difference(one, many)
             result[name] = {"rows": [len(kinds_1), len(kinds_n)], "same_kinds": kinds_1 == kinds_n,
                             "largest_relative_difference": worst, "column": column}
+            if "newton_iterations" in one and one["newton_iterations"].shape == many[
+                    "newton_iterations"].shape:
+                result[name]["rows_with_other_iterations"] = int(np.count_nonzero(
+                    one["newton_iterations"] != many["newton_iterations"]))
         critical = [[c["mu_c"] if "mu_c" in c else c.get("load_c")
                      for c in json.loads((o / "critical.json").read_text())]
                     for o in (serial, parallel)]

@@ -20,15 +20,21 @@ def atomic_path(path: str | os.PathLike):
     """Yield a temporary path beside ``path``; move it onto ``path`` only if the block succeeds."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _temporary_beside(path)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def _temporary_beside(path: Path) -> Path:
+    """A new empty file in ``path``'s folder (which exists), named after it."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(fd)
     os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; results are ordinary files
-    try:
-        yield Path(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    return Path(tmp)
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:
@@ -54,12 +60,8 @@ def write_all(files: Sequence[tuple[str | os.PathLike, Callable[[Path], None]]])
             path = Path(path)
             made += [p for p in (path.parent, *path.parent.parents) if not p.exists()]
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
-                                       suffix=path.suffix)
-            os.close(fd)
-            os.chmod(tmp, 0o666 & ~_umask())
-            temporaries.append((Path(tmp), path))
-            writer(Path(tmp))
+            temporaries.append((_temporary_beside(path), path))
+            writer(temporaries[-1][0])
         for tmp, path in temporaries:
             os.replace(tmp, path)
     except BaseException:
