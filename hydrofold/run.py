@@ -103,7 +103,7 @@ from hydrofold.solver.settings import (
     StepRecord,
 )
 from hydrofold.solver.snes import refused_options
-from hydrofold.solver.switching import mode_sum_signed
+from hydrofold.solver.switching import generic_orientation, mode_sum_oriented, mode_sum_signed
 from hydrofold.timing import TIMINGS
 
 
@@ -695,7 +695,8 @@ def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid
     factorisation each) and chord (a residual and two solves each)."""
     loading = scene.settings.loading
     solid = problem.solid
-    pushes = None
+    orientation = generic_orientation(solid.u, solid.V)
+    pushes = lambda modes: mode_sum_oriented(modes, orientation)  # noqa: E731
     if isinstance(loading, GelLoading) and loading.branch != "either":
         dof = _branch_dof(scene, body)
         sign = 1.0 if loading.branch == "+" else -1.0
@@ -723,6 +724,7 @@ def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid
                                 "chord": result.chord_iterations}
     finally:
         path.destroy()
+        orientation.destroy()
 
 
 def _follow_water(actuation: SequentialActuation, loading: WaterLoading, on_state

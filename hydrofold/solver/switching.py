@@ -49,6 +49,32 @@ def mode_sum_both_signs(modes: Sequence[PETSc.Vec]) -> list[PETSc.Vec]:
     return [combined, negative]
 
 
+def mode_sum_oriented(modes: Sequence[PETSc.Vec], orientation: PETSc.Vec) -> list[PETSc.Vec]:
+    """:func:`mode_sum_both_signs`, the first push the one whose dot product with
+    ``orientation`` (:func:`generic_orientation`) is positive: the same side of a pitchfork
+    however the eigen-solver signed its modes, which differs with the partition (on 2 ranks
+    the symmetric squares took the mirror-image branch of the 1-rank run's)."""
+    pushes = mode_sum_both_signs(modes)
+    if pushes[0].dot(orientation) < 0:
+        pushes.reverse()
+    return pushes
+
+
+def generic_orientation(u, V) -> PETSc.Vec:
+    """A fixed vector of the state ``u``'s layout: in its displacement (``V``: its space, or
+    the plate's displacement part of it) a smooth function of the position (mm) and the
+    component with none of a plate's mirrors or turns, so that a mode and its image under a
+    symmetry have different dot products with it; zero in any other part of the state."""
+    import dolfinx
+
+    f = dolfinx.fem.Function(u.function_space)
+    displacement = f if V is u.function_space else f.sub(0)
+    displacement.interpolate(lambda x: np.cos(
+        1.234 * x[0] + 2.345 * x[1] + 3.456 * x[2] + 0.789 * np.arange(3)[:, None] + 0.5))
+    f.x.scatter_forward()
+    return f.x.petsc_vec.copy()
+
+
 def mode_sum_signed(modes: Sequence[PETSc.Vec], dof: int | None, sign: float,
                     comm) -> list[PETSc.Vec]:
     """:func:`mode_sum_both_signs`, ordered so that the first push moves the degree of
