@@ -100,8 +100,11 @@ for demo, tracked in [("corner_holes_4", "corner_pp"), ("corner_holes_2_adjacent
                       ("hole_row_bent", "corner_p"), ("airplane", "wing_tip"),
                       ("butterfly", "upper_tip"), ("propeller", "tip0_left"),
                       ("flower_gel", "tip0")]:
+    # Two adjacent holes: past the pitchfork at -0.0104158 (without --branch the side must
+    # not depend on the partition: it did until 2026-12-24).
+    mu_end = "-0.0106" if demo == "corner_holes_2_adjacent" else "-0.0103"
     SMALLEST[demo] = SmallestRun(
-        {"HYDROFOLD_DEMO_CI": "1", "HYDROFOLD_DEMO_MU_END": "-0.0103"}, MACHINE_FILES,
+        {"HYDROFOLD_DEMO_CI": "1", "HYDROFOLD_DEMO_MU_END": mu_end}, MACHINE_FILES,
         {"path.csv": ["mu", "energy_mJ", f"{tracked}_uz_mm"], "folds.csv": ["angle_deg"]},
         complete=["status.json"])
 

@@ -135,7 +135,8 @@ def test_a_sweep_runs_resumes_and_shards(tmp_path):
     # (1.56 times the threshold) does not.
     assert rows[0]["first_mu_c"] == "" and float(rows[1]["first_mu_c"]) == pytest.approx(
         -0.0099136, abs=1e-6)
-    assert float(rows[1]["middle_uz_mm_at_-0.0099"]) > 100 * abs(
+    # (up or down: the side of a pitchfork taken without --branch is not the point)
+    assert abs(float(rows[1]["middle_uz_mm_at_-0.0099"])) > 100 * abs(
         float(rows[0]["middle_uz_mm_at_-0.0099"]))
     assert (out / "sweep.png").stat().st_size > 0
     other = subprocess.run([sys.executable, "-m", "hydrofold", "sweep", "euler-strip", "--set",
