@@ -60,11 +60,11 @@ from hydrofold.energy import (
     neo_hookean_invariants,
 )
 from hydrofold.geometry import REGION_TAG, RIM_TAG, PlateGeometry, Section, points_inside
-from hydrofold.materials import ElasticParameters, GelParameters
+from hydrofold.materials import EigenstrainParameters, ElasticParameters, GelParameters
 from hydrofold.solver.settings import PlateSettings
 from hydrofold.solver.snes import EnergyPart, LoadFailure
 
-PlateMaterial = GelParameters | ElasticParameters
+PlateMaterial = GelParameters | ElasticParameters | EigenstrainParameters
 
 
 @dataclass(frozen=True)
@@ -192,6 +192,13 @@ class PlateSolid(ChemicalPotential):
         self.gel_constants = {n: GelConstants(mesh, m) for n, m in gels.items()}
         self.elastic_constants = {n: ElasticConstants(mesh, m) for n, m in materials.items()
                                   if n in used and isinstance(m, ElasticParameters)}
+        #: The eigenstrain materials' elastic constants (their λs is the stacks' own).
+        self.eigenstrain_constants = {
+            n: ElasticConstants(mesh, m.elastic) for n, m in materials.items()
+            if n in used and isinstance(m, EigenstrainParameters)}
+        if gels and self.eigenstrain_constants:
+            raise ValueError("plate: gels and eigenstrain materials in one plate: mu and "
+                             "the eigenstretch cannot both be its load")
         self._mu = {n: ufl.variable(c.mu) for n, c in self.gel_constants.items()}
 
         displacement, stretches = ufl.split(self.u)
@@ -213,6 +220,15 @@ class PlateSolid(ChemicalPotential):
         #: Tuples of the tags of each kind of stack.
         self.groups = [tuple(sorted(group)) for group in kinds.values()]
         tags = surface.cell_tags
+        # The eigenstretch λs of each kind of stack at its through-thickness points (1 where
+        # the point is not in an eigenstrain layer): λs = start + s · change, s the blend
+        # (the load of a plate without gels, see retarget).
+        self.blend = dolfinx.fem.Constant(mesh, 0.0)
+        self._blend = ufl.variable(self.blend)
+        self.stretch_start = {group: dolfinx.fem.Constant(mesh, np.ones(self.points))
+                              for group in self.groups}
+        self.stretch_change = {group: dolfinx.fem.Constant(mesh, np.zeros(self.points))
+                               for group in self.groups}
         #: The local cells (owned and ghost) of each stack that has any here.
         self._cells_of = {tag: tags.indices[tags.values == tag] for tag in surface.stacks
                           if np.any(tags.values == tag)}
@@ -235,7 +251,8 @@ class PlateSolid(ChemicalPotential):
 
             def density(z):
                 A_, B_ = _strain_matrices(z)
-                W = self._area_energy(stack, A_, B_, [z[6 + i] for i in range(self.points)])
+                W = self._area_energy(stack, A_, B_, [z[6 + i] for i in range(self.points)],
+                                      self._eigenstretch(group))
                 return W + self._torsion_energy(B_) if group[0] in bands else W
             return density
 
@@ -248,14 +265,15 @@ class PlateSolid(ChemicalPotential):
         # W does not depend on the position: any local cell evaluates it (cell 0 here), so
         # every rank makes every probe (their compilation is collective).
         self._probes = {group: StackProbe(mesh, 0,
-                                          lambda A_, B_, z, stack=surface.stacks[group[0]]:
-                                          self._area_energy(stack, A_, B_, z),
+                                          lambda A_, B_, z, group=group:
+                                          self._area_energy(surface.stacks[group[0]], A_, B_,
+                                                            z, self._eigenstretch(group)),
                                           self.points)
                         for group in self.groups}
         laminate_space = dolfinx.fem.functionspace(mesh, ("DG", 0, (LAMINATE_SIZE,)))
         self.laminate = dolfinx.fem.Function(laminate_space, name="laminate")
         self.laminate_rate = dolfinx.fem.Function(laminate_space, name="laminate_rate")
-        self._laminate_mu: float | None = None
+        self._laminate_load: float | None = None
 
         nu = ufl.FacetNormal(mesh)
         theta = 0.5 * (ufl.dot(n("+"), a("-") * nu("-")) + ufl.dot(n("-"), a("+") * nu("+")))
@@ -301,13 +319,16 @@ class PlateSolid(ChemicalPotential):
         own = [self._cells_measure([group])(1) for group in self.groups]
         self.parts = [EnergyPart(*(scale * term * measure for term in terms))
                       for terms, measure in [*zip(cells, own), (facets, self.dS)]]
-        #: ∂(Π/S)/∂mu (None without a gel): the cells' through the gels' energies, the
-        #: facets' through the laminates' dependence on mu.
+        #: ∂(Π/S)/∂load (None with neither gel nor eigenstrain material): the cells' through
+        #: the gels' energies (or the eigenstrain layers' λs), the facets' through the
+        #: laminates' dependence on the load.
         self._load_form = None
-        if self._mu:
+        loads = list(self._mu.values()) or ([self._blend] if self.eigenstrain_constants
+                                            else [])
+        if loads:
             rate = 0.5 * (normal_moment("+", rate=True) + normal_moment("-", rate=True))
             self._load_form = scale * (
-                sum(sum(ufl.diff(c[0], mu) for mu in self._mu.values()) * m
+                sum(sum(ufl.diff(c[0], load) for load in loads) * m
                     for c, m in zip(cells, dx))
                 - rate * theta * self.dS)
         self._update_laminates()
@@ -323,34 +344,74 @@ class PlateSolid(ChemicalPotential):
         ChemicalPotential.mu.fset(self, value)
         self._update_laminates()
 
+    def _eigenstretch(self, group: tuple[int, ...]) -> list[ufl.core.expr.Expr]:
+        """λs = start + s · change at each through-thickness point of ``group``'s stack."""
+        start, change = self.stretch_start[group], self.stretch_change[group]
+        return [start[k] + self._blend * change[k] for k in range(self.points)]
+
+    def eigenstretch(self, group: tuple[int, ...]) -> np.ndarray:
+        """The current λs at each through-thickness point of ``group``'s stack."""
+        return (self.stretch_start[group].value
+                + float(self.blend.value) * self.stretch_change[group].value)
+
+    def retarget(self, targets: Mapping[tuple[int, ...], np.ndarray]) -> None:
+        """Start a new blend (s = 0) at the current λs of every kind of stack towards
+        ``targets`` (kind of stack, :attr:`groups` → λs at each through-thickness point; a
+        kind not named keeps its λs): the load of a plate with eigenstrain layers."""
+        unknown = set(targets) - set(self.groups)
+        if unknown:
+            raise ValueError(f"plate: retarget: no kind of stack {sorted(unknown)}")
+        for group in self.groups:
+            current = self.eigenstretch(group)
+            target = np.asarray(targets.get(group, current), dtype=float)
+            if target.shape != current.shape or not np.all(target > 0):
+                raise ValueError(f"plate: retarget: λs of {group} must be {self.points} "
+                                 f"positive numbers, got {target}")
+            self.stretch_start[group].value[:] = current
+            self.stretch_change[group].value[:] = target - current
+        self.blend.value = 0.0
+        self._laminate_load = None
+        self._update_laminates()
+
+    def _load_value(self) -> float:
+        """The load without renewing the laminates: mu, or the blend s."""
+        return self.mu if self._mu else float(self.blend.value)
+
+    def _set_load_value(self, value: float) -> None:
+        if self._mu:
+            ChemicalPotential.mu.fset(self, value)
+        else:
+            self.blend.value = value
+
     def _update_laminates(self) -> None:
-        """Each stack's laminate coefficients at the current mu and their mu-derivative
-        (central differences over ±MU_STEP) into the cells of the stack."""
-        mu = self.mu
-        if not self._probes or mu == self._laminate_mu or (
-                not self._mu and self._laminate_mu is not None):  # no gel: mu is nan
+        """Each stack's laminate coefficients at the current load and their load-derivative
+        (central differences over ±LOAD_STEP) into the cells of the stack."""
+        load = self._load_value()
+        varies = bool(self._mu or self.eigenstrain_constants)
+        if not self._probes or load == self._laminate_load or (
+                not varies and self._laminate_load is not None):  # no load: mu is nan
             return
-        # Until every stack's laminate is in: after a LoadFailure any mu is computed afresh.
-        self._laminate_mu = None
+        # Until every stack's laminate is in: after a LoadFailure any load is computed afresh.
+        self._laminate_load = None
         values = self.laminate.x.array.reshape(-1, LAMINATE_SIZE)
         rates = self.laminate_rate.x.array.reshape(-1, LAMINATE_SIZE)
         for group, probe in self._probes.items():
             cells = np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
                                     for tag in group])
             here = probe.laminate()
-            if self._mu:
+            if varies:
                 natural = probe.state
                 try:
-                    ChemicalPotential.mu.fset(self, mu + MU_STEP)
+                    self._set_load_value(load + LOAD_STEP)
                     above = probe.laminate()
-                    ChemicalPotential.mu.fset(self, mu - MU_STEP)
+                    self._set_load_value(load - LOAD_STEP)
                     below = probe.laminate()
                 finally:
-                    ChemicalPotential.mu.fset(self, mu)
-                    probe.state = natural  # the next search starts from mu's natural state
-                rates[cells] = (above - below) / (2 * MU_STEP)
+                    self._set_load_value(load)
+                    probe.state = natural  # the next search starts from the load's state
+                rates[cells] = (above - below) / (2 * LOAD_STEP)
             values[cells] = here
-        self._laminate_mu = mu
+        self._laminate_load = load
 
     def _cells_measure(self, groups: Sequence[tuple[int, ...]]) -> ufl.Measure:
         """dx with the local cells of the stacks of ``groups[i]`` as subdomain i + 1."""
@@ -414,11 +475,14 @@ class PlateSolid(ChemicalPotential):
         """The mid-surface displacement (mm) as a Function of its own ([P2]³)."""
         return self.u.sub(0).collapse()
 
-    def _area_energy(self, stack: Sequence[Slice], A, B, stretches) -> ufl.core.expr.Expr:
+    def _area_energy(self, stack: Sequence[Slice], A, B, stretches, eigenstretch
+                     ) -> ufl.core.expr.Expr:
         """Σ_slices ∫ ψ dζ of ``stack`` per unit area (MPa mm), Gauss–Legendre in ζ, at the
-        transverse ``stretches`` (one per point; the spare ones held at 1)."""
+        transverse ``stretches`` (one per point; the spare ones held at 1); an eigenstrain
+        layer's point k swells by ``eigenstretch[k]``."""
         points, weights = np.polynomial.legendre.leggauss(self.settings.z_points)
         mid = 0.5 * self.thickness
+        second_order = self.settings.metric_order == 2
         total = 0
         k = 0
         for piece in stack:
@@ -427,8 +491,15 @@ class PlateSolid(ChemicalPotential):
             for point, weight in zip(points, weights):
                 zeta = dolfinx.fem.Constant(self.mesh, piece.z0 + half * (1 + point) - mid)
                 g = A - 2 * zeta * B
+                if second_order:
+                    g = g + zeta**2 * B * ufl.inv(A) * B
                 lam = stretches[k]
-                psi = energy(ufl.tr(g) + lam**2, ufl.sqrt(ufl.det(g)) * lam)
+                I1, J = ufl.tr(g) + lam**2, ufl.sqrt(ufl.det(g)) * lam
+                if piece.material in self.eigenstrain_constants:
+                    s = eigenstretch[k]  # λs³ ψ(F/λs)
+                    psi = s**3 * energy(I1 / s**2, J / s**3)
+                else:
+                    psi = energy(I1, J)
                 total += dolfinx.fem.Constant(self.mesh, float(weight * half)) * psi
                 k += 1
         hold = dolfinx.fem.Constant(self.mesh, 0.5 * self.stress_scale)
@@ -441,30 +512,34 @@ class PlateSolid(ChemicalPotential):
         if material in self.gel_constants:
             c, mu = self.gel_constants[material], self._mu[material]
             return lambda I1, J: gel_energy_invariants(I1, J, c, mu)
-        c = self.elastic_constants[material]
+        c = self.elastic_constants.get(material) or self.eigenstrain_constants[material]
         return lambda I1, J: neo_hookean_invariants(I1, J, c)
 
     @property
     def load(self) -> float:
-        """The continuation parameter: the gels' chemical potential mu."""
-        return self.mu
+        """The continuation parameter: the gels' chemical potential mu, or without gels
+        the eigenstretch blend s (see :meth:`retarget`)."""
+        return self._load_value()
 
     @load.setter
     def load(self, value: float) -> None:
-        self.mu = value
+        self._set_load_value(value)
+        self._update_laminates()
 
     def load_derivative_energy(self) -> ufl.Form:
-        """∂(Π/S)/∂mu as a form (through the plane-stress λ3 and the facet moments)."""
+        """∂(Π/S)/∂load as a form (through the plane-stress λ3 and the facet moments)."""
         if self._load_form is None:
-            raise ValueError("no load parameter: the plate has no gel")
+            raise ValueError("no load parameter: the plate has no gel and no eigenstrain "
+                             "material")
         return self._load_form
 
 
 #: Per-cell laminate coefficients of the facets' moment (:func:`laminate_moment`): the 3 × 6
 #: rows of the stack's condensed Hessian that give the moment, then its natural state.
 LAMINATE_SIZE = 24
-#: The step in mu of the central differences of the laminates' mu-derivative.
-MU_STEP = 1e-6
+#: The step in the load (mu, or the blend s) of the central differences of the laminates'
+#: load-derivative.
+LOAD_STEP = 1e-6
 
 
 def _strain_coordinates(A, B):

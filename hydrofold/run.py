@@ -59,7 +59,8 @@ from mpi4py import MPI
 import hydrofold
 from hydrofold import interrupt
 from hydrofold.bilayer.plates import cylinder_pushes
-from hydrofold.bilayer.sequential import SequentialActuation
+from hydrofold.bilayer.plate_water import PlateActuation
+from hydrofold.bilayer.sequential import SEQUENTIAL_RTOL, SequentialActuation
 from hydrofold.config import ConfigError
 from hydrofold.contact import BoundarySurface, SelfContact
 from hydrofold.folds import FOLD_COLUMNS, FoldState, measure_fold
@@ -545,12 +546,16 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         kind, why = scene.model
         prefix = _options_prefix(scene.name)
         actuation = None
-        if kind == "plate":  # a gel scene (the scene's checks)
+        if kind == "plate":  # a gel or a water scene (the scene's checks)
             with TIMINGS.measure("mesh"):
                 surface = mesh_midsurface(scene.geometry, comm)
+            water = isinstance(loading, WaterLoading)
+            options = ({"snes_rtol": SEQUENTIAL_RTOL, **settings.solver.petsc} if water
+                       else settings.solver.petsc)
             problem = build_plate_problem(surface, scene.materials, settings.support, prefix,
-                                          settings=settings.model.plate,
-                                          options=settings.solver.petsc)
+                                          settings=settings.model.plate, options=options)
+            if water:
+                actuation = PlateActuation(problem, loading.wet_faces, control=loading)
         else:
             with TIMINGS.measure("mesh"):
                 plate = mesh_plate(scene.geometry, comm)
@@ -727,7 +732,7 @@ def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid
         orientation.destroy()
 
 
-def _follow_water(actuation: SequentialActuation, loading: WaterLoading, on_state
+def _follow_water(actuation: SequentialActuation | PlateActuation, loading: WaterLoading, on_state
                   ) -> tuple[PathFailure | None, int]:
     """The dry plate (t = 0), then the equilibrium at each of the loading's times (until
     ``on_state`` raises :class:`StopPath`)."""

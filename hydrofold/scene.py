@@ -511,14 +511,21 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
 
 
 def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
-    """What the plate model cannot express is refused: it runs gel scenes (mu) on triangles,
-    with band rims, held by a reaction-free support (at the mid-surface)."""
+    """What the plate model cannot express is refused: it runs gel scenes (mu) and water
+    scenes (wet through the bottom and top faces) on triangles, with band rims, held by a
+    reaction-free support (at the mid-surface)."""
     if settings.model.kind != "plate":  # auto picks the plate only where it can run
         return
     where = f"{path}: [model] kind = \"plate\""
-    if not isinstance(settings.loading, GelLoading):
-        raise ConfigError(f"{where}: the plate model runs gel scenes ([loading] kind = "
-                          "\"mu\"); use kind = \"solid\"")
+    loading = settings.loading
+    if isinstance(loading, EigenstretchLoading):
+        raise ConfigError(f"{where}: the plate model runs gel and water scenes ([loading] "
+                          "kind = \"mu\" | \"water\"); use kind = \"solid\"")
+    if isinstance(loading, WaterLoading):
+        sides = [f for f in loading.wet_faces if f not in ("top", "bottom")]
+        if sides:
+            raise ConfigError(f"{where}: [loading].wet_faces {sides}: on the plate water "
+                              "enters through \"top\" and \"bottom\" only")
     if geometry.mesh.structured:
         raise ConfigError(f"{where}: the plate meshes triangles; set [mesh] structured = "
                           "false (with a symmetry, e.g. symmetry = [\"x=0\", \"y=x\"])")

@@ -92,7 +92,7 @@ def test_a_load_where_the_model_has_no_state_fails_the_path_with_a_message(tmp_p
 
     def no_state_past(self):
         if self.mu < -0.0102:
-            self._laminate_mu = None
+            self._laminate_load = None
             raise LoadFailure("made to fail past -0.0102")
         update(self)
 

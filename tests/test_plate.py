@@ -112,7 +112,7 @@ def test_a_failed_natural_state_leaves_no_stale_laminate(plate_square, monkeypat
     probe = solid.probe(0)
     real, calls = probe.natural_state, []
 
-    def fails_at_the_second_search(*args, **kwargs):  # the search at mu + MU_STEP
+    def fails_at_the_second_search(*args, **kwargs):  # the search at mu + LOAD_STEP
         calls.append(None)
         if len(calls) == 2:
             raise LoadFailure("made to fail")

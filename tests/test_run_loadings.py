@@ -65,6 +65,18 @@ half_width = 0.5
 fields = false
 """
 
+#: The same scene on the plate model: the mid-surface on triangles, 4 points through each
+#: layer (the 51 µm PEGDA's early boundary layer), the metric to second order in ζ.
+WATER_ON_PLATE = WATER.replace('name = "halves-water"', 'name = "halves-water-plate"') + """
+[mesh]
+structured = false
+[model]
+kind = "plate"
+[model.plate]
+z_points = 4
+metric_order = 2
+"""
+
 #: A 6 × 4 mm PEGDA/PPGDMA plate (51/584 µm) swollen a little: a cap, no bifurcation yet.
 PLATE = """
 name = "small-plate"
@@ -138,6 +150,35 @@ def test_water_scene_bends_the_halves_in_sequence(shared_tmp):
     assert status == {"scene": "halves-water", "state": "complete"}
     assert json.loads((out / "run.json").read_text())["materials"]["pegda"]["kind"] == \
         "eigenstrain"
+
+
+def test_water_scene_on_the_plate_bends_the_halves_as_the_solid(shared_tmp):
+    """The halves on the plate model: the same states and outputs, and each half's
+    curvature at 30 s and 3000 s within 6 % of the 3D solid's. That solid (1 mm, one Q2 cell
+    through each layer) is the coarse one here: 3-4 % below the plate, converged on this
+    mesh, at 3000 s (uniform swelling), its uptake 1.6 % low at 30 s; the S strip's solid
+    (0.5 mm, two cells) is within 1.1 % of the plate at 600 s (benchmarks/RESULTS.md,
+    "Water on the plate")."""
+    folder = shared_tmp("water")
+    _write(folder, "halves.toml", HALVES)
+    solid_out = folder / "out"
+    if not (solid_out / "measures.csv").exists():
+        assert run_scene(load_scene(str(_write(folder, "water.toml", WATER))), solid_out,
+                         progress=False)["state"] == "complete"
+    scene = load_scene(str(_write(folder, "water-plate.toml", WATER_ON_PLATE)))
+    assert scene.model[0] == "plate"
+    out = folder / "plate"
+    assert run_scene(scene, out, progress=False)["state"] == "complete"
+    assert [float(r["time_s"]) for r in _rows(out / "path.csv")] == [0.0, 30.0, 3000.0]
+    plate, solid = _rows(out / "measures.csv"), _rows(solid_out / "measures.csv")
+    for p, s in zip(plate[1:], solid[1:]):
+        for name in ("thin", "thick"):
+            key = f"{name}_curvature_per_mm"
+            assert float(p[key]) == pytest.approx(float(s[key]), rel=0.06), (p, s)
+    assert float(plate[-1]["mean_concentration_mol_per_L"]) == pytest.approx(
+        float(solid[-1]["mean_concentration_mol_per_L"]), rel=0.01)
+    run = json.loads((out / "run.json").read_text())
+    assert run["size"]["model"]["kind"] == "plate"
 
 
 def test_eigenstretch_scene_follows_a_stable_cap(shared_tmp):

@@ -153,6 +153,16 @@ def profile_integrals(tau, omega_c0: float) -> tuple[np.ndarray, np.ndarray]:
     return g0, g1
 
 
+def mean_relative_concentration(tau: float) -> float:
+    """The mean C/C0 across a layer (∫₀¹ C/C0 dξ) at τ = D t/h², Eq. (3)."""
+    if tau < 0:
+        raise BilayerInputError(f"time must be >= 0, got tau = {tau}")
+    if tau == 0:
+        return 0.0
+    xi, w = _layer_points(float(tau))
+    return float(np.dot(w, relative_concentration(xi, tau)))
+
+
 def mean_swelling_stretch(t, thickness: float, material: BilayerMaterial = TABLE1) -> np.ndarray:
     """Average linear swelling stretch of a free PEGDA film of ``thickness`` = 2h (mm)
     wetted on both faces, Eq. (6) (the disc of Fig. 2B)."""

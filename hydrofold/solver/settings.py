@@ -199,6 +199,13 @@ class PlateSettings:
     """Discretisation of the plate model."""
 
     z_points: int = 2  # Gauss–Legendre points through each layer
+    #: The in-plane metric at height ζ: 1, g = A − 2ζB; 2, g = A − 2ζB + ζ² B A⁻¹ B (exact
+    #: for fibres normal to the mid-surface). The term is (ζκ)²/2 of strain: on the gel
+    #: square (0.2 mm, folded to κ ≈ 0.6/mm) it moved μ_c by 4e-5 of μ_c − μ0 and the folded
+    #: corners by 0.01 % at 20 % more compile time; on the 0.635 mm PEGDA/PPGDMA strip curled
+    #: to 0.31/mm it raised the curvature by 2.6 %, to 1.0 % of the 3D solid's
+    #: (2026-12-24, benchmarks/RESULTS.md, "Water on the plate").
+    metric_order: int = 1
     #: β of the interior-penalty term β {D} / h θ² / 2, h the smaller of the facet's two
     #: cells' heights over it. With 16 the rimmed square's mu_c − mu0 on 1 mm triangles is
     #: 0.54 % from the 3D solid's converged value, and the butterfly's flat start (small
@@ -217,3 +224,5 @@ class PlateSettings:
                 raise ValueError(f"plate: {name} must be >= 1, got {getattr(self, name)}")
         if not self.penalty > 0:
             raise ValueError(f"plate: penalty must be > 0, got {self.penalty}")
+        if self.metric_order not in (1, 2):
+            raise ValueError(f"plate: metric_order must be 1 or 2, got {self.metric_order}")
