@@ -996,3 +996,31 @@ def load_geometry(name_or_path: str | Path, size: float | None = None) -> PlateG
     if not size > 0:
         raise ValueError(f"size must be > 0 (mm), got {size}")
     return replace(geometry, mesh=replace(geometry.mesh, size=size))
+
+
+@dataclass(frozen=True)
+class Slice:
+    """A layer of a cell's stack: its material and heights z0 < z1 (mm, from the bottom)."""
+
+    material: str
+    z0: float
+    z1: float
+
+
+def stacks(geometry: PlateGeometry) -> dict[int, list[Slice]]:
+    """Cell tag → the stack of those cells: 0 the geometry's layers, REGION_TAG + 10 r the
+    layers of region r (its materials replacing the layers it names), RIM_TAG + j a band
+    rim's material through the whole thickness."""
+    z = geometry.interfaces()
+    plain = [Slice(layer.material, z[i], z[i + 1]) for i, layer in enumerate(geometry.layers)]
+    result = {0: plain}
+    for r, region in enumerate(geometry.regions):
+        result[REGION_TAG + 10 * r] = [
+            Slice(region.materials.get(layer.name, layer.material), z[i], z[i + 1])
+            for i, layer in enumerate(geometry.layers)]
+    for j, rim in enumerate(geometry.rims):
+        if rim.is_beam:
+            raise ValueError(f"rims[{j}]: the plate model has band rims only (width), not "
+                             "beams (section)")
+        result[RIM_TAG + j] = [Slice(rim.material, 0.0, geometry.thickness)]
+    return result

@@ -58,8 +58,8 @@ from mpi4py import MPI
 
 import hydrofold
 from hydrofold import interrupt
-from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.plate_water import PlateActuation
+from hydrofold.bilayer.plates import cylinder_pushes
 from hydrofold.bilayer.sequential import SEQUENTIAL_RTOL, SequentialActuation
 from hydrofold.config import ConfigError
 from hydrofold.contact import BoundarySurface, SelfContact
@@ -576,7 +576,10 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             path_settings = loading.continuation()
             start, end, extra = path_settings.load_start, path_settings.load_end, {}
         solid, minimiser = problem.solid, problem.minimiser
-        view = ThinSolid(solid, scene.geometry.interfaces()) if kind == "plate" else None
+        view = None
+        if kind == "plate":
+            view = (actuation.view if actuation is not None
+                    else ThinSolid(solid, scene.geometry.interfaces()))
         outputs = _Outputs(scene, partial, view or solid, load_name, start, end, extra, comm)
         minimiser.external_force = _imperfection_force(scene, view or solid, outputs.z_track)
         mesh = problem.plate.mesh

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
-from hydrofold.bilayer.layers import ACTIVE, LayerMaterials
+from hydrofold.bilayer.layers import ACTIVE, LayerMaterials, wet_layers
 from hydrofold.config import (
     ConfigError,
     choice,
@@ -27,7 +27,7 @@ from hydrofold.config import (
     load_toml,
     positive,
 )
-from hydrofold.geometry import PlateGeometry, check_holes, geometry_table
+from hydrofold.geometry import PlateGeometry, check_holes, geometry_table, stacks
 from hydrofold.materials import (
     DEFAULT_MATERIALS,
     EigenstrainParameters,
@@ -537,6 +537,14 @@ def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> No
     if beams:
         raise ConfigError(f"{where}: rims {beams} are beams (a section); the plate has band "
                           "rims (width) only")
+    if isinstance(loading, WaterLoading):
+        names = ["the layers", *(f"region {r.name!r}" for r in geometry.regions)]
+        for name, stack in zip(names, stacks(geometry).values()):
+            try:
+                wet_layers(stack, geometry.thickness, settings.model.plate.z_points,
+                           loading.wet_faces)
+            except ValueError as err:
+                raise ConfigError(f"{where}: {name}: {err}; use kind = \"solid\"") from None
 
 
 def _check_loading(loading: Loading, used: dict, geometry: PlateGeometry, path: Path) -> None:

@@ -229,6 +229,25 @@ def test_run_branch_option_needs_a_point_to_decide_the_side(tmp_path, capsys):
     assert scene.settings.loading.branch == "-"
 
 
+@pytest.mark.parametrize(("name", "overrides", "message"), [
+    ("s-strip", [("loading.wet_faces", ["top"])],
+     "region 'thin': the pegda layer at z = 0-0.051 mm touches no wet face (top)"),
+    ("s-strip", [("loading.wet_faces", ["top", "bottom", "x_min"])],
+     "[loading].wet_faces ['x_min']: on the plate water enters through \"top\" and "
+     "\"bottom\" only"),
+    ("s-strip", [("model.plate.metric_order", 3)], "metric_order must be 1 or 2, got 3"),
+    ("plate-pentagon", [], "the plate model runs gel and water scenes"),
+])
+def test_what_the_plate_cannot_do_with_water_or_eigenstretch_is_refused(name, overrides,
+                                                                         message):
+    """A water scene on the plate needs each PEGDA layer wet at the bottom or top face; an
+    eigenstretch scene stays on the solid (one message each, before anything runs)."""
+    plate = [("model.kind", "plate"), ("mesh.structured", False)]
+    with pytest.raises(ConfigError) as err:
+        load_scene(name, plate + overrides)
+    assert message in str(err.value)
+
+
 def test_auto_model_picks_the_plate_only_where_it_is_validated():
     """[model] kind = "auto": the plate for the thin rimmed square on triangles (thickness /
     size 0.02, where the plate is validated), the solid on a structured mesh or for a

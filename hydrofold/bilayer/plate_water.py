@@ -14,8 +14,7 @@ a step in PEGDA thickness, here it does not). Units: mm, s, mol/L.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
 
 import dolfinx
 import numpy as np
@@ -27,54 +26,21 @@ from hydrofold.bilayer.analytic import (
     relative_concentration,
     swelling_stretch,
 )
-from hydrofold.bilayer.layers import ACTIVE
-from hydrofold.bilayer.sequential import ActuationRecord
-from hydrofold.plate import MidSurface, PlateSolid, Slice
+from hydrofold.bilayer.layers import (
+    ACTIVE,
+    PAPER_NU,
+    PLATE_WET_FACES,
+    LayerMaterials,
+    WetLayer,
+    wet_layers,
+)
+from hydrofold.bilayer.measure import Part
+from hydrofold.bilayer.sequential import SEQUENTIAL_RTOL, Actuation, ActuationRecord
+from hydrofold.geometry import PlateGeometry
+from hydrofold.plate import MidSurface, PlateSolid
 from hydrofold.problem import Problem
 from hydrofold.solver.continuation import Continuation, ContinuationError
-from hydrofold.solver.settings import BlendControl
-
-#: The faces of a plate through which water can enter on the plate model.
-PLATE_WET_FACES = ("top", "bottom")
-
-
-@dataclass(frozen=True)
-class WetLayer:
-    """A PEGDA slice of a stack and where its water comes from: its points' indices among
-    the stack's, their ξ (0 at the dry side or the middle, 1 at a wet face) and the
-    diffusion length h (mm: the slice's thickness, or half of it when both faces are wet)."""
-
-    points: np.ndarray
-    xi: np.ndarray
-    length: float
-    thickness: float
-
-
-def wet_layers(stack: Sequence[Slice], thickness: float, z_points: int,
-               wet_faces: Sequence[str]) -> list[WetLayer]:
-    """The PEGDA slices of ``stack`` (z_points Gauss–Legendre points each, as the plate's)
-    with their wet faces; ValueError for a PEGDA slice that touches no wet face."""
-    gauss, _ = np.polynomial.legendre.leggauss(z_points)
-    layers = []
-    for i, piece in enumerate(stack):
-        if piece.material != ACTIVE:
-            continue
-        h = piece.z1 - piece.z0
-        z = piece.z0 + 0.5 * h * (1 + gauss)
-        bottom = "bottom" in wet_faces and abs(piece.z0) < 1e-12
-        top = "top" in wet_faces and abs(piece.z1 - thickness) < 1e-12
-        if bottom and top:
-            xi, length = np.abs(z - 0.5 * (piece.z0 + piece.z1)) / (0.5 * h), 0.5 * h
-        elif bottom:
-            xi, length = (piece.z1 - z) / h, h
-        elif top:
-            xi, length = (z - piece.z0) / h, h
-        else:
-            raise ValueError(f"plate: the {ACTIVE} layer at z = {piece.z0:g}-{piece.z1:g} mm "
-                             f"touches no wet face ({', '.join(wet_faces)}); on the plate "
-                             "water enters through the bottom and top faces only")
-        layers.append(WetLayer(np.arange(i * z_points, (i + 1) * z_points), xi, length, h))
-    return layers
+from hydrofold.solver.settings import BlendControl, PlateSettings
 
 
 class PlateWater:
@@ -127,21 +93,57 @@ class PlateWater:
         return self.material.C0 * taken / total
 
 
-class PlateActuation:
-    """Water uptake and the quasi-static shape of a plate-model ``problem`` through time:
-    the interface of :class:`~hydrofold.bilayer.sequential.SequentialActuation` that
-    :mod:`hydrofold.run` steps (``solid``, ``newton``, ``water``, :meth:`advance_to`)."""
+#: The plate's discretisation for water-driven plates: 4 points through each layer (2 missed
+#: the 51 µm PEGDA's curvature at 2 s by 9 %, 4 within 0.1 % of Eq. 9 at small strain) and
+#: the metric to second order in ζ (the 0.635 mm strips curl to κh ≈ 0.2).
+WATER_PLATE_SETTINGS = PlateSettings(z_points=4, metric_order=2)
 
-    def __init__(self, problem: Problem, wet_faces: Sequence[str],
+
+class PlateActuation(Actuation):
+    """Water uptake and the quasi-static shape of a plate-model ``problem`` through time:
+    what :class:`~hydrofold.bilayer.sequential.SequentialActuation` does on the 3D solid
+    (the ``parts``' curvatures measured on the thin-solid view,
+    :class:`~hydrofold.io.plate_view.ThinSolid`). ``control``: the blend's step control."""
+
+    def __init__(self, problem: Problem, wet_faces: Sequence[str] = PLATE_WET_FACES,
                  control: BlendControl = BlendControl(),  # noqa: B008 (frozen)
-                 material: BilayerMaterial = TABLE1) -> None:
+                 material: BilayerMaterial = TABLE1, parts: Mapping[str, Part] | None = None
+                 ) -> None:
+        from hydrofold.io.plate_view import ThinSolid
+
         self.problem = problem
+        self.parts = dict(parts or {})
         self.solid, self.newton = problem.solid, problem.minimiser
         self.water = PlateWater(self.solid, problem.plate, wet_faces, material)
+        self.view = ThinSolid(self.solid, problem.plate.geometry.interfaces())
         self.path = Continuation(self.solid, self.newton, control.continuation(),
                                  length_scale=self.solid.thickness,
                                  rigid_motions=problem.rigid_motions)
         self.records: list[ActuationRecord] = []
+
+    @classmethod
+    def of(cls, geometry: PlateGeometry, parts: Mapping[str, Part] | None = None,
+           material: BilayerMaterial = TABLE1, nu: float = PAPER_NU,
+           settings: PlateSettings = WATER_PLATE_SETTINGS, prefix: str = "hydrofold_seq_",
+           centre: tuple[float, float] = (0.0, 0.0)) -> PlateActuation:
+        """The plate of ``geometry`` (meshed with triangles, whatever its ``structured``)
+        put into water through both faces: PEGDA and PPGDMA of ``material``'s E1, E2 with
+        ``nu``, held by the 3-2-1 support at ``centre``, Newton to :data:`SEQUENTIAL_RTOL`."""
+        from hydrofold.plate import mesh_midsurface
+        from hydrofold.problem import build_plate_problem
+        from hydrofold.scene import Support
+
+        triangles = dataclasses.replace(geometry, mesh=dataclasses.replace(
+            geometry.mesh, structured=False))
+        problem = build_plate_problem(
+            mesh_midsurface(triangles), LayerMaterials.of(material, nu).by_name(),
+            Support(kind="rigid", centre=centre), prefix, settings=settings,
+            options={"snes_rtol": SEQUENTIAL_RTOL})
+        return cls(problem, material=material, parts=parts)
+
+    @property
+    def displacement(self) -> dolfinx.fem.Function:
+        return self.view.u
 
     def advance_to(self, time: float) -> ActuationRecord:
         """Move every stack's λs from its last value to that at ``time`` (s) along the blend
@@ -153,7 +155,9 @@ class PlateActuation:
         if not result.converged:
             raise ContinuationError(dataclasses.replace(
                 result.failure, reason=f"t = {time} s: {result.failure.reason}"))
-        record = ActuationRecord(time, result.iterations, self.water.mean_concentration())
+        self.view.update()
+        record = ActuationRecord(time, result.iterations, self.water.mean_concentration(),
+                                 {name: self.curvature(name) for name in self.parts})
         self.records.append(record)
         return record
 

@@ -52,8 +52,60 @@ class ActuationRecord:
 SEQUENTIAL_RTOL = 1e-12
 
 
-class SequentialActuation:
-    """Water uptake and the quasi-static shape of ``plate`` through time.
+class Actuation:
+    """What a water-driven plate does through time, on either model: :meth:`advance_to` a
+    time (an :class:`ActuationRecord`, also kept in ``records``), the ``parts``' curvature
+    measured on :attr:`displacement` (the 3D solid's, or the plate's thin-solid view)."""
+
+    parts: dict[str, Part]
+    records: list[ActuationRecord]
+
+    @property
+    def displacement(self) -> dolfinx.fem.Function:
+        """The displacement (mm) of the plate's 3D body, for measures and pictures."""
+        raise NotImplementedError
+
+    def advance_to(self, time: float) -> ActuationRecord:
+        raise NotImplementedError
+
+    def curvature(self, part: str) -> float:
+        return self.parts[part].curvature(self.displacement)
+
+    def run(self, times, on_record: Callable[[ActuationRecord], None] | None = None
+            ) -> list[ActuationRecord]:
+        for t in times:
+            record = self.advance_to(float(t))
+            if on_record is not None:
+                on_record(record)
+        return self.records
+
+    def run_with_snapshots(self, times, out: Path, label: str, snapshot_times=()
+                           ) -> list[ActuationRecord]:
+        """:meth:`run` through ``times`` (s), printing each record (rank 0) and writing
+        ``out/snapshot_t<time>s.png`` of the deformed plate at the ``snapshot_times``."""
+        from hydrofold.io.render import gather_deformed_grid, render_snapshot
+
+        rank0 = self.displacement.function_space.mesh.comm.rank == 0
+        clock = [time.perf_counter()]
+
+        def report(record: ActuationRecord) -> None:
+            if rank0:
+                values = ", ".join(f"{k} {v:+.4f}/mm" for k, v in record.curvatures.items())
+                print(f"t = {record.time:6.1f} s: {values}, mean C "
+                      f"{record.mean_concentration:.3f} mol/L ({record.newton_iterations} "
+                      f"Newton its, {time.perf_counter() - clock[0]:.1f} s)", flush=True)
+            if record.time in snapshot_times:
+                grid = gather_deformed_grid(self.displacement)
+                if rank0:
+                    render_snapshot(out / f"snapshot_t{record.time:05.0f}s.png", grid,
+                                    f"{label}, t = {record.time:g} s")
+            clock[0] = time.perf_counter()
+
+        return self.run(times, report)
+
+
+class SequentialActuation(Actuation):
+    """Water uptake and the quasi-static shape of ``plate`` through time (the 3D solid).
 
     ``parts`` maps a name to a reference band (:class:`~hydrofold.bilayer.measure.Part`)
     along which the curvature is reported. The problem comes from
@@ -95,8 +147,9 @@ class SequentialActuation:
                                  rigid_motions=self.problem.rigid_motions)
         self.records: list[ActuationRecord] = []
 
-    def curvature(self, part: str) -> float:
-        return self.parts[part].curvature(self.solid.u)
+    @property
+    def displacement(self) -> dolfinx.fem.Function:
+        return self.solid.u
 
     def advance_to(self, time: float) -> ActuationRecord:
         """Diffuse to ``time`` (s), then move λs there from its last value along the blend
@@ -116,38 +169,6 @@ class SequentialActuation:
                                  {name: self.curvature(name) for name in self.parts})
         self.records.append(record)
         return record
-
-    def run(self, times, on_record: Callable[[ActuationRecord], None] | None = None
-            ) -> list[ActuationRecord]:
-        for t in times:
-            record = self.advance_to(float(t))
-            if on_record is not None:
-                on_record(record)
-        return self.records
-
-    def run_with_snapshots(self, times, out: Path, label: str, snapshot_times=()
-                           ) -> list[ActuationRecord]:
-        """:meth:`run` through ``times`` (s), printing each record (rank 0) and writing
-        ``out/snapshot_t<time>s.png`` of the deformed plate at the ``snapshot_times``."""
-        from hydrofold.io.render import gather_deformed_grid, render_snapshot
-
-        rank0 = self.plate.mesh.comm.rank == 0
-        clock = [time.perf_counter()]
-
-        def report(record: ActuationRecord) -> None:
-            if rank0:
-                values = ", ".join(f"{k} {v:+.4f}/mm" for k, v in record.curvatures.items())
-                print(f"t = {record.time:6.1f} s: {values}, mean C "
-                      f"{record.mean_concentration:.3f} mol/L ({record.newton_iterations} "
-                      f"Newton its, {time.perf_counter() - clock[0]:.1f} s)", flush=True)
-            if record.time in snapshot_times:
-                grid = gather_deformed_grid(self.solid.u)
-                if rank0:
-                    render_snapshot(out / f"snapshot_t{record.time:05.0f}s.png", grid,
-                                    f"{label}, t = {record.time:g} s")
-            clock[0] = time.perf_counter()
-
-        return self.run(times, report)
 
     def destroy(self) -> None:
         self.path.destroy()

@@ -6,10 +6,9 @@ import pytest
 from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import TABLE1, curvature, mean_relative_concentration
-from hydrofold.bilayer.layers import LayerMaterials
-from hydrofold.bilayer.plate_water import PlateActuation, wet_layers
-from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape
-from hydrofold.plate import Slice
+from hydrofold.bilayer.layers import LayerMaterials, wet_layers
+from hydrofold.bilayer.plate_water import PlateActuation
+from hydrofold.geometry import Layer, MeshSize, PlateGeometry, Shape, Slice
 
 pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
 
@@ -29,6 +28,11 @@ def test_each_pegda_layer_is_wet_at_its_outer_face_or_both():
     (whole,) = wet_layers([Slice("pegda", 0.0, 0.2)], 0.2, 3, ["top", "bottom"])
     np.testing.assert_allclose(whole.xi, np.abs(gauss))
     assert whole.length == pytest.approx(0.1)
+    (two,) = wet_layers([Slice("ppgdma", 0.0, 0.5), Slice("pegda", 0.5, 0.55),
+                         Slice("pegda", 0.55, 0.6)], 0.6, 3, ["top", "bottom"])
+    assert two.points.tolist() == [3, 4, 5, 6, 7, 8]  # adjacent PEGDA slices: one layer
+    np.testing.assert_allclose(two.xi, np.r_[0.25 * (1 + gauss), 0.5 + 0.25 * (1 + gauss)])
+    assert two.length == pytest.approx(0.1)
     with pytest.raises(ValueError, match="touches no wet face"):
         wet_layers(stack, 0.6, 3, ["top"])
     with pytest.raises(ValueError, match="touches no wet face"):
