@@ -24,6 +24,8 @@
 # `env/run python3 demos/flower.py`, on two ranks `env/run mpirun -n 2 python3
 # demos/flower.py`, or as a notebook (jupytext). Options are environment variables:
 #
+# - `HYDROFOLD_DEMO_MODEL`: `plate` (default: the plate model, the water across each PEGDA
+#   layer by Eq. 3) or `solid` (the 3D solid, the water diffusing in dolfinx);
 # - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.8
 #   (27 min on one rank, docs/bilayer.md); `1.5` gives the coarsest mesh gmsh makes of
 #   the petals (580 hexahedra), a smoke run of about 2.5 min to 1 s;
@@ -43,9 +45,9 @@ from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import curvature
 from hydrofold.bilayer.measure import Part
-from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
+from hydrofold.bilayer.plate_water import water_actuation
+from hydrofold.bilayer.sequential import write_actuation
 from hydrofold.geometry import load_geometry
-from hydrofold.mesh import mesh_plate
 
 # -
 
@@ -53,6 +55,7 @@ size = os.environ.get("HYDROFOLD_DEMO_SIZE")
 SIZE = float(size) if size else None  # mm; None: the geometry file's
 UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
 OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/flower"))
+MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "plate")  # or "solid"
 rank0 = MPI.COMM_WORLD.rank == 0
 
 # ## The flower
@@ -61,11 +64,10 @@ rank0 = MPI.COMM_WORLD.rank == 0
 # region per petal (a rotated pattern of the same shape) sets its stack: the top layer
 # PEGDA on the even petals (51 µm), the top two layers on the odd ones (102 µm), on a
 # 533 µm PPGDMA support. `load_geometry("flower", size=SIZE)` reads `geometries/flower.toml`
-# (the element size replaced if SIZE is set); `mesh_plate` meshes it (unstructured
-# hexahedra) and distributes it.
+# (the element size replaced if SIZE is set); the actuation below meshes it (the plate's
+# mid-surface in triangles; the solid: unstructured hexahedra) and distributes it.
 
 geometry = load_geometry("flower", size=SIZE)
-plate = mesh_plate(geometry)
 
 # ## What is measured
 #
@@ -90,15 +92,16 @@ parts = {"thin petal": petal(0), "thick petal": petal(1)}
 
 # ## Water uptake and the flower through time
 #
-# `SequentialActuation` wets the top and bottom faces at t = 0 (only PEGDA facets take up
-# water), holds the rigid motions by a 3-2-1 support at the centre, and at each output time
-# diffuses on, updates λs and finds the new equilibrium from the last one. The run stops at
+# `water_actuation(geometry, parts, MODEL)` wets the top and bottom faces at t = 0 (only
+# PEGDA takes up water), holds the rigid motions by a 3-2-1 support at the centre, and at
+# each output time brings the water on, updates λs and finds the new equilibrium from the
+# last one. The run stops at
 # `UNTIL`; snapshots at 30 and 90 s and at the last time.
 
 times = [t for t in [5.0, 15.0, 30.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0]
          if t < UNTIL] + [UNTIL]  # s
 snapshot_times = {30.0, 90.0, times[-1]}
-flower = SequentialActuation(plate, parts)
+flower = water_actuation(geometry, parts, MODEL)
 flower.run_with_snapshots(times, OUT, "flower", snapshot_times)
 
 # ## Results

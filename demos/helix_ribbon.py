@@ -31,6 +31,8 @@
 # `env/run python3 demos/helix_ribbon.py`, on two ranks `env/run mpirun -n 2 python3
 # demos/helix_ribbon.py`, or as a notebook (jupytext). Options are environment variables:
 #
+# - `HYDROFOLD_DEMO_MODEL`: `plate` (default: the plate model, the water across each PEGDA
+#   layer by Eq. 3) or `solid` (the 3D solid, the water diffusing in dolfinx);
 # - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default 0.5 (the geometry file's);
 #   `1` is the coarsest the helix measure holds. Coarser is not faster: the first output
 #   time, the jump from the dry ribbon, costs hundreds of Newton iterations on any grid
@@ -51,17 +53,18 @@ from pathlib import Path
 from mpi4py import MPI
 
 from hydrofold.bilayer.measure import Part
-from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
+from hydrofold.bilayer.plate_water import water_actuation
+from hydrofold.bilayer.sequential import write_actuation
 from hydrofold.geometry import load_geometry
 from hydrofold.io.render import gather_deformed_grid, render_snapshot
 from hydrofold.io.tables import write_csv
-from hydrofold.mesh import mesh_plate
 
 # -
 
 SIZE = float(os.environ.get("HYDROFOLD_DEMO_SIZE", "0.5"))  # mm
 UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
 OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/helix-ribbon"))
+MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "plate")  # or "solid"
 rank0 = MPI.COMM_WORLD.rank == 0
 
 # ## The ribbon
@@ -69,10 +72,10 @@ rank0 = MPI.COMM_WORLD.rank == 0
 # Eleven stripes, one region repeated along a row, turn the 51 µm top layer into PEGDA on a
 # 250 µm PPGDMA support; the mesh follows the stripes' oblique boundaries
 # (`mesh.conform_regions`). `load_geometry("helix-ribbon", size=SIZE)` reads the file from
-# `geometries/` with the element size replaced; `mesh_plate` meshes and distributes it.
+# `geometries/` with the element size replaced; the actuation below meshes and distributes
+# it (the plate's mid-surface in triangles, or the solid's hexahedra).
 
 geometry = load_geometry("helix-ribbon", size=SIZE)
-plate = mesh_plate(geometry)
 
 # ## What is measured
 #
@@ -86,24 +89,26 @@ parts = {"ribbon": Part((-half, 0.0), (half, 0.0), half_width=1.0,
 
 # ## Water uptake and the ribbon through time
 #
-# `SequentialActuation` wets the top and bottom faces at t = 0, holds the rigid motions by
-# a 3-2-1 support at the centre, and `advance_to(t)` diffuses to t, updates λs and finds the
-# new equilibrium from the last one; it returns a record (mean concentration, Newton
-# iterations, the parts' fibre-rotation curvatures). After each time the loop below also
+# `water_actuation(geometry, parts, MODEL)` wets the top and bottom faces at t = 0, holds
+# the rigid motions by a 3-2-1 support at the centre, and `advance_to(t)` brings the water to
+# t, updates λs and finds the new equilibrium from the last one; it returns a record (mean
+# concentration, Newton iterations, the parts' fibre-rotation curvatures; all measured on
+# `displacement`, the solid's or the thin solid the plate describes). After each time the
+# loop below also
 # measures the frame's rates and the helix, and draws the ribbon at the snapshot times and
 # at the last one: `gather_deformed_grid` is collective (every rank sends its cells to
 # rank 0), `render_snapshot` draws on rank 0 only.
 
 times = [t for t in [5.0, 10.0, 20.0, 40.0, 60.0, 120.0, 240.0] if t < UNTIL] + [UNTIL]  # s
 snapshot_times = {20.0, 60.0, times[-1]}
-ribbon = SequentialActuation(plate, parts)
+ribbon = water_actuation(geometry, parts, MODEL)
 rows = []
 
 for t in times:
     start = time.perf_counter()
     record = ribbon.advance_to(t)
-    twist, bending, in_plane = parts["ribbon"].rates(ribbon.solid.u)  # 1/mm
-    helix = parts["ribbon"].helix(ribbon.solid.u)
+    twist, bending, in_plane = parts["ribbon"].rates(ribbon.displacement)  # 1/mm
+    helix = parts["ribbon"].helix(ribbon.displacement)
     rows.append([t, twist, bending, in_plane, helix.stretch, helix.radius, helix.pitch,
                  helix.angle])
     if rank0:
@@ -113,7 +118,7 @@ for t in times:
               f"{record.mean_concentration:.3f} mol/L ({record.newton_iterations} Newton its, "
               f"{time.perf_counter() - start:.1f} s)", flush=True)
     if t in snapshot_times:
-        grid = gather_deformed_grid(ribbon.solid.u)
+        grid = gather_deformed_grid(ribbon.displacement)
         if rank0:
             render_snapshot(OUT / f"snapshot_t{t:05.0f}s.png", grid, f"helix ribbon, t = {t:g} s")
 

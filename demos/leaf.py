@@ -25,6 +25,8 @@
 # `env/run python3 demos/leaf.py`, on two ranks `env/run mpirun -n 2 python3 demos/leaf.py`,
 # or as a notebook (jupytext). Options are environment variables:
 #
+# - `HYDROFOLD_DEMO_MODEL`: `plate` (default: the plate model, the water across each PEGDA
+#   layer by Eq. 3) or `solid` (the 3D solid, the water diffusing in dolfinx);
 # - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default 0.5 (the geometry file's);
 #   `1` for a quick look (4.5 min for the whole run, docs/bilayer.md), `1.5` with
 #   `HYDROFOLD_DEMO_UNTIL=0.5` is a smoke run of about a minute;
@@ -43,15 +45,16 @@ from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import curvature
 from hydrofold.bilayer.measure import Part
-from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
+from hydrofold.bilayer.plate_water import water_actuation
+from hydrofold.bilayer.sequential import write_actuation
 from hydrofold.geometry import load_geometry
-from hydrofold.mesh import mesh_plate
 
 # -
 
 SIZE = float(os.environ.get("HYDROFOLD_DEMO_SIZE", "0.5"))  # mm
 UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
 OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/leaf"))
+MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "plate")  # or "solid"
 rank0 = MPI.COMM_WORLD.rank == 0
 
 # ## The leaf
@@ -60,10 +63,10 @@ rank0 = MPI.COMM_WORLD.rank == 0
 # four regions, one per step, turn the top one to four of those thin layers into PEGDA.
 # The mesh follows the regions' boundaries (`mesh.conform_regions` in the file), so every
 # cell lies in one step. `load_geometry("leaf", size=SIZE)` reads the file from
-# `geometries/` with the element size replaced; `mesh_plate` meshes and distributes it.
+# `geometries/` with the element size replaced; the actuation below meshes and distributes
+# it (the plate's mid-surface in triangles, or the solid's hexahedra).
 
 geometry = load_geometry("leaf", size=SIZE)
-plate = mesh_plate(geometry)
 
 # ## What is measured
 #
@@ -82,16 +85,17 @@ parts = {name: Part((x0, 0.0), (x1, 0.0), half_width=0.75, spacing=spacing)
 
 # ## Water uptake and the leaf through time
 #
-# `SequentialActuation` wets the top and bottom faces at t = 0 (only PEGDA facets take up
-# water), removes the rigid motions by a 3-2-1 support at the centre, and at each output
-# time diffuses on, updates λs and finds the new equilibrium from the last one
+# `water_actuation(geometry, parts, MODEL)` wets the top and bottom faces at t = 0 (only
+# PEGDA takes up water), removes the rigid motions by a 3-2-1 support at the centre, and at
+# each output time brings the water on, updates λs and finds the new equilibrium from the
+# last one
 # (`advance_to`). `run_with_snapshots` prints a line per time and draws the deformed leaf at
 # the snapshot times and at the last one.
 
 times = [t for t in [2.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0]
          if t < UNTIL] + [UNTIL]  # s
 snapshot_times = {10.0, 60.0, 240.0, times[-1]}
-leaf = SequentialActuation(plate, parts)
+leaf = water_actuation(geometry, parts, MODEL)
 leaf.run_with_snapshots(times, OUT, "leaf", snapshot_times)
 
 # ## Results

@@ -23,15 +23,23 @@
 # - the elastic strip (neo-Hookean PEGDA, E1 = 27 MPa, and PPGDMA, E2 = 10 MPa, both
 #   ν = 0.49; large rotations) is brought to equilibrium at each output time.
 #
+# By default the strip is the plate model (`hydrofold.plate`: its mid-surface on triangles,
+# the layers integrated through the thickness), and the water crosses each PEGDA layer by
+# the exact 1D solution of Eq. 3 (`hydrofold.bilayer.plate_water`); `HYDROFOLD_DEMO_MODEL=
+# solid` runs the 3D solid instead, with the water diffusing in dolfinx (implicit Euler).
+# The two agree to 1.1 % in curvature at 600 s (benchmarks/RESULTS.md, "Water on the plate").
+#
 # Units throughout: mm, MPa, s, mol/L.
 #
 # ## Running it
 #
 # `env/run python3 demos/s_strip.py`, on two ranks `env/run mpirun -n 2 python3
-# demos/s_strip.py`, or as a notebook (jupytext). About 10 min at the default 0.5 mm grid on
-# 2 cores. Options are environment variables, so the script also runs unchanged in a
+# demos/s_strip.py`, or as a notebook (jupytext). About 2 min at the default 0.5 mm grid on
+# one core (the first run compiles the plate's forms, about 2 min more; the 3D solid: 8
+# min). Options are environment variables, so the script also runs unchanged in a
 # notebook or under `mpirun`:
 #
+# - `HYDROFOLD_DEMO_MODEL`: `plate` (default) or `solid`;
 # - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.5;
 #   `1` gives the same curvatures to 1 % (benchmarks/RESULTS.md), `2` with
 #   `HYDROFOLD_DEMO_UNTIL=2` is a smoke run of well under a minute;
@@ -50,15 +58,16 @@ from mpi4py import MPI
 
 from hydrofold.bilayer.analytic import curvature
 from hydrofold.bilayer.measure import Part
-from hydrofold.bilayer.sequential import SequentialActuation, write_actuation
+from hydrofold.bilayer.plate_water import water_actuation
+from hydrofold.bilayer.sequential import write_actuation
 from hydrofold.geometry import load_geometry
-from hydrofold.mesh import mesh_plate
 
 # -
 
 SIZE = float(os.environ.get("HYDROFOLD_DEMO_SIZE", "0.5"))  # mm
 UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
 OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/s-strip"))
+MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "plate")
 rank0 = MPI.COMM_WORLD.rank == 0
 
 # ## The strip
@@ -67,12 +76,11 @@ rank0 = MPI.COMM_WORLD.rank == 0
 # (bottom 51 µm, middle 482 µm, top 102 µm, all PPGDMA) and two regions that turn the bottom
 # layer of the left half and the top layer of the right half into PEGDA.
 # `load_geometry("s-strip", size=SIZE)` finds the file by name in `geometries/` and
-# replaces only its in-plane element size. `mesh_plate` meshes it with gmsh on rank 0 and
-# distributes it: a dolfinx mesh of hexahedra (a structured grid here), cell tags per layer
-# and region, and `plate.materials`, which maps each material name to its cell tags.
+# replaces only its in-plane element size. The actuation below meshes it with gmsh on rank 0
+# and distributes it: the plate's mid-surface in triangles, each cell tagged by its stack
+# (the solid: hexahedra, a structured grid here, tagged per layer and region).
 
 geometry = load_geometry("s-strip", size=SIZE)
-plate = mesh_plate(geometry)
 
 # ## What is measured
 #
@@ -90,14 +98,14 @@ parts = {"thin half": Part((-9.5, 0.0), (-1.0, 0.0), half_width=1.0, spacing=spa
 
 # ## Water uptake and the strip through time
 #
-# `SequentialActuation` puts the plate into water at t = 0: both the top and the bottom face
-# are wet (C = C0 = 4.2 mol/L on the PEGDA facets there; no flux elsewhere, and the PPGDMA
+# `water_actuation(geometry, parts, MODEL)` puts the plate into water at t = 0: both the top
+# and the bottom face are wet (C = C0 = 4.2 mol/L there; no flux elsewhere, and the PPGDMA
 # takes no water), and the rigid motions are removed by a 3-2-1 support at the centre. Its
-# `advance_to(t)` diffuses to time t, then moves λs from its last field to the new one by
-# continuation (Newton from the previous equilibrium: the strip has no inertia, it is
-# quasi-static in t) and records each part's curvature. `run_with_snapshots` does that for
-# every output time, prints a line per time and draws the deformed strip at the snapshot
-# times (pyvista, off-screen).
+# `advance_to(t)` brings the water to time t, then moves λs from its last value to the new
+# one by continuation (Newton from the previous equilibrium: the strip has no inertia, it is
+# quasi-static in t) and records each part's curvature (on the plate: of the thin solid its
+# mid-surface describes). `run_with_snapshots` does that for every output time, prints a
+# line per time and draws the deformed strip at the snapshot times (pyvista, off-screen).
 #
 # The output times are graded, since the uptake is fast at first; the run stops at `UNTIL`.
 # The last state is always drawn.
@@ -105,7 +113,7 @@ parts = {"thin half": Part((-9.5, 0.0), (-1.0, 0.0), half_width=1.0, spacing=spa
 times = [t for t in [2.0, 5.0, 10.0, 20.0, 40.0, 60.0, 90.0, 120.0, 180.0, 240.0, 360.0]
          if t < UNTIL] + [UNTIL]  # s
 snapshot_times = {20.0, 60.0, 240.0, times[-1]}
-strip = SequentialActuation(plate, parts)
+strip = water_actuation(geometry, parts, MODEL)
 strip.run_with_snapshots(times, OUT, "S strip", snapshot_times)
 
 # ## Results

@@ -35,8 +35,14 @@ from hydrofold.bilayer.layers import (
     wet_layers,
 )
 from hydrofold.bilayer.measure import Part
-from hydrofold.bilayer.sequential import SEQUENTIAL_RTOL, Actuation, ActuationRecord
+from hydrofold.bilayer.sequential import (
+    SEQUENTIAL_RTOL,
+    Actuation,
+    ActuationRecord,
+    SequentialActuation,
+)
 from hydrofold.geometry import PlateGeometry
+from hydrofold.mesh import mesh_plate
 from hydrofold.plate import MidSurface, PlateSolid
 from hydrofold.problem import Problem
 from hydrofold.solver.continuation import Continuation, ContinuationError
@@ -164,3 +170,19 @@ class PlateActuation(Actuation):
     def destroy(self) -> None:
         self.path.destroy()
         self.problem.destroy()
+
+
+#: The models a water-driven plate runs on (:func:`water_actuation`).
+WATER_MODELS = ("plate", "solid")
+
+
+def water_actuation(geometry: PlateGeometry, parts: Mapping[str, Part], model: str = "plate"
+                    ) -> Actuation:
+    """The plate of ``geometry`` put into water through both faces, its ``parts`` measured:
+    on the plate model (:meth:`PlateActuation.of`) or the 3D solid
+    (:class:`~hydrofold.bilayer.sequential.SequentialActuation` on :func:`mesh_plate`)."""
+    if model == "plate":
+        return PlateActuation.of(geometry, parts)
+    if model == "solid":
+        return SequentialActuation(mesh_plate(geometry), parts)
+    raise ValueError(f"model {model!r}: one of {', '.join(WATER_MODELS)}")
