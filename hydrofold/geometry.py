@@ -1008,19 +1008,33 @@ class Slice:
 
 
 def stacks(geometry: PlateGeometry) -> dict[int, list[Slice]]:
-    """Cell tag → the stack of those cells: 0 the geometry's layers, REGION_TAG + 10 r the
-    layers of region r (its materials replacing the layers it names), RIM_TAG + j a band
-    rim's material through the whole thickness."""
+    """Cell tag → the stack of those cells (the plate model's): 0 the geometry's layers,
+    REGION_TAG + 10 r the layers of region r (its materials replacing the layers it names),
+    RIM_TAG + j a band rim's material through the whole thickness. Adjacent layers of one
+    material are one slice (the leaf's PEGDA steps: 5 slices of 4 points would be 20 points
+    of each stack to compile, merged at most 8)."""
     z = geometry.interfaces()
-    plain = [Slice(layer.material, z[i], z[i + 1]) for i, layer in enumerate(geometry.layers)]
+    plain = _merged([Slice(layer.material, z[i], z[i + 1])
+                     for i, layer in enumerate(geometry.layers)])
     result = {0: plain}
     for r, region in enumerate(geometry.regions):
-        result[REGION_TAG + 10 * r] = [
+        result[REGION_TAG + 10 * r] = _merged([
             Slice(region.materials.get(layer.name, layer.material), z[i], z[i + 1])
-            for i, layer in enumerate(geometry.layers)]
+            for i, layer in enumerate(geometry.layers)])
     for j, rim in enumerate(geometry.rims):
         if rim.is_beam:
             raise ValueError(f"rims[{j}]: the plate model has band rims only (width), not "
                              "beams (section)")
         result[RIM_TAG + j] = [Slice(rim.material, 0.0, geometry.thickness)]
     return result
+
+
+def _merged(stack: list[Slice]) -> list[Slice]:
+    """``stack`` with adjacent slices of one material joined."""
+    merged = [stack[0]]
+    for piece in stack[1:]:
+        if piece.material == merged[-1].material:
+            merged[-1] = Slice(piece.material, merged[-1].z0, piece.z1)
+        else:
+            merged.append(piece)
+    return merged

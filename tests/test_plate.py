@@ -35,11 +35,20 @@ def test_stacks_of_layers_regions_and_rims():
     assert square[RIM_TAG] == [Slice("rim", 0.0, 0.2)]
     airplane = load_geometry("airplane")
     plane = stacks(airplane)
+    z = airplane.interfaces()
     for r, region in enumerate(airplane.regions):
-        layers = [s.material for s in plane[REGION_TAG + 10 * r]]
         expected = [region.materials.get(layer.name, layer.material)
                     for layer in airplane.layers]
-        assert layers == expected
+        if expected == ["film", "film"]:  # a crease: one film slice through the thickness
+            assert plane[REGION_TAG + 10 * r] == [Slice("film", z[0], z[-1])]
+        else:
+            assert [s.material for s in plane[REGION_TAG + 10 * r]] == expected
+    # The leaf's steps: adjacent slices of one material are one.
+    leaf = load_geometry("leaf")
+    z = leaf.interfaces()
+    assert stacks(leaf)[0] == [Slice("ppgdma", z[0], z[-1])]
+    assert [s.material for s in stacks(leaf)[REGION_TAG + 10]] == ["ppgdma", "pegda"]
+    assert stacks(leaf)[REGION_TAG + 10][1].z0 == pytest.approx(z[-3])
 
 
 def test_midsurface_mesh_keeps_the_square_symmetry_and_its_rim():
