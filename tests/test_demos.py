@@ -68,16 +68,11 @@ SMALLEST = {
     "flower": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1"},
         ["actuation.csv", "curvature.png", "snapshot_t00001s.png"],
-        {"actuation.csv": [*SEQUENTIAL, "thin_petal_curvature_per_mm"]},
-        slow="110-150 s serially, 190-200 s on 2 ranks (1.5 mm, the coarsest mesh gmsh makes "
-             "of the petals: 580 hexahedra; one output time: 65 Newton iterations), "
-             "2026-12-16"),
+        {"actuation.csv": [*SEQUENTIAL, "thin_petal_curvature_per_mm"]}),
     "helix_ribbon": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_UNTIL": "5"},
         ["helix.csv", "actuation.csv", "curvature.png", "snapshot_t00005s.png"],
-        {"helix.csv": ["time_s", "twist_per_mm", "bending_per_mm"]},
-        slow="20 min serially (1 mm, one output time at 5 s: 518 Newton iterations, many in "
-             "solves whose line search stalls; 2 mm is no faster), 2026-12-16"),
+        {"helix.csv": ["time_s", "twist_per_mm", "bending_per_mm"]}),
     "polygon_plates": SmallestRun(
         {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_SHAPES": "rectangle",
          "HYDROFOLD_DEMO_STRETCH_END": "1.004"},
