@@ -32,15 +32,17 @@ from hydrofold.scene import Support
 from hydrofold.solver.continuation import Continuation
 from hydrofold.solver.settings import BlendControl, PlateSettings
 
-H1, H2, LENGTH, WIDTH = 0.051, 0.584, 20.0, 0.635
+H1, H2, LENGTH = 0.051, 0.584, 20.0
 REFERENCE = Path(__file__).parent / "results" / "bilayer_strip_fem.json"
 
 
-def curl(stretch: float, size: float, z_points: int, metric_order: int) -> dict:
-    """The strip swollen to ``stretch`` on the plate: its curvatures and cost."""
+def curl(stretch: float, size: float, z_points: int, metric_order: int, width: float
+         ) -> dict:
+    """The strip (``width`` mm) swollen to ``stretch`` on the plate: its curvatures (of the
+    centre line) and cost."""
     start = time.perf_counter()
     geometry = PlateGeometry(
-        name="strip", outline=Shape(kind="rectangle", width=LENGTH, height=WIDTH),
+        name="strip", outline=Shape(kind="rectangle", width=LENGTH, height=width),
         layers=[Layer("passive", "ppgdma", H2), Layer("active", "pegda", H1)],
         mesh=MeshSize(size=size, structured=False))
     problem = build_plate_problem(
@@ -64,7 +66,8 @@ def curl(stretch: float, size: float, z_points: int, metric_order: int) -> dict:
     kappa = 1.0 / np.sqrt(c[0] ** 2 / 4 + c[1] ** 2 / 4 - c[2])
     stretch_mid = np.sum(np.hypot(np.diff(x), np.diff(z))) / LENGTH
     eq10 = final_curvature(H1, H2, TABLE1.E1, TABLE1.E2, stretch)
-    row = {"z_points": z_points, "metric_order": metric_order, "size_mm": size,
+    row = {"width_mm": width, "z_points": z_points, "metric_order": metric_order,
+           "size_mm": size,
            "converged": result.converged, "iterations": result.iterations,
            "dofs": solid.u.function_space.dofmap.index_map.size_global * 3,
            "circle_fit_per_mm": kappa, "centre_line_stretch": stretch_mid,
@@ -82,21 +85,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", type=float, default=0.25, help="triangle size (mm)")
     parser.add_argument("--z-points", type=int, nargs="+", default=[2, 4])
     parser.add_argument("--metric-orders", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--widths", type=float, nargs="+", default=[0.635],
+                        help="strip widths (mm); the 3D width study: 0.5, 1, 2, 5")
     parser.add_argument("--out", type=Path, help="write the rows as JSON here")
     args = parser.parse_args(argv)
     if not args.stretch > 0 or not args.size > 0 or min(args.z_points) < 1 or not set(
-            args.metric_orders) <= {1, 2}:
-        print("plate_eigenstrain_strip: --stretch and --size must be > 0, --z-points >= 1, "
-              "--metric-orders 1 or 2", file=sys.stderr)
+            args.metric_orders) <= {1, 2} or not min(args.widths) > 0:
+        print("plate_eigenstrain_strip: --stretch, --size and --widths must be > 0, "
+              "--z-points >= 1, --metric-orders 1 or 2", file=sys.stderr)
         return 2
-    solid = json.loads(REFERENCE.read_text())["validation"]["paper"]["equilibrium"]
-    rows = [curl(args.stretch, args.size, z, m) for z in args.z_points
+    reference = json.loads(REFERENCE.read_text())
+    solid = reference["validation"]["paper"]["equilibrium"]
+    rows = [curl(args.stretch, args.size, z, m, w) for w in args.widths for z in args.z_points
             for m in args.metric_orders]
     if MPI.COMM_WORLD.rank == 0:
         print(f"3D solid (bilayer_strip_fem.json): {solid['measures']['interior']:.4f}/mm per "
               f"reference length, {solid['fem_over_eq10']['interior']:.4f} x Eq. 10")
         for r in rows:
-            print(f"z_points {r['z_points']} metric_order {r['metric_order']}: "
+            print(f"width {r['width_mm']} mm, z_points {r['z_points']} metric_order "
+                  f"{r['metric_order']}: "
                   f"{r['per_reference_length_per_mm']:.4f}/mm per reference length, "
                   f"{r['per_reference_length_over_eq10']:.4f} x Eq. 10 (circle fit "
                   f"{r['circle_fit_per_mm']:.4f}, centre line x{r['centre_line_stretch']:.4f}"
@@ -104,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.out is not None:
             with atomic_path(args.out) as tmp:
                 tmp.write_text(json.dumps({"rows": rows, "solid": solid["fem_over_eq10"],
+                                           "solid_widths": reference.get("widths"),
                                            "command": " ".join(sys.argv)}, indent=1))
     return 0
 

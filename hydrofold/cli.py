@@ -11,6 +11,7 @@ import dataclasses
 import json
 import numbers
 import os
+import signal
 import sys
 import traceback
 from collections.abc import Callable, Sequence
@@ -131,7 +132,7 @@ def _run(args: argparse.Namespace) -> int:
     # The FEniCSx stack is imported only for a valid scene: bad files fail on any Python.
     from mpi4py import MPI
 
-    from hydrofold.interrupt import stop_at_next_state
+    from hydrofold.interrupt import STOP_SIGNALS, stop_at_next_state
     from hydrofold.io.lock import ResultsBusy
     from hydrofold.io.summary import run_summary
     from hydrofold.run import run_scene
@@ -147,7 +148,7 @@ def _run(args: argparse.Namespace) -> int:
         if MPI.COMM_WORLD.rank == 0:
             print(f"hydrofold run: {scene.name} {err or 'interrupted (SIGINT)'}; its converged "
                   f"states and status.json are in {out}", file=sys.stderr)
-        return 143 if "SIGTERM" in str(err) else 130
+        return 128 + next((s.value for s in STOP_SIGNALS if s.name in str(err)), signal.SIGINT)
     except OSError as err:  # the disk filled up or the folder became unwritable mid-run
         if MPI.COMM_WORLD.rank == 0:
             print(f"hydrofold run: {scene.name} failed: cannot write its results ({err}); "
@@ -625,12 +626,14 @@ critical points and switches branches, and writes into OUT (default results/<sce
   status.json        complete, or failed / interrupted with the reason and the last
                      converged mu
 The run writes into OUT.partial/ and moves it onto OUT at the end, so OUT only ever holds a
-finished run; a second run into OUT meanwhile is refused (OUT.lock). Ctrl-C or SIGTERM
-stops at the next converged state, keeping every output (twice: at once); a killed run's
+finished run; a second run into OUT meanwhile is refused (OUT.lock). Ctrl-C, SIGTERM or
+SIGUSR1 stops at the next converged state, keeping every output (twice: at once; under
+mpirun, which kills its ranks on SIGINT and SIGTERM, kill -USR1 <mpirun's pid>); a killed run's
 OUT.partial/ is moved to OUT.interrupted/ by the next run. --resume goes on from the
 checkpoint such a run left (OUT/checkpoint/) along the path it would have followed.
 Exit status 0 complete, 1 failed (converged states kept), 2 bad scene or busy OUT (nothing
-written), 130 / 143 interrupted. Runs under mpirun -n N as well."""
+written), 130 / 143 / 138 interrupted (SIGINT / SIGTERM / SIGUSR1). Runs under mpirun -n N
+as well."""
 
 SWEEP_DETAILS = """\
 Runs the scene once for every combination of the --set values, each a `hydrofold run SCENE

@@ -1,9 +1,12 @@
-"""Stop a run cleanly on SIGINT or SIGTERM: at its next converged state, with every output.
+"""Stop a run cleanly on SIGINT, SIGTERM or SIGUSR1: at its next converged state, with every
+output.
 
 A signal that interrupted the solver inside PETSc would surface as a PETSc error and the
-run would end as ``failed``. So the first SIGINT or SIGTERM only asks for a stop, and the
-run stops at its next converged state (:func:`check`, called collectively there), keeping
-all of them; a second one stops at once.
+run would end as ``failed``. So the first signal only asks for a stop, and the run stops at
+its next converged state (:func:`check`, called collectively there), keeping all of them; a
+second one stops at once. Under ``mpirun`` (Open MPI's prterun) SIGINT and SIGTERM kill the
+ranks at once, before any of this: there ``kill -USR1 <pid of mpirun>``, which prterun
+forwards to every rank, is the clean stop (:data:`STOP_SIGNALS`).
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ import signal
 import sys
 
 _requested: str | None = None  # the name of the signal that asked for a stop
+#: The signals that ask for a stop (SIGUSR1: the one mpirun forwards to its ranks).
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGUSR1)
 
 
 def requested() -> str | None:
@@ -29,7 +34,7 @@ def check(comm) -> None:
 
 @contextlib.contextmanager
 def stop_at_next_state(announce: bool = True):
-    """Inside the block SIGINT and SIGTERM ask for a stop at the next converged state (SIGINT
+    """Inside the block the :data:`STOP_SIGNALS` ask for a stop at the next converged state (SIGINT
     too where it was ignored, as in a command started in the background); a second signal
     raises KeyboardInterrupt at once. ``announce``: say so on stderr (one rank of a
     parallel run does)."""
@@ -45,7 +50,7 @@ def stop_at_next_state(announce: bool = True):
             print(f"hydrofold: {name}: stopping at the next converged state (send it again "
                   "to stop at once)", file=sys.stderr, flush=True)
 
-    previous = {s: signal.signal(s, ask) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous = {s: signal.signal(s, ask) for s in STOP_SIGNALS}
     try:
         yield
     finally:

@@ -170,3 +170,34 @@ def test_resume_refuses_other_settings_and_nothing_to_resume(tmp_path):
     # the refusal changed nothing: the interrupted run is still there to resume
     assert json.loads((out / "status.json").read_text())["state"] == "interrupted"
     assert (out / "checkpoint" / "cursor.json").exists()
+
+
+def _under_mpi() -> bool:
+    return any(int(os.environ.get(var, "1")) > 1 for var in ("OMPI_COMM_WORLD_SIZE",
+                                                             "PMI_SIZE"))
+
+
+@pytest.mark.skipif(_under_mpi(), reason="starts mpirun itself")
+def test_sigusr1_to_mpirun_stops_every_rank_at_a_converged_state(tmp_path):
+    """Under mpirun, SIGINT and SIGTERM kill the ranks at once (Open MPI's prterun); SIGUSR1,
+    which it forwards, is the clean stop: both ranks stop at the same converged state, one
+    message, exit 138, the states and the checkpoint kept, the run resumable on 2 ranks."""
+    out = tmp_path / "square"
+    command = ["mpirun", "-n", "2", sys.executable, "-m", "hydrofold", "run", "square-ci",
+               "--quiet", "--out", str(out)]
+    run = subprocess.Popen(command, cwd=REPOSITORY, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    _wait_for_states(run, tmp_path / "square.partial", 2)
+    run.send_signal(signal.SIGUSR1)
+    _, err = run.communicate(timeout=300)
+    assert run.returncode == 138, err
+    assert err.count("interrupted (SIGUSR1)") == 1 and str(out) in err
+    status = json.loads((out / "status.json").read_text())
+    rows = _rows(out / "path.csv")
+    assert status["state"] == "interrupted" and len(rows) >= 2
+    assert float(rows[-1]["mu"]) == pytest.approx(status["last_converged_mu"], abs=1e-12)
+    assert (out / "checkpoint" / "cursor.json").exists()
+    resumed = subprocess.run([*command, "--resume"], cwd=REPOSITORY, capture_output=True,
+                             text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads((out / "status.json").read_text())["state"] == "complete"
