@@ -31,8 +31,10 @@
 # `env/run python3 demos/helix_ribbon.py`, on two ranks `env/run mpirun -n 2 python3
 # demos/helix_ribbon.py`, or as a notebook (jupytext). Options are environment variables:
 #
-# - `HYDROFOLD_DEMO_MODEL`: `plate` (default: the plate model, the water across each PEGDA
-#   layer by Eq. 3) or `solid` (the 3D solid, the water diffusing in dolfinx);
+# - `HYDROFOLD_DEMO_MODEL`: `solid` (default: the 3D solid, the water diffusing in dolfinx)
+#   or `plate` (the plate model, `hydrofold.plate`, the water across each PEGDA layer by Eq. 3):
+#   on the plate the whole run takes about 4 min (0.5 mm), twist and bending 3-4 % above
+#   the solid's, radius and pitch within 1 % (benchmarks/RESULTS.md, "Water on the plate");
 # - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default 0.5 (the geometry file's);
 #   `1` is the coarsest the helix measure holds. Coarser is not faster: the first output
 #   time, the jump from the dry ribbon, costs hundreds of Newton iterations on any grid
@@ -64,7 +66,7 @@ from hydrofold.io.tables import write_csv
 SIZE = float(os.environ.get("HYDROFOLD_DEMO_SIZE", "0.5"))  # mm
 UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
 OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/helix-ribbon"))
-MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "plate")  # or "solid"
+MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "solid")  # or "plate"
 rank0 = MPI.COMM_WORLD.rank == 0
 
 # ## The ribbon

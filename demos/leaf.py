@@ -25,8 +25,10 @@
 # `env/run python3 demos/leaf.py`, on two ranks `env/run mpirun -n 2 python3 demos/leaf.py`,
 # or as a notebook (jupytext). Options are environment variables:
 #
-# - `HYDROFOLD_DEMO_MODEL`: `plate` (default: the plate model, the water across each PEGDA
-#   layer by Eq. 3) or `solid` (the 3D solid, the water diffusing in dolfinx);
+# - `HYDROFOLD_DEMO_MODEL`: `solid` (default: the 3D solid, the water diffusing in dolfinx)
+#   or `plate` (the plate model, `hydrofold.plate`, the water across each PEGDA layer by Eq. 3):
+#   on the plate the whole run takes about 2 min (0.5 mm), its middle steps 9-10 % less
+#   curved than the solid's at 600 s (benchmarks/RESULTS.md, "Water on the plate");
 # - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default 0.5 (the geometry file's);
 #   `1` for a quick look (4.5 min for the whole run, docs/bilayer.md), `1.5` with
 #   `HYDROFOLD_DEMO_UNTIL=0.5` is a smoke run of about a minute;
@@ -54,7 +56,7 @@ from hydrofold.geometry import load_geometry
 SIZE = float(os.environ.get("HYDROFOLD_DEMO_SIZE", "0.5"))  # mm
 UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
 OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/leaf"))
-MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "plate")  # or "solid"
+MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "solid")  # or "plate"
 rank0 = MPI.COMM_WORLD.rank == 0
 
 # ## The leaf

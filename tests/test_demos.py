@@ -66,11 +66,15 @@ SMALLEST = {
         ["actuation.csv", "curvature.png", "snapshot_t00000s.png"],
         {"actuation.csv": [*SEQUENTIAL, "25_um_(tip)_curvature_per_mm"]}),
     "flower": SmallestRun(
-        {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1"},
+        # On the plate (its solid's smallest run took 110-150 s serially, 2026-12-16).
+        {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1",
+         "HYDROFOLD_DEMO_MODEL": "plate"},
         ["actuation.csv", "curvature.png", "snapshot_t00001s.png"],
         {"actuation.csv": [*SEQUENTIAL, "thin_petal_curvature_per_mm"]}),
     "helix_ribbon": SmallestRun(
-        {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_UNTIL": "5"},
+        # On the plate (its solid's smallest run took 20 min, 518 Newton iterations at 5 s).
+        {"HYDROFOLD_DEMO_SIZE": "1", "HYDROFOLD_DEMO_UNTIL": "5",
+         "HYDROFOLD_DEMO_MODEL": "plate"},
         ["helix.csv", "actuation.csv", "curvature.png", "snapshot_t00005s.png"],
         {"helix.csv": ["time_s", "twist_per_mm", "bending_per_mm"]}),
     "polygon_plates": SmallestRun(
