@@ -24,13 +24,14 @@
 # `env/run python3 demos/flower.py`, on two ranks `env/run mpirun -n 2 python3
 # demos/flower.py`, or as a notebook (jupytext). Options are environment variables:
 #
-# - `HYDROFOLD_DEMO_MODEL`: `solid` (default: the 3D solid, the water diffusing in dolfinx)
-#   or `plate` (the plate model, `hydrofold.plate`, the water across each PEGDA layer by Eq. 3):
-#   on the plate the whole run takes about 1.5 min (0.8 mm), its thin petals 5 % more
-#   curved than the solid's at 600 s (benchmarks/RESULTS.md, "Water on the plate");
-# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.8
-#   (27 min on one rank, docs/bilayer.md); `1.5` gives the coarsest mesh gmsh makes of
-#   the petals (580 hexahedra), a smoke run of about 2.5 min to 1 s;
+# - `HYDROFOLD_DEMO_MODEL`: `plate` (default: the plate model, `hydrofold.plate`, the water
+#   across each PEGDA layer by Eq. 3; the whole run about 1.5 min at 0.8 mm) or `solid` (the
+#   3D solid, the water diffusing in dolfinx; 27 min at 0.8 mm). At 600 s the plate on
+#   0.4 mm triangles is within 1.2 % of the solid on 0.5 mm with two cells through the
+#   support, the finest pair run (benchmarks/RESULTS.md, "Water on the plate");
+# - `HYDROFOLD_DEMO_SIZE`: in-plane element size (mm), default the geometry file's 0.8;
+#   `1.5` gives the coarsest mesh gmsh makes of the petals, a smoke run to 1 s (30 s on the
+#   plate, 2.5 min on the solid);
 # - `HYDROFOLD_DEMO_UNTIL`: last time in water (s), default 600;
 # - `HYDROFOLD_DEMO_OUT`: output folder, default `results/flower`.
 #
@@ -57,7 +58,7 @@ size = os.environ.get("HYDROFOLD_DEMO_SIZE")
 SIZE = float(size) if size else None  # mm; None: the geometry file's
 UNTIL = float(os.environ.get("HYDROFOLD_DEMO_UNTIL", "600"))  # s
 OUT = Path(os.environ.get("HYDROFOLD_DEMO_OUT", "results/flower"))
-MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "solid")  # or "plate"
+MODEL = os.environ.get("HYDROFOLD_DEMO_MODEL", "plate")  # or "solid"
 rank0 = MPI.COMM_WORLD.rank == 0
 
 # ## The flower

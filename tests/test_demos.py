@@ -66,9 +66,7 @@ SMALLEST = {
         ["actuation.csv", "curvature.png", "snapshot_t00000s.png"],
         {"actuation.csv": [*SEQUENTIAL, "25_um_(tip)_curvature_per_mm"]}),
     "flower": SmallestRun(
-        # On the plate (its solid's smallest run took 110-150 s serially, 2026-12-16).
-        {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1",
-         "HYDROFOLD_DEMO_MODEL": "plate"},
+        {"HYDROFOLD_DEMO_SIZE": "1.5", "HYDROFOLD_DEMO_UNTIL": "1"},
         ["actuation.csv", "curvature.png", "snapshot_t00001s.png"],
         {"actuation.csv": [*SEQUENTIAL, "thin_petal_curvature_per_mm"]}),
     "helix_ribbon": SmallestRun(
