@@ -15,7 +15,9 @@ through-thickness point is an unknown of its own, piecewise constant per cell (a
 per point): Π is minimised over it too, which is plane stress (σ33 = 0) on the cell's mean
 (never the gel's 3D λ: the drained gel is nearly incompressible). The energy per unit area
 is Σ_layers ∫ ψ dζ by Gauss–Legendre (``z_points`` per layer), each layer with its own
-energy: the gel's at the current mu, the film's, a rim band's.
+energy: the gel's at the current mu, the film's, a rim band's, an eigenstrain layer's
+λs³ ψ(F/λs) with λs given at each point (:meth:`PlateSolid.retarget`: the PEGDA's water,
+:mod:`hydrofold.bilayer.plate_water`). ``metric_order`` 2 keeps the ζ² B A⁻¹ B term of g.
 
 Across interior facets the slope of a C0 field jumps. The C0 interior penalty terms (as in
 dolfinx's biharmonic demo, here for the nonlinear energy) add, per facet,

@@ -45,7 +45,7 @@ from hydrofold.geometry import PlateGeometry
 from hydrofold.mesh import mesh_plate
 from hydrofold.plate import MidSurface, PlateSolid
 from hydrofold.problem import Problem
-from hydrofold.solver.continuation import Continuation, ContinuationError
+from hydrofold.solver.continuation import Continuation
 from hydrofold.solver.settings import BlendControl, PlateSettings
 
 
@@ -149,23 +149,16 @@ class PlateActuation(Actuation):
 
     @property
     def displacement(self) -> dolfinx.fem.Function:
+        """The thin-solid view's displacement (renewed at each converged time)."""
         return self.view.u
 
-    def advance_to(self, time: float) -> ActuationRecord:
-        """Move every stack's λs from its last value to that at ``time`` (s) along the blend
-        s ∈ (0, 1]; raises :class:`~hydrofold.solver.continuation.ContinuationError` (the
-        last equilibrium kept) when the step falls below its minimum."""
+    def _at_equilibrium(self) -> None:
+        self.view.update()
+
+    def _move_water_to(self, time: float) -> None:
+        """Every stack's λs at ``time`` (s) becomes the blend's target."""
         self.water.time = time
         self.solid.retarget(self.water.stretches(time))
-        result = self.path.run(start_converged=True)
-        if not result.converged:
-            raise ContinuationError(dataclasses.replace(
-                result.failure, reason=f"t = {time} s: {result.failure.reason}"))
-        self.view.update()
-        record = ActuationRecord(time, result.iterations, self.water.mean_concentration(),
-                                 {name: self.curvature(name) for name in self.parts})
-        self.records.append(record)
-        return record
 
     def destroy(self) -> None:
         self.path.destroy()

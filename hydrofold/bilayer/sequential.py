@@ -65,8 +65,30 @@ class Actuation:
         """The displacement (mm) of the plate's 3D body, for measures and pictures."""
         raise NotImplementedError
 
-    def advance_to(self, time: float) -> ActuationRecord:
+    def _move_water_to(self, time: float) -> None:
+        """Bring the water to ``time`` (s) and make its λs the load's target."""
         raise NotImplementedError
+
+    def _at_equilibrium(self) -> None:
+        """After each converged time, before the parts are measured."""
+
+    def advance_to(self, time: float) -> ActuationRecord:
+        """Bring the water to ``time`` (s), then move λs there from its last value along the
+        blend s ∈ (0, 1] with :class:`~hydrofold.solver.continuation.Continuation` (``path``;
+        step control: the ``control`` given, by default first 1/8, doubled after an easy
+        Newton solve, halved after a failed one, a secant predictor); raises
+        :class:`~hydrofold.solver.continuation.ContinuationError` (the last equilibrium
+        kept) when the step falls below its minimum."""
+        self._move_water_to(time)
+        result = self.path.run(start_converged=True)
+        if not result.converged:
+            raise ContinuationError(dataclasses.replace(
+                result.failure, reason=f"t = {time} s: {result.failure.reason}"))
+        self._at_equilibrium()
+        record = ActuationRecord(time, result.iterations, self.water.mean_concentration(),
+                                 {name: self.curvature(name) for name in self.parts})
+        self.records.append(record)
+        return record
 
     def curvature(self, part: str) -> float:
         return self.parts[part].curvature(self.displacement)
@@ -151,24 +173,11 @@ class SequentialActuation(Actuation):
     def displacement(self) -> dolfinx.fem.Function:
         return self.solid.u
 
-    def advance_to(self, time: float) -> ActuationRecord:
-        """Diffuse to ``time`` (s), then move λs there from its last value along the blend
-        s ∈ (0, 1] (:class:`~hydrofold.loads.StretchBlend`) with
-        :class:`~hydrofold.solver.continuation.Continuation` (step control: the ``control``
-        given, by default first 1/8, doubled after an easy Newton solve, halved after a
-        failed one, a secant predictor); raises
-        :class:`~hydrofold.solver.continuation.ContinuationError` (the last equilibrium
-        kept) when the step falls below its minimum."""
+    def _move_water_to(self, time: float) -> None:
+        """Diffuse to ``time`` (s); the blend (:class:`~hydrofold.loads.StretchBlend`) aims at
+        its λs field."""
         self.water.advance_to(time, steps=self.diffusion_steps)
         self.blend.retarget({ACTIVE: self.water.swelling_stretch(self._target).x.array})
-        result = self.path.run(start_converged=True)
-        if not result.converged:
-            raise ContinuationError(dataclasses.replace(
-                result.failure, reason=f"t = {time} s: {result.failure.reason}"))
-        record = ActuationRecord(time, result.iterations, self.water.mean_concentration(),
-                                 {name: self.curvature(name) for name in self.parts})
-        self.records.append(record)
-        return record
 
     def destroy(self) -> None:
         self.path.destroy()
