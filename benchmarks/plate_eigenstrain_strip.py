@@ -4,7 +4,8 @@ A 20 × 0.635 mm strip, 51 µm PEGDA on 584 µm PPGDMA (Table 1's E1, E2, ν = 0
 swollen uniformly by λs (``--stretch``; default the paper's equilibrium (1 + ΩC0)^(1/3)) on
 the plate model, for each through-thickness point count (``--z-points``) and metric order
 (``--metric-orders``). The curvature is the circle fit of the deformed centre line; per
-reference length it is that times the centre line's stretch, the measure of the 3D strip
+reference length it is the fitted circle's turn between the centre line's first and last
+node over their reference distance, the measure of the 3D strip
 FEM (benchmarks/results/bilayer_strip_fem.json, ``validation.paper.equilibrium``: the
 rotation of the thickness fibres per reference length, 1.300 × Eq. 10).
 
@@ -58,21 +59,28 @@ def curl(stretch: float, size: float, z_points: int, metric_order: int, width: f
     V, dofs = solid.W.sub(0).collapse()
     X = V.tabulate_dof_coordinates()[:, :2]
     u = solid.u.x.array[dofs].reshape(-1, 3)
-    line = np.abs(X[:, 1]) < 1e-9
+    # The nodes within 1 % of the width of the centre line: an unstructured mesh may have
+    # few nodes on it (the 0.5 mm strip: only its two ends).
+    line = np.abs(X[:, 1]) < 0.02 * width
     order = np.argsort(X[line, 0])
+    X0 = X[line, 0][order]
     x, z = (X[line, 0] + u[line, 0])[order], u[line, 2][order]
     c = np.linalg.lstsq(np.column_stack([x, z, np.ones_like(x)]), -(x**2 + z**2),
                         rcond=None)[0]
     kappa = 1.0 / np.sqrt(c[0] ** 2 / 4 + c[1] ** 2 / 4 - c[2])
-    stretch_mid = np.sum(np.hypot(np.diff(x), np.diff(z))) / LENGTH
+    # The turn of the fitted circle's radius between the first and last node, per reference
+    # length between them: the fibres' rotation per reference length.
+    turn = np.unwrap(np.arctan2(z + 0.5 * c[1], x + 0.5 * c[0]))
+    per_reference = abs(turn[-1] - turn[0]) / (X0[-1] - X0[0])
+    stretch_mid = per_reference / kappa
     eq10 = final_curvature(H1, H2, TABLE1.E1, TABLE1.E2, stretch)
     row = {"width_mm": width, "z_points": z_points, "metric_order": metric_order,
            "size_mm": size,
            "converged": result.converged, "iterations": result.iterations,
            "dofs": solid.u.function_space.dofmap.index_map.size_global * 3,
            "circle_fit_per_mm": kappa, "centre_line_stretch": stretch_mid,
-           "per_reference_length_per_mm": kappa * stretch_mid, "eq10_per_mm": eq10,
-           "per_reference_length_over_eq10": kappa * stretch_mid / eq10,
+           "per_reference_length_per_mm": per_reference, "eq10_per_mm": eq10,
+           "per_reference_length_over_eq10": per_reference / eq10,
            "wall_seconds": round(time.perf_counter() - start, 1)}
     path.destroy()
     problem.destroy()
@@ -107,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
                   f"{r['per_reference_length_per_mm']:.4f}/mm per reference length, "
                   f"{r['per_reference_length_over_eq10']:.4f} x Eq. 10 (circle fit "
                   f"{r['circle_fit_per_mm']:.4f}, centre line x{r['centre_line_stretch']:.4f}"
-                  f"), {r['iterations']} Newton iterations, {r['wall_seconds']} s", flush=True)
+                  f"), {r['iterations']} Newton iterations, {r['wall_seconds']} s")
         if args.out is not None:
             with atomic_path(args.out) as tmp:
                 tmp.write_text(json.dumps({"rows": rows, "solid": solid["fem_over_eq10"],
