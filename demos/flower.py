@@ -25,7 +25,7 @@
 # demos/flower.py`, or as a notebook (jupytext). Options are environment variables:
 #
 # - `HYDROFOLD_DEMO_MODEL`: `plate` (default: the plate model, `hydrofold.plate`, the water
-#   across each PEGDA layer by Eq. 3; the whole run about 1.5 min at 0.8 mm) or `solid` (the
+#   across each PEGDA layer by Eq. 3; the whole run about 30 s at 0.8 mm) or `solid` (the
 #   3D solid, the water diffusing in dolfinx; 27 min at 0.8 mm). At 600 s the plate on
 #   0.4 mm triangles is within 1.2 % of the solid on 0.5 mm with two cells through the
 #   support, the finest pair run (benchmarks/RESULTS.md, "Water on the plate");

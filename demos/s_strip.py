@@ -34,8 +34,8 @@
 # ## Running it
 #
 # `env/run python3 demos/s_strip.py`, on two ranks `env/run mpirun -n 2 python3
-# demos/s_strip.py`, or as a notebook (jupytext). About 2 min at the default 0.5 mm grid on
-# one core (the first run compiles the plate's forms, about 2 min more; the 3D solid: 8
+# demos/s_strip.py`, or as a notebook (jupytext). About 1 min at the default 0.5 mm grid on
+# one core (the first run compiles the plate's forms, about 2 min more; the 3D solid: 8-12
 # min). Options are environment variables, so the script also runs unchanged in a
 # notebook or under `mpirun`:
 #
