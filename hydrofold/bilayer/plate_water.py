@@ -66,14 +66,18 @@ class PlateWater:
                                          wet_faces)
                        for group in solid.groups}
         comm = solid.mesh.comm
-        #: The PEGDA volume of each kind of stack (mm³): its area times its PEGDA thickness.
-        self.volumes = {}
+        #: The area of each kind of stack (mm²).
+        self.areas = {}
         for i, group in enumerate(solid.groups):
             form = dolfinx.fem.form(dolfinx.fem.Constant(solid.mesh, 1.0) * solid.dx(i + 1))
-            area = comm.allreduce(dolfinx.fem.assemble_scalar(form))
-            self.volumes[group] = area * sum(layer.thickness for layer in self.layers[group])
-        if not sum(self.volumes.values()) > 0:
+            self.areas[group] = comm.allreduce(dolfinx.fem.assemble_scalar(form))
+        if not self._integral(lambda layer: 1.0) > 0:
             raise ValueError(f"plate: no {ACTIVE} layer takes up water")
+
+    def _integral(self, density) -> float:
+        """Σ over the PEGDA layers of their area × thickness × ``density(layer)`` (mm³)."""
+        return sum(area * layer.thickness * density(layer)
+                   for group, area in self.areas.items() for layer in self.layers[group])
 
     def _relative(self, layer: WetLayer, time: float) -> np.ndarray:
         return relative_concentration(layer.xi, self.material.D * time / layer.length**2)
@@ -91,12 +95,9 @@ class PlateWater:
 
     def mean_concentration(self) -> float:
         """The PEGDA's mean water concentration (mol/L) at :attr:`time`."""
-        total = sum(self.volumes.values())
-        taken = sum(self.volumes[group] / sum(l.thickness for l in layers)
-                    * sum(layer.thickness * mean_relative_concentration(
-                        self.material.D * self.time / layer.length**2) for layer in layers)
-                    for group, layers in self.layers.items() if layers)
-        return self.material.C0 * taken / total
+        D, t = self.material.D, self.time
+        taken = self._integral(lambda layer: mean_relative_concentration(D * t / layer.length**2))
+        return self.material.C0 * taken / self._integral(lambda layer: 1.0)
 
 
 #: The plate's discretisation for water-driven plates: 4 points through each layer (2 missed
