@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from hydrofold.bilayer.analytic import TABLE1, swelling_stretch
-from hydrofold.bilayer.layers import ACTIVE, LayerMaterials, wet_layers
+from hydrofold.bilayer.layers import ACTIVE, PLATE_WET_FACES, LayerMaterials, wet_layers
 from hydrofold.config import (
     ConfigError,
     choice,
@@ -522,10 +522,10 @@ def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> No
         raise ConfigError(f"{where}: the plate model runs gel and water scenes ([loading] "
                           "kind = \"mu\" | \"water\"); use kind = \"solid\"")
     if isinstance(loading, WaterLoading):
-        sides = [f for f in loading.wet_faces if f not in ("top", "bottom")]
+        sides = [f for f in loading.wet_faces if f not in PLATE_WET_FACES]
         if sides:
             raise ConfigError(f"{where}: [loading].wet_faces {sides}: on the plate water "
-                              "enters through \"top\" and \"bottom\" only")
+                              f"enters through {' and '.join(map(repr, PLATE_WET_FACES))} only")
     if geometry.mesh.structured:
         raise ConfigError(f"{where}: the plate meshes triangles; set [mesh] structured = "
                           "false (with a symmetry, e.g. symmetry = [\"x=0\", \"y=x\"])")

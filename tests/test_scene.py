@@ -233,8 +233,8 @@ def test_run_branch_option_needs_a_point_to_decide_the_side(tmp_path, capsys):
     ("s-strip", [("loading.wet_faces", ["top"])],
      "region 'thin': the pegda layer at z = 0-0.051 mm touches no wet face (top)"),
     ("s-strip", [("loading.wet_faces", ["top", "bottom", "x_min"])],
-     "[loading].wet_faces ['x_min']: on the plate water enters through \"top\" and "
-     "\"bottom\" only"),
+     "[loading].wet_faces ['x_min']: on the plate water enters through 'top' and "
+     "'bottom' only"),
     ("s-strip", [("model.plate.metric_order", 3)], "metric_order must be 1 or 2, got 3"),
     ("plate-pentagon", [], "the plate model runs gel and water scenes"),
 ])
