@@ -4,7 +4,7 @@ MPI_RANKS ?= 2
 # Serial tests in parallel processes (pytest-xdist), one per core; a module's tests share one.
 TEST_WORKERS ?= auto
 
-.PHONY: test test-env test-serial test-mpi test-light demo bootstrap lint docker-check
+.PHONY: test test-env test-serial test-mpi test-light demo bench bench-report bootstrap lint docker-check
 
 test: test-env test-serial test-mpi
 
@@ -25,6 +25,15 @@ test-light:
 
 demo:
 	$(RUN) hydrofold run square
+
+# Speed against error (benchmarks/bench.toml's cases, about an hour on one core here), then
+# the generated section of benchmarks/RESULTS.md and benchmarks/results/pareto.png.
+bench:
+	$(RUN) python3 benchmarks/bench.py run
+	$(MAKE) bench-report
+
+bench-report:
+	$(RUN) python3 benchmarks/bench.py report
 
 bootstrap:
 	env/bootstrap

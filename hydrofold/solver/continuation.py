@@ -239,7 +239,10 @@ class Continuation:
 
     def _direction(self, load: float) -> PETSc.Vec | None:
         """The predictor's du/dload at the current state (at ``load``): the tangent from the
-        last factorisation, or the secant from the previous state (None for the first)."""
+        last factorisation, or the secant from the previous state (None for the first, and
+        for the ``none`` predictor)."""
+        if self.settings.predictor == "none":
+            return None
         if self.settings.predictor != "secant":
             return self.analysis.tangent_direction()
         if self._previous is None:
@@ -471,7 +474,7 @@ class Continuation:
     def _remember_from(self, load: float, x: PETSc.Vec) -> None:
         """The secant's (or quadratic's) earlier state becomes (load, x), the state a step
         started from."""
-        if self.settings.predictor == "tangent":
+        if self.settings.predictor in ("tangent", "none"):
             return
         self._forget_previous()
         self._previous = (load, x.copy())
@@ -500,7 +503,7 @@ class Continuation:
         x_lo = x_lo.copy()
         x_hi = self.u.copy()
         load_end, x_end, inertia_end = load_hi, self.u.copy(), inertia_hi
-        direction = direction.copy()
+        direction = direction.copy() if direction is not None else None
         # The crossing eigenvalue: the one nearest zero, positive on the side with fewer
         # negative eigenvalues, negative on the other.
         sign_lo = 1.0 if inertia_hi.negative > inertia_lo.negative else -1.0
@@ -526,8 +529,9 @@ class Continuation:
             if on_lo_side:
                 load_lo, f_lo = load_mid, f_mid
                 self.u.copy(x_lo)
-                direction.destroy()
-                direction = self.analysis.tangent_direction()
+                if direction is not None:
+                    direction.destroy()
+                direction = self._direction(load_lo)
                 kept = min(kept, 0) - 1
                 if kept <= -2:
                     f_hi *= 0.5
@@ -605,7 +609,8 @@ class Continuation:
             for v in modes.vectors:
                 v.destroy()
             for v in (x_lo, x_hi, x_end, direction):
-                v.destroy()
+                if v is not None:
+                    v.destroy()
         return load_next, inertia
 
     def _snapped(self, load_c: float, load_s: float, x_path: PETSc.Vec) -> bool:

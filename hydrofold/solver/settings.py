@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-PREDICTORS = ("tangent", "quadratic", "secant")
+PREDICTORS = ("tangent", "quadratic", "secant", "none")
 CORRECTORS = ("chord", "newton")
 
 
@@ -31,7 +31,8 @@ class StepControl:
     #: smaller (the tangent alone on a branch's first step; on the square to −0.03: 420
     #: factorisations against the tangent's 490, 2026-12-18); ``secant``: the last two
     #: states' difference, no factorisation (paths without stability checks, e.g. the
-    #: water-driven plates).
+    #: water-driven plates); ``none``: each step starts from the last state (the naive
+    #: baseline of benchmarks/bench.py; no chord corrector without a tangent).
     predictor: str = "quadratic"
     #: ``chord``: first Newton-chord iterations on the tangent factorised at the last state
     #: (with the tangent predictors; a residual and two triangular solves each), full Newton
