@@ -232,10 +232,10 @@ def run_case(case: Case) -> Path:
     from hydrofold.io.atomic import write_text
 
     print(f"bench: {case.name} ...", flush=True)
+    source = provenance(["env/run", "python3", "benchmarks/bench.py", "run", "--case",
+                         case.name])
     record = run_scene_case(case) if case.study != "strip" else run_strip_case(case)
-    record = {"case": case.name, "study": case.study, **record,
-              **provenance(["env/run", "python3", "benchmarks/bench.py", "run", "--case",
-                            case.name])}
+    record = {"case": case.name, "study": case.study, **record, **source}
     path = RECORDS / f"{case.name}.json"
     write_text(path, json.dumps(record, indent=1) + "\n")
     print(f"bench: {case.name}: {record['wall_s']} s, {record['dofs']} dofs -> {path}",
