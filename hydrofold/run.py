@@ -595,6 +595,8 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
         bar = _Progress(progress and comm.rank == 0, load_name, start, end)
         saved = (checkpoint.Checkpoint(partial, solid.u, _fingerprint(scene))
                  if actuation is None else None)
+        if saved is not None and not resume:
+            saved.start()
 
         if progress and comm.rank == 0:
             print(f"hydrofold run: {scene.name} on the {kind} model ({info['model']['why']}): "

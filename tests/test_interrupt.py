@@ -211,11 +211,10 @@ def test_sigusr1_to_mpirun_stops_every_rank_at_a_converged_state(stopped_on_two_
     assert (out / "checkpoint" / "cursor.json").exists()
 
 
-@pytest.mark.xfail(strict=False, reason="a defect found 2026-12-24: the mesh is not always "
-                   "distributed the same way on 2 ranks in two runs, and the checkpoint then "
-                   "refuses to resume ('written on 2 rank(s) with another distribution of the "
-                   "mesh'); it passed in one clean-clone run and failed in the next")
 def test_a_run_stopped_on_two_ranks_resumes_on_two_ranks(stopped_on_two_ranks):
+    """Two runs on 2 ranks do not always distribute the mesh alike (found 2026-12-24: the
+    checkpoint then refused, "another distribution of the mesh"); it is stored in an order
+    of its own (tests/test_checkpoint.py)."""
     out, returncode, _ = stopped_on_two_ranks
     assert returncode == 138
     resumed = subprocess.run([*_ON_TWO_RANKS, "--out", str(out), "--resume"], cwd=REPOSITORY,

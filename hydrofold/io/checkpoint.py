@@ -1,12 +1,18 @@
 """A path's checkpoint, so that a stopped run goes on where it stopped (``run --resume``).
 
 ``<results>/checkpoint/`` holds every converged state's displacement (``state_NNNNN.npy``,
-the owned values of all ranks in rank order, gathered and written once by rank 0) and, before
-every step, the path's :class:`~hydrofold.solver.continuation.PathCursor` with the records
-and critical points so far (``cursor.json``, written last and atomically, so a kill between
-two files leaves the previous cursor, whose states are all there) and the predictor's
-previous state (``previous.npy``). A resume needs the same scene (``fingerprint``) on the
-same number of ranks with the same distribution of the mesh (``layout``).
+gathered and written once by rank 0) and, before every step, the path's
+:class:`~hydrofold.solver.continuation.PathCursor` with the records and critical points so far
+(``cursor.json``, written last and atomically, so a kill between two files leaves the
+previous cursor, whose states are all there) and the predictor's previous state
+(``previous.npy``). A resume needs the same scene (``fingerprint``) on the same number of
+ranks.
+
+The values are stored in an order that does not depend on how the mesh was distributed (two
+runs on 2 ranks do not always get the same distribution): by each degree of freedom's
+scalar sub-space and coordinates (``dofs.npy``, the sorted keys, checked on resume). Only if
+two degrees of freedom had the same key would the order be the ranks' own, and a resume then
+need the same distribution (``layout``).
 """
 
 from __future__ import annotations
@@ -46,6 +52,36 @@ def refusal(results: Path, fingerprint: str, ranks: int) -> str | None:
     return None
 
 
+def _scalar_leaves(V, parent: np.ndarray):
+    """The scalar sub-spaces of ``V`` (components of blocked spaces, elements of mixed
+    ones, recursively), each with the indices of its local dofs in ``V``'s unrolled array
+    (``parent`` maps ``V``'s own to the top space's)."""
+    if V.num_sub_spaces == 0:
+        yield V, parent
+        return
+    for i in range(V.num_sub_spaces):
+        sub, dofs = V.sub(i).collapse()
+        yield from _scalar_leaves(sub, parent[np.asarray(dofs)])
+
+
+def owned_dof_keys(V) -> np.ndarray:
+    """Per owned dof of ``V`` (its index in the local unrolled array), a key that does not
+    depend on the mesh's distribution: (scalar sub-space number, x, y, z of the dof, in mm
+    rounded to 1e-9)."""
+    index_map = V.dofmap.index_map
+    owned = index_map.size_local * V.dofmap.index_map_bs
+    local = (index_map.size_local + index_map.num_ghosts) * V.dofmap.index_map_bs
+    keys = np.full((owned, 4), np.nan)
+    for leaf, (space, dofs) in enumerate(_scalar_leaves(V, np.arange(local))):
+        x = space.tabulate_dof_coordinates()
+        mine = dofs < owned
+        keys[dofs[mine], 0] = leaf
+        keys[dofs[mine], 1:] = np.round(x[mine], 9)
+    if np.isnan(keys).any():
+        raise CheckpointError("checkpoint: a degree of freedom has no coordinates")
+    return keys
+
+
 class Checkpoint:
     """The checkpoint in ``results/checkpoint`` of the displacement ``u`` (a dolfinx
     Function) for a scene of ``fingerprint``. Collective methods."""
@@ -56,20 +92,32 @@ class Checkpoint:
         self.comm = u.function_space.mesh.comm
         self.fingerprint = fingerprint
         V = u.function_space
-        owned = V.dofmap.index_map.size_local
-        geometry = V.mesh.geometry  # its nodes this rank owns stand for the distribution
-        coordinates = np.round(geometry.x[:geometry.index_map().size_local], 9)
-        here = [int(owned * V.dofmap.index_map_bs),
-                hashlib.sha256(coordinates.tobytes()).hexdigest()[:16]]
+        keys = owned_dof_keys(V)
+        here = [len(keys), hashlib.sha256(keys.tobytes()).hexdigest()[:16]]
         self.layout = self.comm.allgather(here)
+        gathered = self.comm.gather(keys, root=0)
+        self._order = self._sorted_keys = None
+        self.unique = True
         if self.comm.rank == 0:
-            self.folder.mkdir(parents=True, exist_ok=True)
+            every = np.concatenate(gathered)
+            self._order = np.lexsort(every.T[::-1])  # file position → gathered position
+            self._sorted_keys = every[self._order]
+            self.unique = not bool((np.diff(self._sorted_keys, axis=0) == 0).all(axis=1).any())
+        self.unique = self.comm.bcast(self.unique, root=0)
 
     # -- writing ---------------------------------------------------------------------------
     def _write_vector(self, name: str, vec: PETSc.Vec) -> None:
         parts = self.comm.gather(np.array(vec.array_r), root=0)
         if self.comm.rank == 0:
-            atomic.write_with(self.folder / name, lambda tmp: np.save(tmp, np.concatenate(parts)))
+            values = np.concatenate(parts)[self._order]
+            atomic.write_with(self.folder / name, lambda tmp: np.save(tmp, values))
+
+    def start(self) -> None:
+        """A new checkpoint (the folder and its keys); before the first state is saved."""
+        if self.comm.rank == 0:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            atomic.write_with(self.folder / "dofs.npy",
+                              lambda tmp: np.save(tmp, self._sorted_keys))
 
     def save_state(self, index: int, vec: PETSc.Vec) -> None:
         """The converged state number ``index`` (its row in path.csv)."""
@@ -83,6 +131,7 @@ class Checkpoint:
             self._write_vector("previous.npy", previous)
         if self.comm.rank == 0:
             data = {"fingerprint": self.fingerprint, "layout": self.layout,
+                    "order": "coordinates" if self.unique else "ranks",
                     "cursor": dataclasses.asdict(cursor),
                     "records": [dataclasses.asdict(r) for r in records[:cursor.records]],
                     "critical_points": [dataclasses.asdict(p) for p in critical],
@@ -91,10 +140,22 @@ class Checkpoint:
 
     # -- reading ---------------------------------------------------------------------------
     def _read_vector(self, name: str, vec: PETSc.Vec) -> None:
-        values = np.load(self.folder / name) if self.comm.rank == 0 else None
-        sizes = [size for size, _ in self.layout]
-        parts = (np.split(values, np.cumsum(sizes)[:-1]) if self.comm.rank == 0 else None)
+        parts = None
+        if self.comm.rank == 0:
+            values = np.empty(len(self._order))
+            values[self._order] = np.load(self.folder / name)
+            sizes = [size for size, _ in self.layout]
+            parts = np.split(values, np.cumsum(sizes)[:-1])
         vec.array[:] = self.comm.scatter(parts, root=0)
+
+    def _same_dofs(self) -> bool:
+        """Whether the checkpoint's keys are this run's (rank 0 reads, every rank gets it)."""
+        same = None
+        if self.comm.rank == 0:
+            stored = np.load(self.folder / "dofs.npy")
+            same = stored.shape == self._sorted_keys.shape and np.array_equal(
+                stored, self._sorted_keys)
+        return self.comm.bcast(same, root=0)
 
     def load(self) -> Resume:
         """The :class:`Resume` of the last cursor, ``u`` set to its state (the scene and the
@@ -104,11 +165,12 @@ class Checkpoint:
         if self.comm.rank == 0:
             data = json.loads((self.folder / "cursor.json").read_text())
         data = self.comm.bcast(data, root=0)
-        if data["layout"] != self.layout:
+        by_coordinates = data.get("order") == "coordinates" and self.unique
+        if not (self._same_dofs() if by_coordinates else data["layout"] == self.layout):
             raise CheckpointError(
-                f"{self.folder}: written on {len(data['layout'])} rank(s) with another "
-                f"distribution of the mesh than this run's {self.comm.size}; resume with "
-                f"mpirun -n {len(data['layout'])}")
+                f"{self.folder}: written for another mesh"
+                + ("" if by_coordinates else " distribution") + " than this run's; run "
+                "without --resume")
         c = data["cursor"]
         cursor = PathCursor(**{**c, "inertia": Inertia(**c["inertia"])})
         records = [StepRecord(**r) for r in data["records"]]
