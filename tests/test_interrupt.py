@@ -15,10 +15,14 @@ import pytest
 pytestmark = pytest.mark.dolfinx
 
 REPOSITORY = Path(__file__).resolve().parent.parent
+#: The rimmed square on the plate model, past its bifurcation and branch switch: the solid's
+#: square-ci follows the same driver and checkpoint in five times the time
+#: (tests/test_checkpoint.py reads the solid's vector space back as the plate's mixed one).
+SCENE = "square-plate"
 
 
 def _start(out: Path, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+    return subprocess.Popen([sys.executable, "-m", "hydrofold", "run", SCENE, "--quiet",
                              "--out", str(out), *extra], cwd=REPOSITORY,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
@@ -44,7 +48,7 @@ def test_sigterm_stops_at_a_converged_state_and_a_second_run_is_refused(tmp_path
     out = tmp_path / "square"
     first = _start(out)
     _wait_for_states(first, tmp_path / "square.partial", 2)
-    second = subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--out",
+    second = subprocess.run([sys.executable, "-m", "hydrofold", "run", SCENE, "--out",
                              str(out)], cwd=REPOSITORY, capture_output=True, text=True)
     assert second.returncode == 2
     assert second.stderr.count("\n") == 1
@@ -70,7 +74,7 @@ def test_a_killed_runs_states_are_kept_by_the_next_run(tmp_path):
     killed.communicate()
     kept = _rows(tmp_path / "square.partial" / "path.csv")
     assert len(kept) >= 2
-    again = subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+    again = subprocess.run([sys.executable, "-m", "hydrofold", "run", SCENE, "--quiet",
                             "--out", str(out), "--set", "loading.mu_end=-0.0102"],
                            cwd=REPOSITORY, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr
@@ -83,9 +87,9 @@ def test_a_killed_runs_states_are_kept_by_the_next_run(tmp_path):
 # -- resume ---------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory) -> Path:
-    """square-ci run to its end (past its bifurcation and branch switch) without a stop."""
+    """square-plate run to its end (past its bifurcation and branch switch) without a stop."""
     out = tmp_path_factory.mktemp("full") / "square"
-    done = subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+    done = subprocess.run([sys.executable, "-m", "hydrofold", "run", SCENE, "--quiet",
                            "--out", str(out)], cwd=REPOSITORY, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return out
@@ -111,7 +115,7 @@ def _assert_same_path(resumed: Path, full: Path) -> None:
 
 
 def _resume(out: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+    return subprocess.run([sys.executable, "-m", "hydrofold", "run", SCENE, "--quiet",
                            "--out", str(out), "--resume"], cwd=REPOSITORY,
                           capture_output=True, text=True)
 
@@ -162,7 +166,7 @@ def test_resume_refuses_other_settings_and_nothing_to_resume(tmp_path):
     _wait_for_states(run, tmp_path / "square.partial", 2)
     run.send_signal(signal.SIGTERM)
     run.communicate(timeout=300)
-    other = subprocess.run([sys.executable, "-m", "hydrofold", "run", "square-ci", "--quiet",
+    other = subprocess.run([sys.executable, "-m", "hydrofold", "run", SCENE, "--quiet",
                             "--out", str(out), "--resume", "--set", "loading.step=1e-4"],
                            cwd=REPOSITORY, capture_output=True, text=True)
     assert other.returncode == 2 and other.stderr.count("\n") == 1
@@ -177,14 +181,14 @@ def _under_mpi() -> bool:
                                                              "PMI_SIZE"))
 
 
-#: square-ci on 2 ranks under mpirun.
-_ON_TWO_RANKS = ["mpirun", "-n", "2", sys.executable, "-m", "hydrofold", "run", "square-ci",
+#: square-plate on 2 ranks under mpirun.
+_ON_TWO_RANKS = ["mpirun", "-n", "2", sys.executable, "-m", "hydrofold", "run", SCENE,
                  "--quiet"]
 
 
 @pytest.fixture(scope="module")
 def stopped_on_two_ranks(tmp_path_factory):
-    """square-ci on 2 ranks stopped by SIGUSR1 to mpirun after two converged states: the
+    """square-plate on 2 ranks stopped by SIGUSR1 to mpirun after two converged states: the
     results folder, mpirun's exit status and stderr."""
     if _under_mpi():
         pytest.skip("starts mpirun itself")
