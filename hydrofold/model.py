@@ -278,19 +278,23 @@ def point_constraints(
 
 
 def rigid_support(
-    V: dolfinx.fem.FunctionSpace, centre: Sequence[float], arm: float
+    V: dolfinx.fem.FunctionSpace, centre: Sequence[float], arm: float, along: str = "x"
 ) -> list[dolfinx.fem.DirichletBC]:
     """The 3-2-1 support: removes the six rigid motions and nothing else (reactions vanish
     for a self-equilibrated load such as swelling).
 
     Node A nearest ``centre``: u = 0. Node B nearest ``centre + arm·e_x``: u_y = u_z = 0.
-    Node C nearest ``centre + arm·e_y``: u_z = 0.
+    Node C nearest ``centre + arm·e_y``: u_z = 0. ``along = "y"``: B and C swap axes
+    (B at ``centre + arm·e_y`` with u_x = u_z = 0, C at ``centre + arm·e_x``).
     """
     centre = np.asarray(centre, dtype=float)
+    if along not in ("x", "y"):
+        raise ValueError(f"rigid_support: along must be 'x' or 'y', got {along!r}")
+    b, c, across = ((0, 1, 1) if along == "x" else (1, 0, 0))
     return (
         point_constraints(V, centre, (0, 1, 2))
-        + point_constraints(V, centre + [arm, 0.0, 0.0], (1, 2))
-        + point_constraints(V, centre + [0.0, arm, 0.0], (2,))
+        + point_constraints(V, centre + arm * np.eye(3)[b], (across, 2))
+        + point_constraints(V, centre + arm * np.eye(3)[c], (2,))
     )
 
 

@@ -201,6 +201,8 @@ class PlateSolid(ChemicalPotential):
             kinds.setdefault((tuple(stack), tag in bands), []).append(tag)
         #: Tuples of the tags of each kind of stack.
         self.groups = [tuple(sorted(group)) for group in kinds.values()]
+        #: The stack of each kind.
+        self.stack_of = {group: surface.stacks[group[0]] for group in self.groups}
         tags = surface.cell_tags
         # The eigenstretch λs of each kind of stack at its through-thickness points (1 where
         # the point is not in an eigenstrain layer): λs = start + s · change, s the blend
@@ -354,6 +356,21 @@ class PlateSolid(ChemicalPotential):
         self.blend.value = 0.0
         self._laminate_load = None
         self._update_laminates()
+
+    def swell_uniformly(self, stretch: float) -> None:
+        """Make the load the eigenstretch λs itself (a uniform swelling, the eigenstretch
+        scenes' load): every eigenstrain layer's points at λs = s (start 0, change 1), the
+        others at 1; the load set to ``stretch``."""
+        for group in self.groups:
+            swells = np.zeros(self.points, dtype=bool)
+            k = 0
+            for piece in self.stack_of[group]:
+                swells[k:k + self.settings.z_points] = piece.material in self.eigenstrain_constants
+                k += self.settings.z_points
+            self.stretch_start[group].value[:] = np.where(swells, 0.0, 1.0)
+            self.stretch_change[group].value[:] = swells
+        self._laminate_load = None
+        self.load = stretch
 
     def _load_value(self) -> float:
         """The load without renewing the laminates: mu, or the blend s."""

@@ -92,13 +92,17 @@ def build_plate_problem(surface: MidSurface, materials: Mapping[str, Material],
     :func:`~hydrofold.plate.mesh_midsurface`): the :class:`~hydrofold.plate.PlateSolid` of
     its stacks, the support and the Newton solver (as :func:`build_problem`). The reaction-free
     supports (``PLATE_SUPPORTS``: each removes the rigid motions only) hold the mid-surface
-    by the 3-2-1 support at ``support.centre``, with held points; ValueError otherwise."""
+    by the 3-2-1 support at ``support.centre``, with held points; ValueError otherwise.
+    ``mirror`` takes the support's arm along y, on the mirror line x = centre_x, so a state
+    symmetric about it stays so (the arm along x would turn it about z by the arm's point's
+    u_y over the arm)."""
     if support.kind not in PLATE_SUPPORTS:
         raise ValueError(f"support kind {support.kind!r}: the plate model takes "
                          f"{', '.join(PLATE_SUPPORTS)}")
     solid = PlateSolid(surface, materials, settings or PlateSettings())
     cx, cy = support.centre
-    points = rigid_support(solid.V, (cx, cy, 0.0), support.arm)
+    points = rigid_support(solid.V, (cx, cy, 0.0), support.arm,
+                           along="y" if support.kind == "mirror" else "x")
     others = held_points(support, solid.V)
     minimiser = EnergyMinimiser(solid.energy, solid.u, points + others, prefix=prefix,
                                 options=options, parts=solid.parts)

@@ -556,6 +556,8 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
                                           settings=settings.model.plate, options=options)
             if water:
                 actuation = PlateActuation(problem, loading.wet_faces, control=loading)
+            elif isinstance(loading, EigenstretchLoading):
+                problem.solid.swell_uniformly(loading.stretch_start)
         else:
             with TIMINGS.measure("mesh"):
                 plate = mesh_plate(scene.geometry, comm)
@@ -715,7 +717,7 @@ def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid
         radius = float(np.max(np.linalg.norm(scene.geometry.outline.polyline(), axis=1)))
         fit = next((m.fit_radius for m in scene.settings.measure
                     if m.kind == "centre_curvature"), 1.5)
-        pushes = lambda modes: cylinder_pushes(solid, radius, fit)  # noqa: E731
+        pushes = lambda modes: cylinder_pushes(solid, radius, fit, body)  # noqa: E731
 
     def on_cursor(cursor, path: Continuation) -> None:
         r = path.result

@@ -511,16 +511,14 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
 
 
 def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
-    """What the plate model cannot express is refused: it runs gel scenes (mu) and water
-    scenes (wet through the bottom and top faces) on triangles, with band rims, held by a
+    """What the plate model cannot express is refused: it runs gel scenes (mu), uniform
+    swelling (eigenstretch) and water scenes (wet through the bottom and top faces) on
+    triangles, with band rims, held by a
     reaction-free support (at the mid-surface)."""
     if settings.model.kind != "plate":  # auto picks the plate only where it can run
         return
     where = f"{path}: [model] kind = \"plate\""
     loading = settings.loading
-    if isinstance(loading, EigenstretchLoading):
-        raise ConfigError(f"{where}: the plate model runs gel and water scenes ([loading] "
-                          "kind = \"mu\" | \"water\"); use kind = \"solid\"")
     if isinstance(loading, WaterLoading):
         sides = [f for f in loading.wet_faces if f not in PLATE_WET_FACES]
         if sides:

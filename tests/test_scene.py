@@ -236,12 +236,13 @@ def test_run_branch_option_needs_a_point_to_decide_the_side(tmp_path, capsys):
      "[loading].wet_faces ['x_min']: on the plate water enters through 'top' and "
      "'bottom' only"),
     ("s-strip", [("model.plate.metric_order", 3)], "metric_order must be 1 or 2, got 3"),
-    ("plate-pentagon", [], "the plate model runs gel and water scenes"),
+    ("plate-pentagon", [("support.kind", "clamp"), ("support.faces", ["edge0"])],
+     "[support] kind = 'clamp': the plate "
+     "takes kind = rigid | mirror | midplanes"),
 ])
-def test_what_the_plate_cannot_do_with_water_or_eigenstretch_is_refused(name, overrides,
-                                                                         message):
-    """A water scene on the plate needs each PEGDA layer wet at the bottom or top face; an
-    eigenstretch scene stays on the solid (one message each, before anything runs)."""
+def test_what_the_plate_cannot_express_is_refused(name, overrides, message):
+    """A water scene on the plate needs each PEGDA layer wet at the bottom or top face; a
+    plate is held by a reaction-free support (one message each, before anything runs)."""
     plate = [("model.kind", "plate"), ("mesh.structured", False)]
     with pytest.raises(ConfigError) as err:
         load_scene(name, plate + overrides)

@@ -38,6 +38,7 @@ from hydrofold.bilayer.plate_records import BendingResult, PlateState
 from hydrofold.geometry import signed_area
 from hydrofold.mesh import PlateMesh
 from hydrofold.model import SwellingSolid
+from hydrofold.plate import PlateSolid
 from hydrofold.problem import build_problem, support_conditions
 from hydrofold.scene import EigenstretchLoading, Support
 from hydrofold.solver.continuation import Continuation
@@ -86,18 +87,21 @@ def half_chord(polygon: np.ndarray, direction: np.ndarray) -> float:
     return float(min(hits))
 
 
-def cylinder_pushes(solid: SwellingSolid, radius: float, fit_radius: float
-                    ) -> list[PETSc.Vec]:
+def cylinder_pushes(solid: SwellingSolid | PlateSolid, radius: float, fit_radius: float,
+                    body=None) -> list[PETSc.Vec]:
     """Branch-switching pushes for the cap → cylinder bifurcation: u_z fields that bend the
     current state's cap more across y than along it (a cylinder about y) and the reverse
-    (about x), scaled to 1 at ``radius``. Both are symmetric about y, so with
-    the ``mirror`` support on a symmetric mesh the descent keeps that symmetry exactly."""
-    kappa = curvature_at_centre(solid.u, fit_radius)
+    (about x), scaled to 1 at ``radius``, as vectors of ``solid``'s unknowns (the plate's:
+    its mid-surface). Both are symmetric about y, so with the ``mirror`` support on a
+    symmetric mesh the descent keeps that symmetry exactly. The cap's curvature is read
+    from ``body`` (default ``solid``; the plate's thin-solid view)."""
+    kappa = curvature_at_centre((body or solid).u, fit_radius)
     sign = 1.0 if np.trace(kappa) >= 0 else -1.0
     pushes = []
     for about_y in (1.0, -1.0):
-        field_ = dolfinx.fem.Function(solid.V)
-        field_.interpolate(lambda x, s=sign * about_y: np.vstack(
+        field_ = dolfinx.fem.Function(solid.u.function_space)
+        displacement = field_.sub(0) if isinstance(solid, PlateSolid) else field_
+        displacement.interpolate(lambda x, s=sign * about_y: np.vstack(
             [np.zeros_like(x[0]), np.zeros_like(x[0]), s * (x[0]**2 - x[1]**2) / radius**2]))
         pushes.append(field_.x.petsc_vec.copy())
     return pushes

@@ -149,3 +149,57 @@ def test_half_chord_of_a_rectangle_and_a_hexagon():
     hexagon = 6.0 * np.column_stack([np.cos(a), np.sin(a)])
     assert half_chord(hexagon, np.array([0.0, 1.0])) == pytest.approx(6.0)  # to a vertex
     assert half_chord(hexagon, np.array([1.0, 0.0])) == pytest.approx(6.0 * np.cos(np.pi / 6))
+
+
+#: The pentagon on the plate model (hydrofold.plate): P2 triangles of 1 mm keeping its D5
+#: symmetry, four points through each layer and the metric's second order (the thin PEGDA
+#: layer needs both, as the water strips do).
+ON_THE_PLATE = [("model.kind", "plate"), ("mesh.structured", False),
+                ("mesh.symmetry", ["x=0", 126.0]), ("mesh.size", 1.0),
+                ("model.plate.z_points", 4), ("model.plate.metric_order", 2),
+                ("output.animation", False), ("output.snapshots", [])]
+
+
+def _run_on_the_plate(shared_tmp, name: str, overrides: list) -> tuple[dict, list, list]:
+    import csv
+    import json
+
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    out = shared_tmp(name) / name
+    status = run_scene(load_scene("plate-pentagon", ON_THE_PLATE + overrides), out,
+                       progress=False)
+    with open(out / "measures.csv") as f:
+        rows = list(csv.DictReader(f))
+    return status, rows, json.loads((out / "critical.json").read_text())
+
+
+def test_the_plate_model_bends_a_small_mismatch_into_the_spherical_cap(shared_tmp):
+    """λs = 1.002 on the plate: the cap of Eq. (10), as on the solid."""
+    status, rows, critical = _run_on_the_plate(
+        shared_tmp, "cap", [("loading.stretch_end", 1.002), ("loading.step", 0.001),
+                            ("loading.max_step", 0.001)])
+    assert status["state"] == "complete" and not critical
+    k1, k2 = (float(rows[-1][f"centre_kappa{i}_per_mm"]) for i in (1, 2))
+    assert abs(k1 - k2) < 1e-3 * abs(k1)
+    expected = final_curvature(0.051, 0.584, TABLE1.E1, TABLE1.E2, 1.002)
+    assert abs(k1) == pytest.approx(expected, rel=0.01)
+
+
+def test_the_plate_model_switches_a_polygon_onto_a_cylinder_a_little_late(shared_tmp):
+    """The cap → cylinder bifurcation on the plate: double, switched onto a stable cylinder
+    about the y axis like the solid's, at λs − 1 within 4–10 % above the solid's (the solid's
+    sector mesh of 0.6 mm, `hydrofold run plate-pentagon`: 1.083764; the plate 1.08913 here,
+    1.089311 on 0.6 mm triangles, the same with 8 points: the Kirchhoff–Love plate at
+    thickness / size 0.06, benchmarks/RESULTS.md)."""
+    status, rows, critical = _run_on_the_plate(shared_tmp, "cylinder",
+                                               [("loading.stretch_end", 1.1)])
+    assert status["state"] == "complete"
+    point = critical[0]
+    assert point["kind"] == "bifurcation" and point["multiplicity"] == 2 and point["switched"]
+    assert 1.04 < (point["stretch_c"] - 1) / (1.083764 - 1) < 1.10
+    k1, k2, axis = (float(rows[-1][key]) for key in ("centre_kappa1_per_mm",
+                                                     "centre_kappa2_per_mm", "centre_axis_deg"))
+    assert abs(k2) < 0.3 * abs(k1)  # cylindrical (measured 0.19)
+    assert axis == pytest.approx(90.0, abs=0.1)  # about y (measured 89.96°)
