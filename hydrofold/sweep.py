@@ -3,9 +3,10 @@
 ``hydrofold sweep SCENE --set KEY=V1,V2 [--set ...]`` checks every variant first (a bad key
 or value stops the sweep before anything runs), then runs each as ``hydrofold run SCENE
 --set KEY=V ... --quiet`` in its own process (``--jobs`` at a time), into
-``<out>/points/<index>/``. A finished point (its folder exists: runs move their
-``.partial`` folder into place only at the end) is never run again, so an interrupted sweep
-resumes where it stopped; ``--shard I/N`` runs the points with index ≡ I − 1 (mod N), so a
+``<out>/points/<index>/``. A finished point (its folder exists with a state other than
+``interrupted``: runs move their ``.partial`` folder into place only at the end) is never run
+again, and a point that was interrupted or killed goes on from its checkpoint (``hydrofold
+run --resume``), so an interrupted sweep resumes where it stopped; ``--shard I/N`` runs the points with index ≡ I − 1 (mod N), so a
 cluster job array can spread a sweep over N jobs writing into one folder. After every
 finished point ``sweep.csv`` and ``sweep.png`` are rewritten (atomically) from all finished
 points found: the settings, the state, the first critical load and type, the number of
@@ -127,7 +128,7 @@ def run_sweep(scene: str, settings: Sequence[tuple[str, list[Any]]], out: Path |
     out.mkdir(parents=True, exist_ok=True)
     _check_same_sweep(out, scene, points)
     mine = [p for p in points if p.index % shard[1] == shard[0]]
-    todo = [p for p in mine if not (out / "points" / p.folder_name).is_dir()]
+    todo = [p for p in mine if not finished(out / "points" / p.folder_name)]
     failed = 0
     with _Bar(progress, len(mine), len(mine) - len(todo)) as bar, \
             ThreadPoolExecutor(max_workers=max(jobs, 1)) as pool:
@@ -151,14 +152,31 @@ def _check_same_sweep(out: Path, scene: str, points: list[SweepPoint]) -> None:
     atomic.write_text(path, json.dumps(record, indent=1) + "\n")
 
 
+def finished(folder: Path) -> bool:
+    """Whether a point's run is over: its folder is in place and not ``interrupted``."""
+    status = folder / "status.json"
+    return folder.is_dir() and not (
+        status.exists() and json.loads(status.read_text())["state"] == "interrupted")
+
+
+def resumable(folder: Path) -> bool:
+    """Whether a point's run left a checkpoint to go on from (interrupted, or killed: then
+    in its ``.partial`` folder)."""
+    return any((f / "checkpoint" / "cursor.json").exists()
+               for f in (folder, folder.with_name(folder.name + ".partial")))
+
+
 def _run_point(scene: str, point: SweepPoint, out: Path) -> str:
-    """``hydrofold run`` of one point in a subprocess; its state (complete, failed)."""
+    """``hydrofold run`` of one point in a subprocess (``--resume`` from a checkpoint an
+    interrupted or killed run of it left); its state (complete, failed, interrupted)."""
     folder = out / "points" / point.folder_name
     log = out / "logs" / f"{point.folder_name}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
-    with open(log, "w") as f:
+    resume = ["--resume"] if resumable(folder) else []
+    with open(log, "a" if resume else "w") as f:
         subprocess.run([sys.executable, "-m", "hydrofold", "run", scene, *point.arguments(),
-                        "--out", str(folder), "--quiet"], stdout=f, stderr=subprocess.STDOUT)
+                        "--out", str(folder), "--quiet", *resume], stdout=f,
+                       stderr=subprocess.STDOUT)
     status = folder / "status.json"
     return json.loads(status.read_text())["state"] if status.exists() else "failed"
 

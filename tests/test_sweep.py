@@ -144,3 +144,33 @@ def test_a_sweep_runs_resumes_and_shards(tmp_path):
                            capture_output=True, text=True, timeout=300)
     assert other.returncode == 2 and "holds another sweep" in other.stderr
     assert json.loads((out / "sweep.json").read_text())["scene"] == "euler-strip"
+
+
+@pytest.mark.dolfinx
+def test_an_interrupted_sweep_resumes_its_interrupted_point(tmp_path):
+    """Ctrl-C (SIGINT to the sweep's process group) stops the running point at a converged
+    state; the same sweep again goes on from that point's checkpoint (it was skipped as
+    finished before, its folder being in place) and completes it."""
+    import signal
+    import time
+
+    out = tmp_path / "sweep"
+    command = [sys.executable, "-m", "hydrofold", "sweep", "euler-strip", "--set",
+               "geometry.outline.width=10.0", "--out", str(out), "--quiet"]
+    run = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           start_new_session=True)
+    partial = out / "points" / "0000.partial" / "path.csv"
+    deadline = time.monotonic() + 300
+    while not (partial.exists() and len(partial.read_text().splitlines()) >= 3):
+        assert run.poll() is None and time.monotonic() < deadline, run.communicate()
+        time.sleep(0.2)
+    os.killpg(run.pid, signal.SIGINT)
+    run.communicate(timeout=300)
+    point = out / "points" / "0000"
+    assert json.loads((point / "status.json").read_text())["state"] == "interrupted"
+    again = subprocess.run(command, capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stderr
+    assert json.loads((point / "status.json").read_text())["state"] == "complete"
+    assert "resumed" in json.loads((point / "run.json").read_text())["size"]
+    with open(out / "sweep.csv", newline="") as f:
+        assert [r["state"] for r in csv.DictReader(f)] == ["complete"]
