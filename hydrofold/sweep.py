@@ -4,16 +4,17 @@
 or value stops the sweep before anything runs), then runs each as ``hydrofold run SCENE
 --set KEY=V ... --quiet`` in its own process (``--jobs`` at a time), into
 ``<out>/points/<index>/``. A finished point (its folder exists with a state other than
-``interrupted``: runs move their ``.partial`` folder into place only at the end) is never run
-again, and a point that was interrupted or killed goes on from its checkpoint (``hydrofold
-run --resume``), so an interrupted sweep resumes where it stopped; ``--shard I/N`` runs the points with index ≡ I − 1 (mod N), so a
-cluster job array can spread a sweep over N jobs writing into one folder. After every
-finished point ``sweep.csv`` and ``sweep.png`` are rewritten (atomically) from all finished
-points found: the settings, the state, the first critical load and type, the number of
-jumps, the path.csv columns chosen by ``--track`` (default: every tracked u_z) at the
-``--at`` loads and, for a geometry with designed folds, each fold's angle at the end and at
-the ``--at`` loads and the fold selected (the largest |angle| at the end). FE-free (the runs
-are subprocesses).
+``interrupted``: runs move their ``.partial`` folder into place only at the end) is never
+run again, and a point that was interrupted or killed goes on from its checkpoint
+(``hydrofold run --resume``), so an interrupted sweep resumes where it stopped;
+``--shard I/N`` runs the points with index ≡ I − 1 (mod N), so a cluster job array can
+spread a sweep over N jobs writing into one folder. After every finished point
+``sweep.csv`` and ``sweep.png`` are rewritten (atomically) from all finished points found:
+the settings, the state, the first critical load and type, the number of jumps, the
+path.csv columns chosen by ``--track`` (default: every tracked u_z) at the ``--at`` loads
+and, for a geometry with designed folds, each fold's angle at the end and at the ``--at``
+loads and the fold selected (the largest |angle| at the end). FE-free (the runs are
+subprocesses).
 """
 
 from __future__ import annotations
