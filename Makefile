@@ -8,9 +8,11 @@ TEST_WORKERS ?= auto
 
 test: test-env test-serial test-mpi
 
-# From the host: paths named outside the repository are shared with the environment.
+# From the host: paths named outside the repository are shared with the environment; a
+# real full disk (a small tmpfs bubblewrap mounts) fails a run with one honest line.
 test-env:
 	env/check-paths
+	env/check-full-disk
 
 test-serial:
 	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30

@@ -151,9 +151,13 @@ def _run(args: argparse.Namespace) -> int:
         return 128 + next((s.value for s in STOP_SIGNALS if s.name in str(err)), signal.SIGINT)
     except OSError as err:  # the disk filled up or the folder became unwritable mid-run
         if MPI.COMM_WORLD.rank == 0:
-            print(f"hydrofold run: {scene.name} failed: cannot write its results ({err}); "
-                  f"what it wrote is in {out}.partial, which the next run into {out} moves "
-                  "aside", file=sys.stderr, flush=True)
+            partial = Path(f"{out}.partial")
+            # The run's end frees its checkpoint first: its outputs may fit then.
+            where = (f"what it wrote is in {partial}, which the next run into {out} moves "
+                     "aside" if partial.exists() else
+                     f"its converged states and status.json (failed) are in {out}")
+            print(f"hydrofold run: {scene.name} failed: cannot write its results "
+                  f"({_why_unwritable(err, out)}); {where}", file=sys.stderr, flush=True)
         if MPI.COMM_WORLD.size > 1:  # rank 0 writes: the others wait for it in a collective
             MPI.COMM_WORLD.Abort(1)
         return 1
@@ -177,6 +181,20 @@ def _run(args: argparse.Namespace) -> int:
             print(f"hydrofold run: {scene.name} failed: {status.get('reason')}; "
                   f"converged states and status.json in {out}", file=sys.stderr)
     return 0 if status["state"] == "complete" else 1
+
+
+def _why_unwritable(err: OSError, out: Path) -> str:
+    """``err``, said to be a full disk where it is one (a short write, e.g. numpy's, has no
+    errno: then the free space of ``out``'s file system tells)."""
+    import errno
+    import shutil
+
+    folder = next((p for p in (out, *out.parents) if p.exists()), Path("."))
+    try:
+        full = err.errno == errno.ENOSPC or shutil.disk_usage(folder).free < 1 << 20
+    except OSError:
+        full = err.errno == errno.ENOSPC
+    return f"the disk is full: {err}" if full and "No space left" not in str(err) else str(err)
 
 
 def _sweep(args: argparse.Namespace) -> int:
