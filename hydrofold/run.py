@@ -527,9 +527,6 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
     TIMINGS.reset()
     wall = time.perf_counter()
     partial = out.with_name(out.name + ".partial")
-    if resume and isinstance(scene.settings.loading, WaterLoading):
-        raise ConfigError(f"{scene.path}: --resume: water-uptake scenes cannot resume yet; "
-                          "run without --resume")
     problem_text = comm.bcast(_prepare_partial(scene, out, partial, resume, comm.size)
                               if comm.rank == 0 else None, root=0)
     if problem_text is not None:
@@ -595,10 +592,16 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             "newton": minimiser.describe(),
         }
         bar = _Progress(progress and comm.rank == 0, load_name, start, end)
-        saved = (checkpoint.Checkpoint(partial, solid.u, _fingerprint(scene))
-                 if actuation is None else None)
-        if saved is not None and not resume:
-            saved.start()
+        fingerprint = _fingerprint(scene)
+        saved = checkpoint.Checkpoint(partial, solid.u, fingerprint)
+        water_saved = (checkpoint.Checkpoint(partial, actuation.water_field, fingerprint,
+                                             name="water")
+                       if actuation is not None and actuation.water_field is not None
+                       else None)
+        if not resume:
+            for kept in (saved, water_saved):
+                if kept is not None:
+                    kept.start()
 
         if progress and comm.rank == 0:
             print(f"hydrofold run: {scene.name} on the {kind} model ({info['model']['why']}): "
@@ -609,8 +612,12 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             if view is not None:
                 view.update()
             outputs.on_state(record, view or solid)
-            if saved is not None:
-                saved.save_state(len(outputs.records) - 1, solid.u.x.petsc_vec)
+            index = len(outputs.records) - 1
+            saved.save_state(index, solid.u.x.petsc_vec)
+            if water_saved is not None:
+                water_saved.save_state(index, actuation.water_field.x.petsc_vec)
+            if actuation is not None:  # a path saves its cursor before each step
+                saved.save_records(outputs.records)
             bar.update(record)
             interrupt.check(comm)
             if outputs.stop_reason is not None:
@@ -635,9 +642,30 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
             info["resumed"] = {"states": len(resumed.records), load_name: resumed.cursor.load}
             return resumed
 
+        def replay_water() -> int:
+            """The checkpoint's times into the outputs; how many states they were."""
+            try:
+                records = saved.load_records()
+                if water_saved is not None:
+                    water_saved.check_field()
+            except checkpoint.CheckpointError as err:
+                raise ConfigError(str(err)) from None
+            for i, record in enumerate(records):
+                saved.load_state(i)
+                if water_saved is not None:
+                    water_saved.load_state(i)
+                actuation.restore(record.load)
+                if view is not None:
+                    view.update()
+                outputs.on_state(record, view or solid)
+                bar.update(record)
+            info["resumed"] = {"states": len(records), load_name: records[-1].load}
+            return len(records)
+
         try:
             if actuation is not None:
-                failure, iterations = _follow_water(actuation, loading, on_state)
+                failure, iterations = _follow_water(actuation, loading, on_state,
+                                                    replay_water() if resume else 0)
             else:
                 failure, iterations = _follow_path(scene, problem, view or solid,
                                                    path_settings, on_state,
@@ -739,10 +767,11 @@ def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid
         orientation.destroy()
 
 
-def _follow_water(actuation: SequentialActuation | PlateActuation, loading: WaterLoading, on_state
-                  ) -> tuple[PathFailure | None, int]:
+def _follow_water(actuation: SequentialActuation | PlateActuation, loading: WaterLoading, on_state,
+                  done: int = 0) -> tuple[PathFailure | None, int]:
     """The dry plate (t = 0), then the equilibrium at each of the loading's times (until
-    ``on_state`` raises :class:`StopPath`)."""
+    ``on_state`` raises :class:`StopPath`); ``done``: the states (the dry one first) a
+    resumed run has already, which it goes on after."""
     solid, minimiser = actuation.solid, actuation.newton
     iterations = 0
 
@@ -752,9 +781,12 @@ def _follow_water(actuation: SequentialActuation | PlateActuation, loading: Wate
                           negative_eigenvalues=0, kind=kind)
 
     try:
-        on_state(state(0, 0.0, 0.0, 0, "start"), solid)
-        previous = 0.0
+        if not done:
+            on_state(state(0, 0.0, 0.0, 0, "start"), solid)
+        previous = loading.times[done - 2] if done > 1 else 0.0
         for step, t in enumerate(loading.times, start=1):
+            if step < done:
+                continue
             try:
                 record = actuation.advance_to(t)
             except ContinuationError as err:

@@ -198,3 +198,48 @@ def test_eigenstretch_scene_follows_a_stable_cap(shared_tmp):
     assert abs(k1[-1]) > abs(k1[1]) > 0
     assert k2[-1] == pytest.approx(k1[-1], rel=0.2)
     assert json.loads((out / "critical.json").read_text()) == []
+
+
+@pytest.mark.parametrize("model", ["solid", "plate"])
+def test_an_interrupted_water_scene_resumes_onto_the_uninterrupted_run(shared_tmp, monkeypatch,
+                                                                      model):
+    """Stopped (as by SIGINT) after its first time, the halves' water run keeps its states
+    and checkpoint (the solid's: its water field too); --resume replays them and goes on to
+    the same states, curvatures and concentrations as the run that was never stopped."""
+    import hydrofold.interrupt
+
+    folder = shared_tmp(f"water-resume-{model}")
+    _write(folder, "halves.toml", HALVES)
+    scene = load_scene(str(_write(folder, "water.toml",
+                                  WATER if model == "solid" else WATER_ON_PLATE)))
+    full = folder / "full"
+    assert run_scene(scene, full, progress=False)["state"] == "complete"
+
+    checks = []
+
+    def stop_after_the_first_time(comm):
+        checks.append(1)
+        if len(checks) == 2:  # the dry state, then t = 30 s
+            raise KeyboardInterrupt("interrupted (test)")
+
+    monkeypatch.setattr(hydrofold.interrupt, "check", stop_after_the_first_time)
+    out = folder / "out"
+    with pytest.raises(KeyboardInterrupt):
+        run_scene(scene, out, progress=False)
+    monkeypatch.undo()
+    assert json.loads((out / "status.json").read_text())["state"] == "interrupted"
+    assert len(_rows(out / "path.csv")) == 2
+    assert run_scene(scene, out, progress=False, resume=True)["state"] == "complete"
+    assert json.loads((out / "run.json").read_text())["size"]["resumed"]["states"] == 2
+    for name in ("path.csv", "measures.csv"):
+        resumed, uninterrupted = _rows(out / name), _rows(full / name)
+        assert len(resumed) == len(uninterrupted) == 3
+        for a, b in zip(resumed, uninterrupted):
+            assert a.keys() == b.keys()
+            for key in a:
+                if key == "kind":
+                    assert a[key] == b[key]
+                elif a[key] or b[key]:
+                    assert float(a[key]) == pytest.approx(float(b[key]), rel=1e-7, abs=1e-12,
+                                                          nan_ok=True), key
+    assert not (out / "checkpoint").exists()

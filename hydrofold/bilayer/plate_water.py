@@ -161,6 +161,11 @@ class PlateActuation(Actuation):
         self.water.time = time
         self.solid.retarget(self.water.stretches(time))
 
+    def restore(self, time: float) -> None:
+        self._move_water_to(time)
+        self.solid.load = 1.0
+        self.view.update()
+
     def destroy(self) -> None:
         self.path.destroy()
         self.problem.destroy()

@@ -72,6 +72,15 @@ class Actuation:
     def _at_equilibrium(self) -> None:
         """After each converged time, before the parts are measured."""
 
+    #: The water's own state beyond its time (the solid's concentration field), which a
+    #: checkpoint keeps; None where the time alone gives it (the plate's exact water).
+    water_field: dolfinx.fem.Function | None = None
+
+    def restore(self, time: float) -> None:
+        """The water and λs at ``time`` (s), as a converged :meth:`advance_to` left them
+        (for a resumed run: its displacement and :attr:`water_field` set before)."""
+        raise NotImplementedError
+
     def advance_to(self, time: float) -> ActuationRecord:
         """Bring the water to ``time`` (s), then move λs there from its last value along the
         blend s ∈ (0, 1] with :class:`~hydrofold.solver.continuation.Continuation` (``path``;
@@ -178,6 +187,15 @@ class SequentialActuation(Actuation):
         its λs field."""
         self.water.advance_to(time, steps=self.diffusion_steps)
         self.blend.retarget({ACTIVE: self.water.swelling_stretch(self._target).x.array})
+
+    @property
+    def water_field(self) -> dolfinx.fem.Function:
+        return self.water.C
+
+    def restore(self, time: float) -> None:
+        self.water.time = time
+        self.blend.retarget({ACTIVE: self.water.swelling_stretch(self._target).x.array})
+        self.blend.load = 1.0
 
     def destroy(self) -> None:
         self.path.destroy()

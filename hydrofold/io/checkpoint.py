@@ -86,9 +86,13 @@ class Checkpoint:
     """The checkpoint in ``results/checkpoint`` of the displacement ``u`` (a dolfinx
     Function) for a scene of ``fingerprint``. Collective methods."""
 
-    def __init__(self, results: Path, u, fingerprint: str) -> None:
+    def __init__(self, results: Path, u, fingerprint: str, name: str = "state") -> None:
         self.folder = results / FOLDER
         self.u = u
+        #: The states' file names (``<name>_NNNNN.npy``) and their keys' (``dofs.npy``, or
+        #: ``<name>_dofs.npy`` for another field than the displacement, e.g. the water).
+        self.name = name
+        self._keys_file = "dofs.npy" if name == "state" else f"{name}_dofs.npy"
         self.comm = u.function_space.mesh.comm
         self.fingerprint = fingerprint
         V = u.function_space
@@ -116,12 +120,24 @@ class Checkpoint:
         """A new checkpoint (the folder and its keys); before the first state is saved."""
         if self.comm.rank == 0:
             self.folder.mkdir(parents=True, exist_ok=True)
-            atomic.write_with(self.folder / "dofs.npy",
+            atomic.write_with(self.folder / self._keys_file,
                               lambda tmp: np.save(tmp, self._sorted_keys))
 
     def save_state(self, index: int, vec: PETSc.Vec) -> None:
         """The converged state number ``index`` (its row in path.csv)."""
-        self._write_vector(f"state_{index:05d}.npy", vec)
+        self._write_vector(f"{self.name}_{index:05d}.npy", vec)
+
+    def _cursor_data(self, records: list[StepRecord]) -> dict:
+        return {"fingerprint": self.fingerprint, "layout": self.layout,
+                "order": "coordinates" if self.unique else "ranks",
+                "records": [dataclasses.asdict(r) for r in records]}
+
+    def save_records(self, records: list[StepRecord]) -> None:
+        """The converged states so far of a run that is not a path (the water's times),
+        after their states: a resume replays them and goes on after the last."""
+        if self.comm.rank == 0:
+            atomic.write_text(self.folder / "cursor.json",
+                              json.dumps(self._cursor_data(records)) + "\n")
 
     def save_cursor(self, cursor: PathCursor, records: list[StepRecord],
                     critical: list[CriticalPoint], previous: PETSc.Vec | None,
@@ -130,10 +146,8 @@ class Checkpoint:
         if previous is not None:
             self._write_vector("previous.npy", previous)
         if self.comm.rank == 0:
-            data = {"fingerprint": self.fingerprint, "layout": self.layout,
-                    "order": "coordinates" if self.unique else "ranks",
+            data = {**self._cursor_data(records[:cursor.records]),
                     "cursor": dataclasses.asdict(cursor),
-                    "records": [dataclasses.asdict(r) for r in records[:cursor.records]],
                     "critical_points": [dataclasses.asdict(p) for p in critical],
                     "iterations": list(iterations)}
             atomic.write_text(self.folder / "cursor.json", json.dumps(data) + "\n")
@@ -152,15 +166,14 @@ class Checkpoint:
         """Whether the checkpoint's keys are this run's (rank 0 reads, every rank gets it)."""
         same = None
         if self.comm.rank == 0:
-            stored = np.load(self.folder / "dofs.npy")
+            stored = np.load(self.folder / self._keys_file)
             same = stored.shape == self._sorted_keys.shape and np.array_equal(
                 stored, self._sorted_keys)
         return self.comm.bcast(same, root=0)
 
-    def load(self) -> Resume:
-        """The :class:`Resume` of the last cursor, ``u`` set to its state (the scene and the
-        rank count checked before by :func:`refusal`). Raises :class:`CheckpointError`
-        when the mesh is distributed otherwise than when it was written."""
+    def _checked_cursor(self) -> dict:
+        """cursor.json, once its states are known to be this run's mesh's (else
+        :class:`CheckpointError`)."""
         data = None
         if self.comm.rank == 0:
             data = json.loads((self.folder / "cursor.json").read_text())
@@ -171,6 +184,24 @@ class Checkpoint:
                 f"{self.folder}: written for another mesh"
                 + ("" if by_coordinates else " distribution") + " than this run's; run "
                 "without --resume")
+        return data
+
+    def load_records(self) -> list[StepRecord]:
+        """The records of :meth:`save_records` (a run that is not a path)."""
+        return [StepRecord(**r) for r in self._checked_cursor()["records"]]
+
+    def check_field(self) -> None:
+        """A field's checkpoint besides the displacement's (``name``): its states are this
+        run's mesh's, else :class:`CheckpointError`."""
+        if not self._same_dofs():
+            raise CheckpointError(f"{self.folder}: its {self.name} was written for another "
+                                  "mesh than this run's; run without --resume")
+
+    def load(self) -> Resume:
+        """The :class:`Resume` of the last cursor, ``u`` set to its state (the scene and the
+        rank count checked before by :func:`refusal`). Raises :class:`CheckpointError`
+        when the mesh is distributed otherwise than when it was written."""
+        data = self._checked_cursor()
         c = data["cursor"]
         cursor = PathCursor(**{**c, "inertia": Inertia(**c["inertia"])})
         records = [StepRecord(**r) for r in data["records"]]
@@ -185,5 +216,5 @@ class Checkpoint:
 
     def load_state(self, index: int) -> None:
         """Set ``u`` to the converged state number ``index``."""
-        self._read_vector(f"state_{index:05d}.npy", self.u.x.petsc_vec)
+        self._read_vector(f"{self.name}_{index:05d}.npy", self.u.x.petsc_vec)
         self.u.x.scatter_forward()
