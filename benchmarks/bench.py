@@ -95,7 +95,7 @@ def provenance(command: list[str]) -> dict:
         commit += "+dirty"
     return {"command": " ".join(command), "commit": commit,
             "date": time.strftime("%Y-%m-%d %H:%M"), "cores": os.cpu_count(),
-            "machine": platform.machine()}
+            "machine": platform.machine(), "load_before": round(os.getloadavg()[0], 2)}
 
 
 def scene_overrides(case: Case) -> list[str]:
@@ -235,7 +235,8 @@ def run_case(case: Case) -> Path:
     source = provenance(["env/run", "python3", "benchmarks/bench.py", "run", "--case",
                          case.name])
     record = run_scene_case(case) if case.study != "strip" else run_strip_case(case)
-    record = {"case": case.name, "study": case.study, **record, **source}
+    record = {"case": case.name, "study": case.study, **record, **source,
+              "load_after": round(os.getloadavg()[0], 2)}
     path = RECORDS / f"{case.name}.json"
     write_text(path, json.dumps(record, indent=1) + "\n")
     print(f"bench: {case.name}: {record['wall_s']} s, {record['dofs']} dofs -> {path}",
@@ -346,6 +347,14 @@ def resolution(record: dict) -> str:
     return f"{cell} {mesh['size']} mm, {' + '.join(map(str, cells))} through the layers"
 
 
+def load(record: dict) -> str:
+    """The machine's 1-minute load average before and after the case (unknown in records
+    made before it was kept): a wall time is an upper bound where it exceeds 1."""
+    if "load_before" not in record:
+        return "—"
+    return f"{record['load_before']:g} → {record['load_after']:g}"
+
+
 def per_step(record: dict) -> str:
     steps = record.get("steps") or 0
     if not steps:
@@ -360,7 +369,8 @@ def quantity_table(q: dict) -> list[str]:
              f"{q['unit']}. **Bold**: on the Pareto front (no other case both faster and "
              "more accurate).", "",
              "| case | model | resolution | dofs | wall (s) | Newton its | Newton + chord its "
-             "per converged step | factorisations | value | error | commit, date, cores |",
+             "per converged step | factorisations | value | error | commit, date, cores, "
+             "load |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in sorted(q["rows"], key=lambda r: r.wall):
         r = row.record
@@ -369,7 +379,7 @@ def quantity_table(q: dict) -> list[str]:
         lines.append(f"| {name} | {r['model']} | {resolution(r)} | {r['dofs']} | "
                      f"{r['wall_s']:g} | {r['newton_iterations']} | {per_step(r)} | "
                      f"{r['factorisations']} | {row.value} | {error} | {r['commit']}, "
-                     f"{r['date']}, {r['cores']} |")
+                     f"{r['date']}, {r['cores']}, {load(r)} |")
     return lines + [""]
 
 
@@ -409,8 +419,12 @@ def plot(qs: list[dict], path: Path) -> None:
     from hydrofold.io.atomic import atomic_path
 
     markers = {"solid": "s", "plate": "o", "analytic": "^"}
-    fig, axes = plt.subplots(1, len(qs), figsize=(4.6 * len(qs), 4.2), squeeze=False)
-    for ax, q in zip(axes[0], qs):
+    columns = min(2, len(qs))
+    rows = -(-len(qs) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(6.2 * columns, 4.6 * rows), squeeze=False)
+    for ax in axes.flat[len(qs):]:
+        ax.set_visible(False)
+    for ax, q in zip(axes.flat, qs):
         front = pareto(q["rows"])
         for r in q["rows"]:
             rec = r.record
