@@ -775,69 +775,68 @@ class Continuation:
         target = self.records[-1].negative_eigenvalues
         self.analysis.update()
         modes = self.analysis.modes_nearest_zero(1)
-        alignment = [self.analysis.load_alignment(v) for v in modes.vectors]
-        fold = max(alignment, default=0.0) >= 1e-3 or self._eigenvalue_shape() == "limit point"
-        if fold:
-            ahead = self._fold_ahead()
-            load_c = ahead if ahead is not None and sign * (ahead - load) > 0 else None
-        if may_wait and (not self._close_to_end() if fold else load_c is None):
-            for v in modes.vectors:
-                v.destroy()
-            self._set_state(load, x)
-            self._inertia()
-            return None
-        offset = s.jump_offset if s.jump_offset is not None else s.step
-        if fold and load_c is not None:
-            offset = max(offset, 2.0 * abs(load_c - load))
-        load_to = load + sign * min(offset, abs(s.load_end - load))
         try:
-            self._set_state(load_to, x)
-        except LoadFailure:  # no state of the model at load_to (e.g. the plate's stacks)
-            for v in modes.vectors:
-                v.destroy()
-            self._set_state(load, x)
-            self._inertia()
-            return None
-        before = self._energy()
-        result = descend(self.minimiser, self.analysis,
-                         settings=DescentSettings(max_iterations=s.jump_iterations))
-        self.result.iterations += result.iterations
-        inertia = self._inertia() if result.converged else None
-        short = load_c is None or sign * (load_to - load_c) <= 0  # not past the known end
-        if (inertia is not None and inertia.negative == target and short
-                and self._same_branch(load, x)):  # no snap: the branch goes on this far
-            for v in modes.vectors:
-                v.destroy()
+            alignment = [self.analysis.load_alignment(v) for v in modes.vectors]
+            fold = (max(alignment, default=0.0) >= 1e-3
+                    or self._eigenvalue_shape() == "limit point")
+            if fold:
+                ahead = self._fold_ahead()
+                load_c = ahead if ahead is not None and sign * (ahead - load) > 0 else None
+            if may_wait and (not self._close_to_end() if fold else load_c is None):
+                return self._stay_at(load, x)
+            offset = s.jump_offset if s.jump_offset is not None else s.step
+            if fold and load_c is not None:
+                offset = max(offset, 2.0 * abs(load_c - load))
+            load_to = load + sign * min(offset, abs(s.load_end - load))
+            try:
+                self._set_state(load_to, x)
+            except LoadFailure:  # no state of the model at load_to (e.g. the plate's stacks)
+                return self._stay_at(load, x)
+            before = self._energy()
+            result = descend(self.minimiser, self.analysis,
+                             settings=DescentSettings(max_iterations=s.jump_iterations))
+            self.result.iterations += result.iterations
+            inertia = self._inertia() if result.converged else None
+            short = load_c is None or sign * (load_to - load_c) <= 0  # not past the known end
+            if (inertia is not None and inertia.negative == target and short
+                    and self._same_branch(load, x)):  # no snap: the branch goes on this far
+                self._accept(self._record(step, load_to, load_to - load,
+                                          SolveResult(True, "descent", result.iterations),
+                                          inertia, "step"))
+                return load_to, inertia
+            point = CriticalPoint(
+                load_c=load if load_c is None else load_c, bracket=(load, load_to),
+                found_by="step failure", kind="limit point" if fold else "bifurcation",
+                multiplicity=1,
+                eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues],
+                load_alignment=alignment,
+                switched=inertia is not None and inertia.negative == target,
+                switch_note=(f"{failure}"
+                             + (f"; the lowest eigenvalue falls as the square root of the "
+                                f"distance: a limit point at {s.load_name} ≈ {load_c:.8g}"
+                                if fold and load_c is not None else "")
+                             + f"; jump at {s.load_name} = {load_to:.8g}: descent "
+                             f"{result.reason} after {result.iterations} iterations"
+                             + (f", {inertia.negative} negative" if inertia is not None
+                                else "")))
+            self.critical_points.append(point)
+            self.on_critical(point, modes.vectors)
+            if not point.switched:
+                return self._stay_at(load, x)
             self._accept(self._record(step, load_to, load_to - load,
-                                      SolveResult(True, "descent", result.iterations),
-                                      inertia, "step"))
+                                      SolveResult(True, "jump", result.iterations), inertia,
+                                      "jump", before))
             return load_to, inertia
-        point = CriticalPoint(
-            load_c=load if load_c is None else load_c, bracket=(load, load_to),
-            found_by="step failure", kind="limit point" if fold else "bifurcation",
-            multiplicity=1,
-            eigenvalues=[float(v) * self.solid.stress_scale for v in modes.eigenvalues],
-            load_alignment=alignment,
-            switched=inertia is not None and inertia.negative == target,
-            switch_note=(f"{failure}"
-                         + (f"; the lowest eigenvalue falls as the square root of the "
-                            f"distance: a limit point at {s.load_name} ≈ {load_c:.8g}"
-                            if fold and load_c is not None else "")
-                         + f"; jump at {s.load_name} = {load_to:.8g}: descent "
-                         f"{result.reason} after {result.iterations} iterations"
-                         + (f", {inertia.negative} negative" if inertia is not None else "")))
-        self.critical_points.append(point)
-        self.on_critical(point, modes.vectors)
-        for v in modes.vectors:
-            v.destroy()
-        if not point.switched:
-            self._set_state(load, x)
-            self._inertia()
-            return None
-        self._accept(self._record(step, load_to, load_to - load,
-                                  SolveResult(True, "jump", result.iterations), inertia,
-                                  "jump", before))
-        return load_to, inertia
+        finally:
+            for v in modes.vectors:
+                v.destroy()
+
+    def _stay_at(self, load: float, x: PETSc.Vec) -> None:
+        """Back at the state (load, x) with its tangent factorised (where a jump did not
+        happen); None, the jump's answer then."""
+        self._set_state(load, x)
+        self._inertia()
+        return None
 
     def _trial_point(self, load_lo: float, f_lo: float, load_hi: float, f_hi: float) -> float:
         """Next trial load inside the bracket: where the eigenvalue nearest zero, linear
