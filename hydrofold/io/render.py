@@ -66,17 +66,29 @@ def gather_deformed_grid(u: dolfinx.fem.Function):
     return DeformedGrid(u).gather()
 
 
-def _start_offscreen() -> None:
-    """Off-screen drawing (Xvfb once per process, unless a display is there)."""
+#: The socket of pyvista's Xvfb display (:99) once it accepts clients.
+XVFB_SOCKET = Path("/tmp/.X11-unix/X99")
+
+
+def _start_offscreen(timeout_s: float = 5.0) -> None:
+    """Off-screen drawing: pyvista's Xvfb (display :99) started once per process, unless a
+    display is there, and waited for until its socket exists (pyvista sleeps a fixed 3 s
+    instead, in every process that draws, even when another one's Xvfb runs already)."""
     global _XVFB_STARTED
+    import time
+
     import pyvista
 
     if not _XVFB_STARTED:
         pyvista.OFF_SCREEN = True
         try:
-            pyvista.start_xvfb()
+            pyvista.start_xvfb(wait=0)
         except OSError:
             pass  # a display or an off-screen VTK build is already there
+        else:
+            deadline = time.monotonic() + timeout_s
+            while not XVFB_SOCKET.exists() and time.monotonic() < deadline:
+                time.sleep(0.02)
         _XVFB_STARTED = True
 
 
