@@ -145,6 +145,32 @@ def test_a_killed_run_resumes_onto_the_uninterrupted_path(tmp_path, uninterrupte
     _assert_same_path(out, uninterrupted)
 
 
+#: ``hydrofold`` whose process dies as by SIGKILL (no clean-up, no message) at the first
+#: trial load of a critical point's bracket: a kill in the middle of the bisection, at a
+#: moment a signal from outside could not be timed to.
+_KILLED_IN_THE_BRACKET = """
+import os, sys
+from hydrofold.cli import main
+from hydrofold.solver.continuation import Continuation
+Continuation._trial_point = lambda self, *args: os._exit(137)
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_run_killed_inside_a_critical_points_bracket_resumes_onto_the_uninterrupted_path(
+        tmp_path, uninterrupted):
+    out = tmp_path / "square"
+    killed = subprocess.run([sys.executable, "-c", _KILLED_IN_THE_BRACKET, "run", SCENE,
+                             "--quiet", "--out", str(out)], cwd=REPOSITORY,
+                            capture_output=True, text=True)
+    assert killed.returncode == 137, killed.stderr
+    partial = tmp_path / "square.partial"
+    assert not any(r["kind"] == "bisection" for r in _rows(partial / "path.csv"))
+    resumed = _resume(out)
+    assert resumed.returncode == 0, resumed.stderr
+    _assert_same_path(out, uninterrupted)
+
+
 def test_an_interrupted_run_resumes_from_its_results_folder(tmp_path, uninterrupted):
     out = tmp_path / "square"
     run = _start(out)
