@@ -1,12 +1,14 @@
-"""A path's checkpoint, so that a stopped run goes on where it stopped (``run --resume``).
+"""A run's checkpoint, so that a stopped run goes on where it stopped (``run --resume``).
 
 ``<results>/checkpoint/`` holds every converged state's displacement (``state_NNNNN.npy``,
 gathered and written once by rank 0) and, before every step, the path's
 :class:`~hydrofold.solver.continuation.PathCursor` with the records and critical points so far
 (``cursor.json``, written last and atomically, so a kill between two files leaves the
 previous cursor, whose states are all there) and the predictor's previous state
-(``previous.npy``). A resume needs the same scene (``fingerprint``) on the same number of
-ranks.
+(``previous.npy``). A water-uptake run (not a path) keeps the records of its times instead
+of a cursor (:meth:`Checkpoint.save_records`), and on the solid its water field's states
+too (``water_NNNNN.npy``). A resume needs the same scene (``fingerprint``) on the same
+number of ranks.
 
 The values are stored in an order that does not depend on how the mesh was distributed (two
 runs on 2 ranks do not always get the same distribution): by each degree of freedom's
