@@ -28,7 +28,7 @@ test-light:
 demo:
 	$(RUN) hydrofold run square
 
-# Speed against error (benchmarks/bench.toml's cases, about an hour on one core here), then
+# Speed against error (benchmarks/bench.toml's cases, about 40 min on one core here), then
 # the generated section of benchmarks/RESULTS.md and benchmarks/results/pareto.png.
 bench:
 	$(RUN) python3 benchmarks/bench.py run
