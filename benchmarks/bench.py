@@ -84,16 +84,9 @@ def load_cases(path: Path = CASES_FILE) -> list[Case]:
 # -- running ------------------------------------------------------------------------------
 def provenance(command: list[str]) -> dict:
     """Where a record comes from: the command, commit, date and the machine's cores."""
-    def git(*args: str) -> str:
-        try:
-            return subprocess.run(["git", *args], cwd=REPO, capture_output=True, text=True,
-                                  timeout=10).stdout.strip()
-        except (OSError, subprocess.TimeoutExpired):
-            return ""
-    commit = git("rev-parse", "--short", "HEAD") or "unknown"
-    if git("status", "--porcelain", "--untracked-files=no"):
-        commit += "+dirty"
-    return {"command": " ".join(command), "commit": commit,
+    from hydrofold.run import git_commit
+
+    return {"command": " ".join(command), "commit": git_commit(short=True, untracked=False),
             "date": time.strftime("%Y-%m-%d %H:%M"), "cores": os.cpu_count(),
             "machine": platform.machine(), "load_before": round(os.getloadavg()[0], 2)}
 

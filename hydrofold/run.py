@@ -172,21 +172,28 @@ def rim_summary(scene: Scene) -> list[dict]:
     return summary
 
 
+def git_commit(short: bool = False, untracked: bool = True) -> str:
+    """The source's commit (``+dirty`` with changes, counting untracked files if
+    ``untracked``), or ``unknown`` outside a git checkout."""
+    def git(*args: str) -> str:
+        return subprocess.run(["git", *args], cwd=Path(__file__).parent, capture_output=True,
+                              text=True, timeout=10).stdout.strip()
+    try:
+        commit = git("rev-parse", *(["--short"] if short else []), "HEAD")
+        dirty = git("status", "--porcelain", *([] if untracked else ["--untracked-files=no"]))
+    except (OSError, subprocess.TimeoutExpired):
+        commit, dirty = "", ""
+    return commit + ("+dirty" if dirty else "") if commit else "unknown"
+
+
 def _versions() -> dict[str, str]:
     import dolfinx
     import gmsh
     from petsc4py import PETSc
 
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent,
-                                capture_output=True, text=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=Path(__file__).parent,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-    except (OSError, subprocess.TimeoutExpired):
-        commit, dirty = "", ""
     return {
         "hydrofold": hydrofold.__version__,
-        "git_commit": commit + ("+dirty" if dirty else "") if commit else "unknown",
+        "git_commit": git_commit(),
         "dolfinx": dolfinx.__version__,
         "petsc": ".".join(str(v) for v in PETSc.Sys.getVersion()),
         "gmsh": gmsh.__version__,

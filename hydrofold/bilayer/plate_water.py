@@ -164,7 +164,6 @@ class PlateActuation(Actuation):
     def restore(self, time: float) -> None:
         self._move_water_to(time)
         self.solid.load = 1.0
-        self.view.update()
 
     def destroy(self) -> None:
         self.path.destroy()

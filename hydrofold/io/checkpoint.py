@@ -12,7 +12,7 @@ number of ranks.
 
 The values are stored in an order that does not depend on how the mesh was distributed (two
 runs on 2 ranks do not always get the same distribution): by each degree of freedom's
-scalar sub-space and coordinates (``dofs.npy``, the sorted keys, checked on resume). Only if
+scalar sub-space and coordinates (``state_dofs.npy``, the sorted keys, checked on resume). Only if
 two degrees of freedom had the same key would the order be the ranks' own, and a resume then
 need the same distribution (``layout``).
 """
@@ -91,10 +91,10 @@ class Checkpoint:
     def __init__(self, results: Path, u, fingerprint: str, name: str = "state") -> None:
         self.folder = results / FOLDER
         self.u = u
-        #: The states' file names (``<name>_NNNNN.npy``) and their keys' (``dofs.npy``, or
-        #: ``<name>_dofs.npy`` for another field than the displacement, e.g. the water).
+        #: The states' file names (``<name>_NNNNN.npy``) and their keys' (``<name>_dofs.npy``):
+        #: ``state`` for the displacement, e.g. ``water`` for the water field.
         self.name = name
-        self._keys_file = "dofs.npy" if name == "state" else f"{name}_dofs.npy"
+        self._keys_file = f"{name}_dofs.npy"
         self.comm = u.function_space.mesh.comm
         self.fingerprint = fingerprint
         V = u.function_space
