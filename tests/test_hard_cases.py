@@ -11,6 +11,7 @@ import pytest
 from hydrofold.cli import main
 from hydrofold.io.summary import run_summary
 from hydrofold.io.tables import read_rows
+from hydrofold.solver.snes import EnergyMinimiser
 
 pytestmark = pytest.mark.dolfinx
 
@@ -61,15 +62,39 @@ def test_a_strongly_swollen_gel_runs_to_mu_zero_and_says_where_it_meets_itself(t
     assert contact is not None and -0.01 < contact["mu"] < 0.0
 
 
-def test_a_near_dry_gel_fails_at_its_limit_point_with_a_message_and_finite_states(tmp_path,
-                                                                                 capsys):
+def _energies_where_newton_looks(monkeypatch) -> list[float]:
+    """Π at every state whose residual or tangent a solver assembles from now on."""
+    energies: list[float] = []
+    residual, tangent = EnergyMinimiser.residual, EnergyMinimiser.assemble_tangent
+
+    def recording_residual(self, x, b):
+        residual(self, x, b)  # sets u to x
+        energies.append(self.assemble_energy())
+
+    def recording_tangent(self, A):
+        energies.append(self.assemble_energy())
+        tangent(self, A)
+
+    monkeypatch.setattr(EnergyMinimiser, "residual", recording_residual)
+    monkeypatch.setattr(EnergyMinimiser, "assemble_tangent", recording_tangent)
+    return energies
+
+
+def test_a_near_dry_gel_fails_at_its_limit_point_with_a_message_and_finite_states(
+        tmp_path, capsys, monkeypatch):
     """Drying towards mu = -1 in steps up to 0.05, no jumps: a large step's prediction asks
     the plate for a natural state its Newton does not reach (it crashed the run at -0.01025
     with a traceback); that is a failed step, so the step shrinks and the path goes on to the
     fold's limit point near -0.1016, where it fails: status failed, exit 1, one message with
-    the last converged state, every written state stable and finite."""
+    the last converged state, every written state stable and finite. Newton's steps there
+    leave the energy's domain (a gel at J ≤ 1) and are halved back into it: no residual or
+    tangent is ever assembled where the energy is not finite."""
+    energies = _energies_where_newton_looks(monkeypatch)
     out = tmp_path / "dry"
     assert _run(out, "loading.mu_end=-1", "loading.max_step=0.05", "loading.jump=false") == 1
+    assert len(energies) > 100 and all(math.isfinite(e) for e in energies)
+    work = json.loads((out / "run.json").read_text())["work"]
+    assert work["failed steps"]["domain_halvings"] > 0
     err = capsys.readouterr().err
     assert "Traceback" not in err and "last converged state at mu = -0.1015" in err
     status = json.loads((out / "status.json").read_text())

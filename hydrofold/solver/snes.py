@@ -29,13 +29,15 @@ OPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O3", "-g0"]}
 #: JIT options of :class:`EnergyMinimiser`'s ``extra_energy`` forms.
 UNOPTIMISED_JIT: dict[str, object] = {"cffi_extra_compile_args": ["-O1", "-g0"]}
 
-#: Newton with the critical-point line search (a secant on the directional derivative of Π,
+#: Newton with a critical-point line search (a secant on the directional derivative of Π,
 #: i.e. a line search on the energy; backtracking on |R| stalls next to bifurcations: measured
-#: on the Euler strip, where it never converged off the unstable branch), direct solves by
-#: MUMPS Cholesky (LDLᵀ, symmetric indefinite), convergence on the residual norm.
+#: on the Euler strip, where it never converged off the unstable branch) that keeps every
+#: point it tries in Π's domain (:meth:`EnergyMinimiser._line_search`, run as the pre-check of
+#: PETSc's ``basic`` line search, which then takes the step it leaves), direct solves by MUMPS
+#: Cholesky (LDLᵀ, symmetric indefinite), convergence on the residual norm.
 DEFAULT_OPTIONS: dict[str, object] = {
     "snes_type": "newtonls",
-    "snes_linesearch_type": "cp",
+    "snes_linesearch_type": "basic",
     "snes_rtol": 1e-10,
     "snes_atol": 1e-12,
     "snes_stol": 0.0,
@@ -79,6 +81,16 @@ def _at_roundoff(correction: PETSc.Vec, x: PETSc.Vec) -> bool:
 #: residual rising for four of them) keeps going under this rule (2026-12-17).
 STAGNATION_WINDOW = 6
 STAGNATION_DECREASE = 0.9
+
+#: Halvings of a Newton step that leaves Π's domain before the line search gives up on it
+#: (2⁻⁴⁰ ≈ 1e-12 of the step).
+DOMAIN_HALVINGS = 40
+#: The secant line search's bounds, PETSc's critical-point line search's defaults: no step
+#: below MIN_LAMBDA or above MAX_LAMBDA times Newton's, and the full step kept where the
+#: directional derivative fell below SECANT_RTOL of its start.
+MIN_LAMBDA, MAX_LAMBDA, SECANT_RTOL = 1e-12, 1e8, 1e-8
+#: The reason of a solve stopped at an iterate outside Π's domain.
+OUTSIDE_DOMAIN = "DIVERGED_OUTSIDE_DOMAIN"
 
 
 class LoadFailure(ArithmeticError):
@@ -201,10 +213,18 @@ class EnergyMinimiser:
         self.snes.setFunction(self._assemble_residual, self.b)
         self.snes.setJacobian(self._assemble_tangent, self.A)
         self.snes.setConvergenceTest(self._converged)
+        self.snes.setLineSearchPreCheck(self._line_search)
         self._norms: list[float] = []
         self._stagnated = False
+        # The line search's trial point x − y and its residual.
+        self._trial, self._trial_residual = self.x.duplicate(), self.x.duplicate()
+        #: Whether the current solve asked for a residual outside Π's domain.
+        self._outside_domain = False
         self.snes.setFromOptions()
         self.snes.getKSP().setFromOptions()
+        #: Whether the line search is this class's secant (:meth:`_line_search`; PETSc's
+        #: ``basic`` with it as pre-check) rather than one of PETSc's a user chose.
+        self._secant = self._line_search_type() == "basic"
 
     # -- callbacks -------------------------------------------------------------------------
     def _converged(self, snes: PETSc.SNES, it: int, norms: tuple[float, float, float]
@@ -236,6 +256,66 @@ class EnergyMinimiser:
         return Reason.ITERATING
 
 
+    def in_domain(self, x: PETSc.Vec) -> bool:
+        """Whether Π is finite at ``x`` (sets ``u`` to ``x``): every gel's J = det(λ0 F) > 1
+        and every solid's det F > 0 at every quadrature point (the energies' logarithms are
+        NaN or infinite otherwise; the plate's layers likewise through their metric and
+        transverse stretch). Collective; one energy assembly (a fifth of a residual's on
+        the solid square)."""
+        self.set_u(x)
+        return bool(np.isfinite(self.assemble_energy()))
+
+    def _line_search(self, x: PETSc.Vec, y: PETSc.Vec) -> bool:
+        """The line search along Newton's step ``y`` from ``x`` (the next iterate is x − λy),
+        as the pre-check of PETSc's ``basic`` line search: it scales ``y`` by λ and
+        ``basic`` takes x − y. First ``y`` is halved until x − y lies in Π's domain
+        (:meth:`in_domain`: no gel at J ≤ 1, no inverted quadrature point); then, as
+        PETSc's critical-point line search with one secant iteration, λ is the root of the
+        line through the directional derivatives F·y at x and at x − y (F = dΠ/du, the
+        derivative of Π(x − λy) is −F·y); an extrapolation (λ > 1) that leaves the domain
+        is pulled back halfway to 1 until it lies in it. With another line search type (a
+        user's option) only the halving to the domain is done. Returns whether ``y``
+        changed."""
+        trial = self._trial
+        for halvings in range(DOMAIN_HALVINGS + 1):
+            x.copy(trial)
+            trial.axpy(-1.0, y)
+            if self.in_domain(trial) or halvings == DOMAIN_HALVINGS:
+                break
+            y.scale(0.5)
+        TIMINGS.count("domain_halvings", halvings)
+        if halvings == DOMAIN_HALVINGS or not self._secant:
+            return halvings > 0
+        lam = self._secant_step(x, y, trial)
+        if lam != 1.0:
+            y.scale(lam)
+        return halvings > 0 or lam != 1.0
+
+    def _secant_step(self, x: PETSc.Vec, y: PETSc.Vec, trial: PETSc.Vec) -> float:
+        """λ of :meth:`_line_search` for the step ``y`` whose trial point x − y (in
+        ``trial``) is in the domain; ``self.b`` holds F(x) (SNES's residual vector)."""
+        slope_start = self.b.dot(y)
+        self.residual(trial, self._trial_residual)
+        slope = self._trial_residual.dot(y)
+        change = slope - slope_start
+        if change > 0:  # the directional derivative grows: go downhill all the same
+            change = -change
+        if (not np.isfinite(slope) or change == 0.0
+                or abs(slope) < SECANT_RTOL * abs(slope_start)):
+            return 1.0
+        lam = 1.0 - slope / change
+        if lam < MIN_LAMBDA:
+            lam = 1.0 + slope / change
+        if not np.isfinite(lam) or lam > MAX_LAMBDA:
+            return 1.0
+        for _ in range(DOMAIN_HALVINGS):
+            x.copy(trial)
+            trial.axpy(-lam, y)
+            if self.in_domain(trial):
+                return lam
+            lam = 1.0 + 0.5 * (lam - 1.0) if lam > 1.0 else 0.5 * lam
+        return 1.0
+
     def set_u(self, x: PETSc.Vec) -> None:
         """Copy the solver vector ``x`` into ``u`` (ghosts updated)."""
         x.ghostUpdate(addv=PETSc.InsertMode.INSERT, mode=PETSc.ScatterMode.FORWARD)
@@ -244,6 +324,10 @@ class EnergyMinimiser:
 
     def _assemble_residual(self, snes: PETSc.SNES, x: PETSc.Vec, b: PETSc.Vec) -> None:
         with TIMINGS.measure("newton_assembly"):
+            if not self.in_domain(x):
+                self._outside_domain = True
+                b.set(np.inf)  # Newton stops (DIVERGED_FNORM_NAN); solve() says why
+                return
             self.residual(x, b)
 
     def residual(self, x: PETSc.Vec, b: PETSc.Vec) -> None:
@@ -290,6 +374,7 @@ class EnergyMinimiser:
         defaults = self.snes.getTolerances()  # rtol, atol, stol, max_it
         self.snes.setTolerances(rtol=rtol if rtol is not None else defaults[0],
                                 max_it=max_iterations or defaults[3])
+        self._outside_domain = False
         with TIMINGS.measure("newton"):
             self.snes.solve(None, self.x)
         self.snes.setTolerances(rtol=defaults[0], max_it=defaults[3])
@@ -297,19 +382,29 @@ class EnergyMinimiser:
         reason = self.snes.getConvergedReason()
         norms = [float(r) for r in np.asarray(self.snes.getConvergenceHistory()[0])]
         TIMINGS.count("newton_iterations", self.snes.getIterationNumber())
+        name = _reason_name(reason)
+        if self._stagnated:
+            name = "DIVERGED_STAGNATION"
+        elif self._outside_domain:
+            name = (f"{OUTSIDE_DOMAIN} (at " + ("its start" if len(norms) <= 1 else
+                                                "the line search's step")
+                    + ", the energy is not finite: a gel at J ≤ 1 or a solid inverted at a "
+                    "quadrature point)")
         result = SolveResult(
-            converged=reason > 0,
-            reason="DIVERGED_STAGNATION" if self._stagnated else _reason_name(reason),
+            converged=reason > 0 and not self._outside_domain,
+            reason=name,
             iterations=self.snes.getIterationNumber(),
             residual_norms=norms,
         )
-        target = max(defaults[1], (rtol if rtol is not None else defaults[0]) * norms[0])
-        if result.converged and self.enforce_tolerance and norms[-1] > target:
-            result = self._finish_flat_stop(result, target)
+        if result.converged and self.enforce_tolerance:
+            target = max(defaults[1], (rtol if rtol is not None else defaults[0]) * norms[0])
+            if norms[-1] > target:
+                result = self._finish_flat_stop(result, target)
         return result
 
     def _finish_flat_stop(self, result: SolveResult, target: float) -> SolveResult:
-        """The critical-point line search stops Newton as converged when the step's
+        """PETSc's critical-point line search (``cp``, a user's option; the default secant
+        of :meth:`_line_search` has no such stop) ends Newton as converged when the step's
         directional derivative F·Y falls below its own atol·|Y|, which can happen above the
         residual tolerance ``target`` (snap-fold: 3 of 19 solves, up to 7 times it): chord
         iterations go on to the tolerance, or the solve is not converged."""
@@ -342,6 +437,9 @@ class EnergyMinimiser:
         reason = "DIVERGED_MAX_IT"
         with TIMINGS.measure("chord"):
             for _ in range(max_iterations + 1):
+                if not self.in_domain(x):
+                    reason = OUTSIDE_DOMAIN
+                    break
                 self.residual(x, residual)
                 norms.append(residual.norm())
                 if not np.isfinite(norms[-1]):
@@ -361,24 +459,28 @@ class EnergyMinimiser:
                 ksp.solve(residual, step)
                 x.axpy(-1.0, step)
         converged = reason.startswith("CONVERGED")
-        TIMINGS.count("chord_iterations", len(norms) - 1)
+        TIMINGS.count("chord_iterations", max(len(norms) - 1, 0))
         self.set_u(x if converged else start)
         for v in (start, x, residual, step):
             v.destroy()
-        return SolveResult(converged, f"chord {reason}", len(norms) - 1, norms)
+        return SolveResult(converged, f"chord {reason}", max(len(norms) - 1, 0), norms)
 
     def describe(self) -> dict[str, str]:
         """The solver PETSc actually set up (to catch options that did not apply); petsc4py
-        cannot query the line search, so that one is the requested option."""
+        cannot query the line search, so that one is the requested option (``secant``:
+        :meth:`_line_search`)."""
         pc = self.snes.getKSP().getPC()
         return {
             "prefix": self.prefix,
             "snes": self.snes.getType(),
-            "linesearch": PETSc.Options(self.prefix).getString("snes_linesearch_type", ""),
+            "linesearch": "secant" if self._secant else self._line_search_type(),
             "ksp": self.snes.getKSP().getType(),
             "pc": pc.getType(),
             "factor_solver": pc.getFactorSolverType() or "",
         }
+
+    def _line_search_type(self) -> str:
+        return PETSc.Options(self.prefix).getString("snes_linesearch_type", "")
 
     def assemble_energy(self) -> float:
         """Π (− f·u with an external force) at the current ``u``, summed over ranks."""
@@ -390,9 +492,8 @@ class EnergyMinimiser:
 
     def destroy(self) -> None:
         self.snes.destroy()
-        self.A.destroy()
-        self.b.destroy()
-        self.x.destroy()
+        for v in (self.A, self.b, self.x, self._trial, self._trial_residual):
+            v.destroy()
 
 
 def _pattern_form(u: dolfinx.fem.Function, tangents: Sequence[ufl.Form],

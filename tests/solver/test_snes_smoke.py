@@ -48,7 +48,7 @@ def test_neo_hookean_converges_quadratically():
     result = solver.solve()
     setup = solver.describe()
     assert (setup["snes"], setup["linesearch"], setup["pc"], setup["factor_solver"]) == (
-        "newtonls", "cp", "cholesky", "mumps")
+        "newtonls", "secant", "cholesky", "mumps")
     assert result.converged, result.reason
     r = np.array(result.residual_norms)
     assert 3 <= result.iterations <= 10
@@ -101,3 +101,45 @@ def test_newton_stops_when_the_residual_stagnates_and_not_before():
     assert _stop([1.0, 0.5, float("nan")]) == (2, "DIVERGED_FNORM_NAN")
     assert _stop([1.0] + [0.99 ** k for k in range(1, 30)])[1] == "DIVERGED_STAGNATION"
     assert _stop([1.0, 0.5] + [0.5 * 0.7 ** k for k in range(1, 40)])[1] == "DIVERGED_MAX_IT"
+
+
+def barrier_problem(start: float):
+    """Π(u) = ∫ (u − ln(1 + u)) dx on (0, 1), u a DG0 field starting at ``start``: the
+    minimum is u = 0 and Π's domain u > −1. From u = 20 Newton's full step lands at about
+    −400, far outside it (the gel's J → 1 in one dimension)."""
+    mesh = dolfinx.mesh.create_unit_interval(MPI.COMM_WORLD, 4)
+    u = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", 0)))
+    u.x.array[:] = start
+    one = dolfinx.fem.Constant(mesh, 1.0)
+    energy = (u - ufl.ln(one + u)) * ufl.dx(metadata={"quadrature_degree": 1})
+    return u, energy
+
+
+def test_newton_steps_stay_in_the_energys_domain():
+    """The line search's pre-check halves a step that leaves Π's domain: every residual
+    Newton asks for is at a point of the domain, and it converges to the minimum (without
+    the pre-check its first trial point is outside and the solve fails with NaN)."""
+    u, energy = barrier_problem(20.0)
+    solver = EnergyMinimiser(energy, u, prefix="barrier_")
+    visited = []
+    residual = solver.residual
+
+    def recording(x, b):
+        visited.append(x.min()[1])
+        residual(x, b)
+
+    solver.residual = recording
+    result = solver.solve()
+    assert result.converged, result.reason
+    assert min(visited) > -1.0, visited
+    assert np.allclose(u.x.array, 0.0, atol=1e-8)
+
+
+def test_a_start_outside_the_domain_is_a_named_failure():
+    u, energy = barrier_problem(-3.0)
+    solver = EnergyMinimiser(energy, u, prefix="barrier_outside_")
+    result = solver.solve()
+    assert not result.converged
+    assert result.reason.startswith("DIVERGED_OUTSIDE_DOMAIN"), result.reason
+    chord = solver.solve_chord()
+    assert not chord.converged and chord.reason == "chord DIVERGED_OUTSIDE_DOMAIN"
