@@ -3,6 +3,9 @@ RUN := env/run
 MPI_RANKS ?= 2
 # Serial tests in parallel processes (pytest-xdist), one per core; a module's tests share one.
 TEST_WORKERS ?= auto
+# Scene runs the serial and the MPI half share (tests/conftest.py, scene_run: the MPI half
+# compares its 2-rank runs with the serial ones); test-serial starts it afresh.
+export HYDROFOLD_TEST_RUNS ?= $(CURDIR)/.scratch/test-runs
 
 .PHONY: test test-env test-serial test-mpi test-light demo bench bench-report bootstrap lint docker-check
 
@@ -15,6 +18,7 @@ test-env:
 	env/check-full-disk
 
 test-serial:
+	rm -rf "$(HYDROFOLD_TEST_RUNS)"
 	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30
 
 test-mpi:

@@ -6,16 +6,17 @@ tracked values (issue 14 §5), one JSON line per scene.
 Each scene runs twice as a user runs it, `hydrofold run SCENE --quiet` and `mpirun -n N
 hydrofold run SCENE --quiet`, into temporary folders (no fields, no pictures). Compared:
 the states' loads and kinds (path.csv), the largest relative difference of every numeric
-column of path.csv and folds.csv (against the column's largest magnitude; the Newton
-iteration counts apart: the rows where they differ are counted), the critical
+column of path.csv and folds.csv (against the largest magnitude of the columns in its
+unit; the Newton iteration counts apart: the rows where they differ are counted), the critical
 points' loads, and the files each run wrote (the N-rank run must write the same files,
-once). The lines are appended to --out as they finish.
+once), by :func:`hydrofold.io.compare.compare_results`, whose ``problems`` (what differs
+beyond its default tolerances) each line also holds. The lines are appended to --out as
+they finish.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import subprocess
 import sys
@@ -23,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+from hydrofold.io.compare import compare_results
 
 QUIET = ["--quiet", "--set", "output.fields=false", "--set", "output.animation=false",
          "--set", "output.snapshots=[]", "--set", "output.sequence=[]"]
@@ -38,60 +39,23 @@ def run(scene: str, out: Path, ranks: int) -> float:
     return time.perf_counter() - start
 
 
-def table(path: Path) -> tuple[list[str], dict[str, np.ndarray]]:
-    """(kind column, numeric columns) of a CSV file."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    kinds = [r.get("kind", "") for r in rows]
-    numeric = {}
-    for key in rows[0] if rows else []:
-        try:
-            numeric[key] = np.array([float(r[key]) if r[key] != "" else np.nan for r in rows])
-        except ValueError:
-            continue
-    return kinds, numeric
-
-
-def largest_difference(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> tuple[float, str]:
-    """The largest |a − b| / max|a| over the columns both have but the iteration counts
-    (round-off may cost a rank count one Newton iteration more), and its column."""
-    worst, where = 0.0, ""
-    for key in sorted(a.keys() & b.keys()):
-        if "iterations" in key:
-            continue
-        if a[key].shape != b[key].shape:
-            return float("inf"), key
-        scale = np.nanmax(np.abs(a[key]), initial=0.0) or 1.0
-        difference = np.nanmax(np.abs(a[key] - b[key]), initial=0.0) / scale
-        if difference > worst:
-            worst, where = float(difference), key
-    return worst, where
-
-
 def compare(scene: str, ranks: int) -> dict:
+    """Run ``scene`` on one rank and on ``ranks``; how the two results differ
+    (:func:`hydrofold.io.compare.compare_results`), as a JSON-ready dict."""
     with tempfile.TemporaryDirectory() as tmp:
         serial, parallel = Path(tmp) / "serial", Path(tmp) / "parallel"
         walls = [run(scene, serial, 1), run(scene, parallel, ranks)]
-        states = [json.loads((o / "status.json").read_text())["state"]
-                  for o in (serial, parallel)]
-        files = [sorted(p.name for p in o.iterdir()) for o in (serial, parallel)]
-        result = {"scene": scene, "ranks": ranks, "states": states,
-                  "wall_s": [round(w, 1) for w in walls], "same_files": files[0] == files[1]}
-        for name in ("path.csv", "folds.csv"):
-            if not (serial / name).exists():
-                continue
-            (kinds_1, one), (kinds_n, many) = table(serial / name), table(parallel / name)
-            worst, column = largest_difference(one, many)
-            result[name] = {"rows": [len(kinds_1), len(kinds_n)], "same_kinds": kinds_1 == kinds_n,
-                            "largest_relative_difference": worst, "column": column}
-            if "newton_iterations" in one and one["newton_iterations"].shape == many[
-                    "newton_iterations"].shape:
-                result[name]["rows_with_other_iterations"] = int(np.count_nonzero(
-                    one["newton_iterations"] != many["newton_iterations"]))
-        critical = [[c["mu_c"] if "mu_c" in c else c.get("load_c")
-                     for c in json.loads((o / "critical.json").read_text())]
-                    for o in (serial, parallel)]
-        result["critical"] = critical
+        difference = compare_results(serial, parallel)
+    result = {"scene": scene, "ranks": ranks, "states": list(difference.states),
+              "wall_s": [round(w, 1) for w in walls],
+              "same_files": difference.files[0] == difference.files[1]}
+    for name, table in difference.tables.items():
+        result[name] = {"rows": list(table.rows), "same_kinds": table.same_text,
+                        "largest_relative_difference": table.largest,
+                        "column": table.column,
+                        "rows_with_other_iterations": table.other_iterations}
+    result["critical"] = [[load for _, load in points] for points in difference.critical]
+    result["problems"] = difference.problems()
     return result
 
 

@@ -14,6 +14,8 @@
 """
 
 import ast
+import fcntl
+import hashlib
 import importlib.util
 import os
 import sys
@@ -98,20 +100,86 @@ def shared_tmp(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def finished_run(shared_tmp):
-    """Run a scene by name into a fresh folder (the same on every rank); returns its
-    status, path.csv rows (dicts of strings) and critical.json."""
+def finished_run(scene_run):
+    """Run a scene by name (:func:`scene_run`); returns its status, path.csv rows (dicts of
+    strings) and critical.json."""
     import csv
     import json
 
     def run(name: str):
-        from hydrofold.run import run_scene
-        from hydrofold.scene import load_scene
-
-        out = shared_tmp(name) / name
-        status = run_scene(load_scene(name), out, progress=False)
+        out = scene_run(name)
         with open(out / "path.csv", newline="") as f:
             rows = list(csv.DictReader(f))
-        return status, rows, json.loads((out / "critical.json").read_text())
+        return (json.loads((out / "status.json").read_text()), rows,
+                json.loads((out / "critical.json").read_text()))
 
     return run
+
+
+#: Where :func:`scene_run` keeps its runs for other pytest sessions (the serial and the MPI
+#: half of `make test`, which sets it; otherwise each session keeps its own).
+RUNS_VARIABLE = "HYDROFOLD_TEST_RUNS"
+REPOSITORY = Path(__file__).resolve().parents[1]
+
+
+def code_fingerprint() -> str:
+    """A hash of everything a run's results depend on in the repository: the package, the
+    scenes and the geometries (a run of other code is never taken for this code's)."""
+    digest = hashlib.sha256()
+    for folder in ("hydrofold", "scenes", "geometries"):
+        for path in sorted((REPOSITORY / folder).rglob("*")):
+            if path.is_file() and "__pycache__" not in path.parts:
+                digest.update(str(path.relative_to(REPOSITORY)).encode())
+                digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+@pytest.fixture(scope="session")
+def scene_run(tmp_path_factory):
+    """``scene_run(name, ranks=None)``: the results folder of `hydrofold run NAME` as a user
+    runs it (no options), on ``ranks`` ranks (default all of the session's; 1 under mpirun
+    runs it on rank 0 alone while the others wait). Each is run once per code
+    (:func:`code_fingerprint`) and kept, under $HYDROFOLD_TEST_RUNS when set, so tests
+    across modules, xdist workers and the two halves of `make test` share it: the MPI half
+    compares its runs with the serial half's. Read-only: a test that changes a run's folder
+    makes a run of its own."""
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    shared = os.environ.get(RUNS_VARIABLE)
+    if comm.rank == 0:
+        base = (Path(shared) if shared else tmp_path_factory.mktemp("scene-runs")
+                ) / code_fingerprint()
+        base.mkdir(parents=True, exist_ok=True)
+    base = comm.bcast(base if comm.rank == 0 else None, root=0)
+
+    def run(name: str, ranks: int | None = None) -> Path:
+        ranks = ranks or comm.size
+        if ranks not in (1, comm.size):
+            raise ValueError(f"scene_run: {ranks} ranks in a session of {comm.size}")
+        out = base / f"{name}.{ranks}-rank"
+        if ranks == comm.size:
+            _run_once(name, out, comm)
+        else:
+            if comm.rank == 0:
+                _run_once(name, out, MPI.COMM_SELF)
+            comm.barrier()
+        return out
+
+    return run
+
+
+def _run_once(name: str, out: Path, comm) -> None:
+    """Run the scene ``name`` into ``out`` on ``comm`` unless a finished run is there; a
+    serial session waits for another that is running it (an flock on ``out``.wait)."""
+    from hydrofold.run import run_scene
+    from hydrofold.scene import load_scene
+
+    if comm.size > 1:
+        if not comm.bcast((out / "status.json").exists() if comm.rank == 0 else None, root=0):
+            run_scene(load_scene(name), out, comm=comm, progress=False)
+        return
+    with open(out.with_name(out.name + ".wait"), "w") as wait:
+        fcntl.flock(wait, fcntl.LOCK_EX)
+        if not (out / "status.json").exists():
+            run_scene(load_scene(name), out, comm=comm, progress=False)

@@ -274,16 +274,12 @@ MU_C_BEAM_CI_TOLERANCE = 1e-6
 
 @pytest.mark.dolfinx
 @pytest.mark.mpi
-def test_the_square_with_beam_rims_buckles_and_switches(shared_tmp):
+def test_the_square_with_beam_rims_buckles_and_switches(scene_run):
     import csv
     import json
 
-    from hydrofold.run import run_scene
-    from hydrofold.scene import load_scene
-
-    out = shared_tmp("square-beam-ci") / "square-beam-ci"
-    status = run_scene(load_scene("square-beam-ci"), out, progress=False)
-    assert status["state"] == "complete"
+    out = scene_run("square-beam-ci")
+    assert json.loads((out / "status.json").read_text())["state"] == "complete"
     first = json.loads((out / "critical.json").read_text())[0]
     assert first["found_by"] == "inertia change" and first["kind"] == "bifurcation"
     assert first["multiplicity"] == 1

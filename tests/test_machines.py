@@ -34,9 +34,9 @@ class Finished:
 
 
 @pytest.fixture(scope="module")
-def machine(shared_tmp):
+def machine(shared_tmp, scene_run):
     """Run a scene (by name, with --set style overrides) into a fresh folder; once per
-    (name, overrides) in a module."""
+    (name, overrides) in a module; without overrides, the session's run (``scene_run``)."""
     from hydrofold.run import run_scene
     from hydrofold.scene import load_scene
 
@@ -45,9 +45,11 @@ def machine(shared_tmp):
     def run(name: str, **overrides) -> Finished:
         key = (name, repr(sorted(overrides.items())))  # values may be lists
         if key not in done:
-            out = shared_tmp(name) / name
-            scene = load_scene(name, list(overrides.items()))
-            run_scene(scene, out, progress=False)
+            if overrides:
+                out = shared_tmp(name) / name
+                run_scene(load_scene(name, list(overrides.items())), out, progress=False)
+            else:
+                out = scene_run(name)
             with open(out / "path.csv", newline="") as f:
                 rows = list(csv.DictReader(f))
             folds: dict[str, list[float]] = {}

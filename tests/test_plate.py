@@ -299,17 +299,15 @@ def test_chain_rule_variations_are_the_energys_derivatives(plate_square):
 
 
 @pytest.mark.mpi
-def test_square_plate_scene_against_the_solid(shared_tmp):
+def test_square_plate_scene_against_the_solid(scene_run):
     """`hydrofold run square-plate` (the rimmed square on the plate model, D4 triangles of
     1.0 mm, 0.5 mm at the rims) writes a solid's outputs from its thin-solid view, buckles
     within 2 % in μ_c − μ0 of the 3D solid's converged −3.828e-4 (a simple bifurcation,
     benchmarks/RESULTS.md) and, at μ = −0.0112, has the corners of its two diagonals (one
     down, one up: which one is the branch's choice) within 2 % of the plate's size of the
     3D solid's there (CORNERS_UZ_3D). On one rank or several."""
-    from hydrofold.cli import main
-
-    out = shared_tmp("square-plate") / "out"
-    assert main(["run", "square-plate", "--out", str(out), "--quiet"]) == 0
+    out = scene_run("square-plate")
+    assert json.loads((out / "status.json").read_text())["state"] == "complete"
     run = json.loads((out / "run.json").read_text())
     assert run["size"]["model"]["kind"] == "plate"
     first = json.loads((out / "critical.json").read_text())[0]

@@ -33,10 +33,9 @@ MU_C_CI_TOLERANCE = 1e-6
 
 
 @pytest.fixture(scope="module")
-def ci_run(shared_tmp):
-    out = shared_tmp("square-ci") / "square-ci"
-    status = run_scene(load_scene("square-ci"), out, progress=False)
-    return status, out
+def ci_run(scene_run):
+    out = scene_run("square-ci")
+    return json.loads((out / "status.json").read_text()), out
 
 
 def test_inertia_finds_a_bifurcation_at_the_converged_threshold(ci_run):
