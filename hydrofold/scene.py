@@ -294,6 +294,12 @@ MODEL_KINDS = ("solid", "plate", "auto")
 #: the plate model is validated there (the square, 0.2 / 10 mm: μ_c within 1 % of the solid,
 #: the folded shape within 0.5 % of the size; benchmarks/RESULTS.md, 2026-12-23).
 PLATE_MAX_SLENDERNESS = 0.02
+#: The thickness against the outline's largest extent beyond which ``kind = "plate"`` is
+#: refused: a block, not a plate or a strip. The plate has no transverse shear, which adds
+#: about 2.6 (t/L)² (E/G) of a bending deflection (Timoshenko), a few % at t/L = 0.1 and
+#: growing with its square; strips narrower than they are thick (the S strip, 0.32 of its
+#: width, 1 % from the solid) bend along their length, which this measure keeps.
+PLATE_MAX_THICKNESS = 0.1
 #: The supports the plate model takes: each removes the rigid motions only (no reaction to
 #: the swelling), so the plate holds its mid-surface by the 3-2-1 support for all three.
 PLATE_SUPPORTS = ("rigid", "mirror", "midplanes")
@@ -518,6 +524,11 @@ def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> No
     if settings.model.kind != "plate":  # auto picks the plate only where it can run
         return
     where = f"{path}: [model] kind = \"plate\""
+    length = float(np.ptp(geometry.outline.polyline(), axis=0).max())
+    if geometry.thickness > PLATE_MAX_THICKNESS * length:
+        raise ConfigError(f"{where}: the geometry is {geometry.thickness:g} mm thick on "
+                          f"{length:g} mm, more than {PLATE_MAX_THICKNESS:g} of its length: a "
+                          "block, not a plate; use kind = \"solid\" or \"auto\"")
     loading = settings.loading
     if isinstance(loading, WaterLoading):
         sides = [f for f in loading.wet_faces if f not in PLATE_WET_FACES]

@@ -122,6 +122,10 @@ def test_good_scene_loads_with_defaults(tmp_path):
         (SCENE + "[model]\nkind = 'plate'\n[mesh]\nstructured = false\n",
          GEOMETRY.replace("width = 0.5", "section = { kind = 'circle', radius = 0.1 }"),
          "rims [0] are beams (a section); the plate has band rims (width) only"),
+        (SCENE + "[model]\nkind = 'plate'\n[mesh]\nstructured = false\n",
+         GEOMETRY.replace("thickness = 0.1", "thickness = 0.6"),
+         "the geometry is 1.2 mm thick on 10 mm, more than 0.1 of its length: a block, not "
+         "a plate; use kind = \"solid\" or \"auto\""),
         (SCENE + "[model]\nkind = 'plate'\n[model.plate]\nz_points = 0\n[mesh]\n"
          "structured = false\n", GEOMETRY, "z_points must be >= 1"),
         (SCENE + "[mesh]\nsymmetry = ['x=0']\n", GEOMETRY,
