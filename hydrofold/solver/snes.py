@@ -218,6 +218,8 @@ class EnergyMinimiser:
         self._stagnated = False
         # The line search's trial point x − y and its residual.
         self._trial, self._trial_residual = self.x.duplicate(), self.x.duplicate()
+        #: Whether the line search ended Newton at a flat step (:meth:`_line_search`).
+        self._flat_stop = False
         #: Whether the current solve asked for a residual outside Π's domain.
         self._outside_domain = False
         self.snes.setFromOptions()
@@ -236,11 +238,11 @@ class EnergyMinimiser:
         rtol, atol, stol, max_it = snes.getTolerances()
         Reason = PETSc.SNES.ConvergedReason
         if it == 0:
-            self._norms, self._stagnated = [], False
+            self._norms, self._stagnated, self._flat_stop = [], False, False
         self._norms.append(fnorm)
         if not np.isfinite(fnorm):
             return Reason.DIVERGED_FNORM_NAN
-        if fnorm <= atol:
+        if fnorm <= atol or self._flat_stop:
             return Reason.CONVERGED_FNORM_ABS
         if it > 0 and fnorm <= rtol * self._norms[0]:
             return Reason.CONVERGED_FNORM_RELATIVE
@@ -274,8 +276,15 @@ class EnergyMinimiser:
         line through the directional derivatives F·y at x and at x − y (F = dΠ/du, the
         derivative of Π(x − λy) is −F·y); an extrapolation (λ > 1) that leaves the domain
         is pulled back halfway to 1 until it lies in it. With another line search type (a
-        user's option) only the halving to the domain is done. Returns whether ``y``
-        changed."""
+        user's option) only the halving to the domain is done. As PETSc's, it ends Newton
+        as converged at ``x`` when |F·y| < atol·|y| (``y`` set to 0, :meth:`_converged`
+        says so): where the residual stops at its round-off floor (the water scenes'
+        atol 1e-12) that is the best there is; above a path's load tolerance
+        :meth:`_finish_flat_stop` goes on. Returns whether ``y`` changed."""
+        if self._secant and abs(self.b.dot(y)) < self.snes.getTolerances()[1] * y.norm():
+            self._flat_stop = True
+            y.set(0.0)
+            return True
         trial = self._trial
         for halvings in range(DOMAIN_HALVINGS + 1):
             x.copy(trial)
@@ -403,9 +412,9 @@ class EnergyMinimiser:
         return result
 
     def _finish_flat_stop(self, result: SolveResult, target: float) -> SolveResult:
-        """PETSc's critical-point line search (``cp``, a user's option; the default secant
-        of :meth:`_line_search` has no such stop) ends Newton as converged when the step's
-        directional derivative F·Y falls below its own atol·|Y|, which can happen above the
+        """The critical-point line search (the default :meth:`_line_search`, as PETSc's
+        ``cp``) ends Newton as converged when the step's directional derivative F·Y falls
+        below its own atol·|Y|, which can happen above the
         residual tolerance ``target`` (snap-fold: 3 of 19 solves, up to 7 times it): chord
         iterations go on to the tolerance, or the solve is not converged."""
         last = result.residual_norms[-1]
