@@ -11,6 +11,7 @@ largest value of its unit (:func:`hydrofold.io.compare.compare_results`; the lar
 each written once.
 """
 
+import json
 from pathlib import Path
 
 import pytest
@@ -38,8 +39,8 @@ def test_a_ci_scene_gives_the_same_results_on_one_rank_and_on_several(name, scen
     from hydrofold.io.compare import compare_results
 
     out = scene_run(name)
-    if MPI.COMM_WORLD.size == 1:
-        assert (out / "status.json").exists()  # the serial run the MPI half compares with
+    if MPI.COMM_WORLD.size == 1:  # the serial run the MPI half compares with
+        assert json.loads((out / "status.json").read_text())["state"] == "complete"
         return
     difference = compare_results(scene_run(name, ranks=1), out)
     assert difference.states == ("complete", "complete")
