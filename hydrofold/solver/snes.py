@@ -85,10 +85,11 @@ STAGNATION_DECREASE = 0.9
 #: Halvings of a Newton step that leaves Π's domain before the line search gives up on it
 #: (2⁻⁴⁰ ≈ 1e-12 of the step).
 DOMAIN_HALVINGS = 40
-#: The secant line search's bounds, PETSc's critical-point line search's defaults: no step
-#: below MIN_LAMBDA or above MAX_LAMBDA times Newton's, and the full step kept where the
-#: directional derivative fell below SECANT_RTOL of its start.
-MIN_LAMBDA, MAX_LAMBDA, SECANT_RTOL = 1e-12, 1e8, 1e-8
+#: The secant line search's bounds, PETSc's line-search defaults: no step below MIN_LAMBDA
+#: or above MAX_LAMBDA times Newton's, the full step kept where the directional derivative
+#: fell below SECANT_RTOL of its start, and Newton's stop where it starts below SECANT_ATOL
+#: times the last step's length (:meth:`EnergyMinimiser._line_search`).
+MIN_LAMBDA, MAX_LAMBDA, SECANT_RTOL, SECANT_ATOL = 1e-12, 1e8, 1e-8, 1e-15
 #: The reason of a solve stopped at an iterate outside Π's domain.
 OUTSIDE_DOMAIN = "DIVERGED_OUTSIDE_DOMAIN"
 
@@ -218,8 +219,9 @@ class EnergyMinimiser:
         self._stagnated = False
         # The line search's trial point x − y and its residual.
         self._trial, self._trial_residual = self.x.duplicate(), self.x.duplicate()
-        #: Whether the line search ended Newton at a flat step (:meth:`_line_search`).
-        self._flat_stop = False
+        #: Whether the line search ended Newton at a flat step, and the length of the
+        #: last step it took before the scaling by λ (:meth:`_line_search`).
+        self._flat_stop, self._last_step_norm = False, 0.0
         #: Whether the current solve asked for a residual outside Π's domain.
         self._outside_domain = False
         self.snes.setFromOptions()
@@ -276,12 +278,13 @@ class EnergyMinimiser:
         line through the directional derivatives F·y at x and at x − y (F = dΠ/du, the
         derivative of Π(x − λy) is −F·y); an extrapolation (λ > 1) that leaves the domain
         is pulled back halfway to 1 until it lies in it. With another line search type (a
-        user's option) only the halving to the domain is done. As PETSc's, it ends Newton
-        as converged at ``x`` when |F·y| < atol·|y| (``y`` set to 0, :meth:`_converged`
-        says so): where the residual stops at its round-off floor (the water scenes'
-        atol 1e-12) that is the best there is; above a path's load tolerance
-        :meth:`_finish_flat_stop` goes on. Returns whether ``y`` changed."""
-        if self._secant and abs(self.b.dot(y)) < self.snes.getTolerances()[1] * y.norm():
+        user's option) only the halving to the domain is done. As PETSc's ``cp``, it ends
+        Newton as converged at ``x`` when |F·y| < SECANT_ATOL times the length of the step
+        before (``y`` set to 0, :meth:`_converged` says so): where the residual stops at
+        its round-off floor (the water scenes' atol 1e-12 lies there) that is the best
+        there is; above a path's load tolerance :meth:`_finish_flat_stop` goes on. Returns
+        whether ``y`` changed."""
+        if self._secant and abs(self.b.dot(y)) < SECANT_ATOL * self._last_step_norm:
             self._flat_stop = True
             y.set(0.0)
             return True
@@ -293,6 +296,7 @@ class EnergyMinimiser:
                 break
             y.scale(0.5)
         TIMINGS.count("domain_halvings", halvings)
+        self._last_step_norm = y.norm()
         if halvings == DOMAIN_HALVINGS or not self._secant:
             return halvings > 0
         lam = self._secant_step(x, y, trial)
@@ -383,14 +387,16 @@ class EnergyMinimiser:
         defaults = self.snes.getTolerances()  # rtol, atol, stol, max_it
         self.snes.setTolerances(rtol=rtol if rtol is not None else defaults[0],
                                 max_it=max_iterations or defaults[3])
-        self._outside_domain = False
+        self._outside_domain = self._flat_stop = False
         with TIMINGS.measure("newton"):
             self.snes.solve(None, self.x)
         self.snes.setTolerances(rtol=defaults[0], max_it=defaults[3])
         self.set_u(self.x)
         reason = self.snes.getConvergedReason()
         norms = [float(r) for r in np.asarray(self.snes.getConvergenceHistory()[0])]
-        TIMINGS.count("newton_iterations", self.snes.getIterationNumber())
+        # A flat stop's last iteration took no step (PETSc's cp stops before counting it).
+        iterations = self.snes.getIterationNumber() - int(self._flat_stop)
+        TIMINGS.count("newton_iterations", iterations)
         name = _reason_name(reason)
         if self._stagnated:
             name = "DIVERGED_STAGNATION"
@@ -402,7 +408,7 @@ class EnergyMinimiser:
         result = SolveResult(
             converged=reason > 0 and not self._outside_domain,
             reason=name,
-            iterations=self.snes.getIterationNumber(),
+            iterations=iterations,
             residual_norms=norms,
         )
         if result.converged and self.enforce_tolerance:
@@ -414,7 +420,7 @@ class EnergyMinimiser:
     def _finish_flat_stop(self, result: SolveResult, target: float) -> SolveResult:
         """The critical-point line search (the default :meth:`_line_search`, as PETSc's
         ``cp``) ends Newton as converged when the step's directional derivative F·Y falls
-        below its own atol·|Y|, which can happen above the
+        below SECANT_ATOL times a step's length, which can happen above the
         residual tolerance ``target`` (snap-fold: 3 of 19 solves, up to 7 times it): chord
         iterations go on to the tolerance, or the solve is not converged."""
         last = result.residual_norms[-1]
