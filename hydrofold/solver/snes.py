@@ -233,9 +233,10 @@ class EnergyMinimiser:
     # -- callbacks -------------------------------------------------------------------------
     def _converged(self, snes: PETSc.SNES, it: int, norms: tuple[float, float, float]
                    ) -> int:
-        """PETSc's default test (|R| ≤ atol, |R| ≤ rtol |R₀|, step ≤ stol |x|, max_it, NaN)
-        and the stagnation stop (:data:`STAGNATION_WINDOW`); ``DIVERGED_DTOL`` stands for
-        stagnation, :meth:`solve` names it."""
+        """PETSc's default test (|R| ≤ atol, |R| ≤ rtol |R₀|, step ≤ stol |x|, max_it, NaN),
+        the line search's flat stop (:meth:`_line_search`) and the stagnation stop
+        (:data:`STAGNATION_WINDOW`); ``DIVERGED_DTOL`` stands for stagnation, :meth:`solve`
+        names it."""
         xnorm, step_norm, fnorm = norms
         rtol, atol, stol, max_it = snes.getTolerances()
         Reason = PETSc.SNES.ConvergedReason
