@@ -25,11 +25,23 @@ CI_SCENES = sorted([p.stem for p in SCENES.glob("*-ci.toml")] + ["square-plate"]
 RTOL, LOAD_TOL = 1e-5, 1e-9
 
 
+#: The xdist group (tests/conftest.py) of the tests that read a scene's plain serial run,
+#: so that one worker makes the run and reads it, and no worker waits for another's; a
+#: scene no other test runs as it is gets a group of its own. (Only the serial half's
+#: wall time depends on this.)
+READERS = {
+    **dict.fromkeys(["airplane-ci", "butterfly-ci", "flower-gel-ci", "hole-row-straight-ci",
+                     "hole-row-bent-ci", "corner-holes-1-ci", "corner-holes-2-opposite-ci",
+                     "corner-holes-3-ci"], "test_machines"),
+    **dict.fromkeys(["propeller-ci", "propeller-left-ci"], "machines-propellers"),
+    "square-fold-ci": "test_square_fold", "square-ci": "test_square_threshold",
+    "square-beam-ci": "test_beams", "square-plate": "test_plate",
+}
+
+
 def _params():
-    """Each scene its own xdist group: the serial runs spread over the workers (a test whose
-    run another worker is making waits for it)."""
-    return [pytest.param(name, marks=pytest.mark.xdist_group(f"scene-run-{name}"))
-            for name in CI_SCENES]
+    return [pytest.param(name, marks=pytest.mark.xdist_group(
+        READERS.get(name, f"scene-run-{name}"))) for name in CI_SCENES]
 
 
 @pytest.mark.parametrize("name", _params())
