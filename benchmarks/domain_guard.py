@@ -21,8 +21,9 @@ NEAR_DRY = ["--set", "mesh.size=2.0", "--set", "mesh.rim_size=1.0",
             "--set", "loading.jump=false"]
 
 
-def record_energies() -> list[float]:
-    """Π at every state whose residual or tangent a solver assembles from now on."""
+def record_energies(patch=setattr) -> list[float]:
+    """Π at every state whose residual or tangent a solver assembles from now on (``patch``
+    replaces the two methods: ``setattr``, or a test's ``monkeypatch.setattr``)."""
     energies: list[float] = []
     residual, tangent = EnergyMinimiser.residual, EnergyMinimiser.assemble_tangent
 
@@ -34,8 +35,8 @@ def record_energies() -> list[float]:
         energies.append(self.assemble_energy())
         tangent(self, A)
 
-    EnergyMinimiser.residual, EnergyMinimiser.assemble_tangent = (recording_residual,
-                                                                  recording_tangent)
+    patch(EnergyMinimiser, "residual", recording_residual)
+    patch(EnergyMinimiser, "assemble_tangent", recording_tangent)
     return energies
 
 

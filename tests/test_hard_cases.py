@@ -5,13 +5,17 @@
 import json
 import math
 import re
+import sys
+from pathlib import Path
 
 import pytest
 
 from hydrofold.cli import main
 from hydrofold.io.summary import run_summary
 from hydrofold.io.tables import read_rows
-from hydrofold.solver.snes import EnergyMinimiser
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from domain_guard import record_energies  # noqa: E402
 
 pytestmark = pytest.mark.dolfinx
 
@@ -62,24 +66,6 @@ def test_a_strongly_swollen_gel_runs_to_mu_zero_and_says_where_it_meets_itself(t
     assert contact is not None and -0.01 < contact["mu"] < 0.0
 
 
-def _energies_where_newton_looks(monkeypatch) -> list[float]:
-    """Π at every state whose residual or tangent a solver assembles from now on."""
-    energies: list[float] = []
-    residual, tangent = EnergyMinimiser.residual, EnergyMinimiser.assemble_tangent
-
-    def recording_residual(self, x, b):
-        residual(self, x, b)  # sets u to x
-        energies.append(self.assemble_energy())
-
-    def recording_tangent(self, A):
-        energies.append(self.assemble_energy())
-        tangent(self, A)
-
-    monkeypatch.setattr(EnergyMinimiser, "residual", recording_residual)
-    monkeypatch.setattr(EnergyMinimiser, "assemble_tangent", recording_tangent)
-    return energies
-
-
 def test_a_near_dry_gel_fails_at_its_limit_point_with_a_message_and_finite_states(
         tmp_path, capsys, monkeypatch):
     """Drying towards mu = -1 in steps up to 0.05, no jumps: a large step's prediction asks
@@ -89,7 +75,7 @@ def test_a_near_dry_gel_fails_at_its_limit_point_with_a_message_and_finite_state
     the last converged state, every written state stable and finite. Newton's steps there
     leave the energy's domain (a gel at J ≤ 1) and are halved back into it: no residual or
     tangent is ever assembled where the energy is not finite."""
-    energies = _energies_where_newton_looks(monkeypatch)
+    energies = record_energies(monkeypatch.setattr)  # benchmarks/domain_guard.py
     out = tmp_path / "dry"
     assert _run(out, "loading.mu_end=-1", "loading.max_step=0.05", "loading.jump=false") == 1
     assert len(energies) > 100 and all(math.isfinite(e) for e in energies)
