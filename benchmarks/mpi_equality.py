@@ -4,14 +4,11 @@ tracked values (issue 14 §5), one JSON line per scene.
     env/run python3 benchmarks/mpi_equality.py [--ranks 2] [--out FILE.jsonl] SCENE...
 
 Each scene runs twice as a user runs it, `hydrofold run SCENE --quiet` and `mpirun -n N
-hydrofold run SCENE --quiet`, into temporary folders (no fields, no pictures). Compared:
-the states' loads and kinds (path.csv), the largest relative difference of every numeric
-column of path.csv and folds.csv (against the largest magnitude of the columns in its
-unit; the Newton iteration counts apart: the rows where they differ are counted), the critical
-points' loads, and the files each run wrote (the N-rank run must write the same files,
-once), by :func:`hydrofold.io.compare.compare_results`, whose ``problems`` (what differs
-beyond its default tolerances) each line also holds. The lines are appended to --out as
-they finish.
+hydrofold run SCENE --quiet`, into temporary folders (no fields, no pictures), and the two
+folders are compared by :func:`hydrofold.io.compare.compare_results` (states and kinds,
+path.csv and folds.csv value by value, the critical points, the files written); each line
+also holds its ``problems``, what differs beyond its default tolerances. The lines are
+appended to --out as they finish.
 """
 
 from __future__ import annotations

@@ -103,14 +103,13 @@ def shared_tmp(tmp_path_factory):
 def finished_run(scene_run):
     """Run a scene by name (:func:`scene_run`); returns its status, path.csv rows (dicts of
     strings) and critical.json."""
-    import csv
     import json
+
+    from hydrofold.io.tables import read_rows
 
     def run(name: str):
         out = scene_run(name)
-        with open(out / "path.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
-        return (json.loads((out / "status.json").read_text()), rows,
+        return (json.loads((out / "status.json").read_text()), read_rows(out / "path.csv"),
                 json.loads((out / "critical.json").read_text()))
 
     return run
