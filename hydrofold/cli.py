@@ -433,6 +433,13 @@ def _rim_text(rim) -> str:
     return f"{rim.label()}: {rim.material} beam, {section.kind} {size}, {rim.placement}"
 
 
+def _profile_text(profile) -> list[str]:
+    if profile is None:
+        return []
+    return [f"scaled by the {profile.kind} profile 1 - r²/{profile.radius:g}² about "
+            f"{_plain(profile.centre)} (thinning to 0 at r = {profile.radius:g} mm)"]
+
+
 def _geometry_report(geometry, path: Path) -> list[str]:
     """The geometry after the scene's mesh overrides: a line a part (layers, rims and regions
     a line each)."""
@@ -441,7 +448,8 @@ def _geometry_report(geometry, path: Path) -> list[str]:
         "outline": [_shape_text(geometry.outline)],
         "layers": [f"{layer.name}: {layer.material} {layer.thickness:g} mm, "
                    f"{_count(layer.cells, 'cell')}" for layer in geometry.layers]
-                  + [f"(bottom first; {geometry.thickness:g} mm in all)"],
+                  + [f"(bottom first; {geometry.thickness:g} mm in all)"]
+                  + _profile_text(geometry.thickness_profile),
         "holes": [f"{len(holes)}: {', '.join(h.name for h in holes)}" if holes else "none"],
         "rims": [_rim_text(r) for r in geometry.rims] or ["none"],
         "regions": [f"{r.name} ({_shape_text(r.shape)}): "

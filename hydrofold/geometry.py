@@ -416,6 +416,23 @@ def signed_side(line: np.ndarray, xy: np.ndarray) -> np.ndarray:
     return np.sign(cross) * np.linalg.norm(gap[np.arange(len(xy)), nearest], axis=1)
 
 
+@dataclass(frozen=True)
+class ThicknessProfile:
+    """``thickness_profile``: a stack whose thickness varies over the plate, every layer
+    scaled alike (the plate model only). ``lenticular``: h(r) = h0 (1 − r²/R²), r the
+    distance (mm) from ``centre``, R = ``radius`` (mm), h0 the layers' thicknesses summed
+    (Mansfield's lenticular disc); the outline must lie within R."""
+
+    radius: float = positive()
+    centre: tuple[float, float] = (0.0, 0.0)
+    kind: str = choice(("lenticular",), "lenticular")
+
+    def scale(self, x, y):
+        """h / h0 at (x, y) (NumPy arrays or UFL expressions alike)."""
+        cx, cy = self.centre
+        return 1.0 - ((x - cx) ** 2 + (y - cy) ** 2) / self.radius**2
+
+
 # -- the plate --------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Layer:
@@ -668,10 +685,13 @@ class PlateGeometry:
     points: dict[str, tuple[float, float]] = field(default_factory=dict)
     #: The designed folds, measured on every state (``folds.csv``, ``folds.png``).
     folds: list[Fold] = field(default_factory=list)
+    #: The stack's thickness varying over the plate (None: uniform).
+    thickness_profile: ThicknessProfile | None = None
     description: str = ""
 
     def __post_init__(self) -> None:
         self._expand()
+        self._check_thickness_profile()
         if not self.layers:
             raise ValueError("layers: at least one layer is needed")
         if self.mesh.structured and (self.outline.kind not in ("rectangle", "polygon")
@@ -716,6 +736,21 @@ class PlateGeometry:
         self._check_path_gaps()
         self._check_folds()
         self._check_symmetry()
+
+    def _check_thickness_profile(self) -> None:
+        """The profile's thickness is positive inside the outline (zero at most on it); no
+        rims (their sections assume the full stack)."""
+        profile = self.thickness_profile
+        if profile is None:
+            return
+        outline = self.outline.polyline(1024)
+        if np.min(profile.scale(outline[:, 0], outline[:, 1])) < -1e-9:
+            raise ValueError(f"thickness_profile: the outline reaches beyond the radius "
+                             f"{profile.radius} mm of the lenticular profile about "
+                             f"{list(profile.centre)}, where its thickness is negative")
+        if self.rims:
+            raise ValueError("thickness_profile: rims on a plate of varying thickness are "
+                             "not supported (their sections assume the full stack)")
 
     def _check_symmetry(self) -> None:
         """Every element of the group of ``mesh.symmetry`` maps the outline onto itself,

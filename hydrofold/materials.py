@@ -86,6 +86,10 @@ DEFAULT_MATERIALS: dict[str, GelParameters | ElasticParameters] = {
 
 
 # -- elastic solids swelling by a prescribed eigenstretch (PEGDA/PPGDMA bilayers) ------------
+#: How an eigenstrain material's λs varies through the thickness (EigenstrainParameters).
+THROUGH_THICKNESS = ("uniform", "linear")
+
+
 @dataclass(frozen=True)
 class EigenstrainParameters:
     """Neo-Hookean solid (E in MPa, nu) that swells by an isotropic eigenstretch λs.
@@ -96,16 +100,27 @@ class EigenstrainParameters:
     stress free and small strains give linear elasticity with the eigenstrain ln λs.
     ``stretch`` is the uniform λs a :class:`hydrofold.energy.EigenstrainConstants` starts with
     (e.g. the equilibrium swelling stretch); a λs(x) field is passed as a Function.
+
+    ``through_thickness``: ``uniform`` (λs at every height) or ``linear`` (plate model only):
+    the logarithmic eigenstrain linear through the stack, ln λs · 2ζ/h0 at the height ζ
+    above the mid-surface (h0 the stack's thickness where it is thickest), so λs is the
+    eigenstretch of the thickest section's top face and 1/λs its bottom's: a plate heated
+    with a linear temperature gradient, whose natural curvature κ̄ = 2 ln λs / h0 (1/mm) is
+    the same however thick the stack is locally (Mansfield's lenticular disc).
     """
 
     E: float  # MPa
     nu: float
     stretch: float = 1.0
+    through_thickness: str = "uniform"
 
     def __post_init__(self) -> None:
         ElasticParameters(self.E, self.nu)  # validates E and nu
         if not self.stretch > 0:
             raise ValueError(f"stretch must be > 0, got {self.stretch}")
+        if self.through_thickness not in THROUGH_THICKNESS:
+            raise ValueError(f"through_thickness must be one of {', '.join(THROUGH_THICKNESS)}"
+                             f", got {self.through_thickness!r}")
 
     @property
     def elastic(self) -> ElasticParameters:

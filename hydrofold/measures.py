@@ -7,16 +7,16 @@ state a run records (collective: every rank calls, every rank gets the same numb
 * ``helix``: ``<name>_bending_per_mm``, ``_twist_per_mm``, ``_radius_mm``, ``_pitch_mm``,
   ``_angle_deg`` of the helix the band makes;
 * ``centre_curvature``: ``<name>_kappa1_per_mm``, ``_kappa2_per_mm`` (principal, |κ1| ≥ |κ2|)
-  and ``_axis_deg`` (the bending axis) of the bottom face at the centre.
+  and ``_axis_deg`` (the bending axis) of the bottom face at the centre (of the
+  mid-surface where the plate's thickness varies).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-import dolfinx
-
 from hydrofold.bilayer.measure import Part, curvature_at_centre, principal
+from hydrofold.io.plate_view import curvature_field
 from hydrofold.scene import Measure
 
 
@@ -29,12 +29,15 @@ def measure_columns(measures: Sequence[Measure]) -> list[str]:
     return [f"{m.name}_{suffix}" for m in measures for suffix in suffixes[m.kind]]
 
 
-def evaluate_measures(measures: Sequence[Measure], u: dolfinx.fem.Function) -> list[float]:
-    """The values of :func:`measure_columns` for the displacement ``u`` (collective)."""
+def evaluate_measures(measures: Sequence[Measure], body) -> list[float]:
+    """The values of :func:`measure_columns` for the displacement ``body.u`` of a solid or a
+    plate's thin-solid view (collective)."""
+    u = body.u
     values: list[float] = []
     for m in measures:
         if m.kind == "centre_curvature":
-            (k1, k2), axis = principal(curvature_at_centre(u, m.fit_radius))
+            (k1, k2), axis = principal(curvature_at_centre(curvature_field(body),
+                                                           m.fit_radius))
             values += [k1, k2, axis]
             continue
         part = Part(m.start, m.end, m.half_width, m.spacing)

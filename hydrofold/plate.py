@@ -158,6 +158,11 @@ class PlateSolid(ChemicalPotential):
         self.mesh = mesh
         self.settings = settings
         self.thickness = surface.geometry.thickness
+        #: The geometry's ThicknessProfile (None: uniform thickness).
+        self.thickness_profile = profile = surface.geometry.thickness_profile
+        X = ufl.SpatialCoordinate(mesh)
+        #: h / h0 over the plate (a UFL expression; None for a stack of uniform thickness).
+        self.thickness_scale = None if profile is None else profile.scale(X[0], X[1])
         self.points = max(len(stack) for stack in surface.stacks.values()) * settings.z_points
         cell = mesh.basix_cell()
         self.W = dolfinx.fem.functionspace(mesh, basix.ufl.mixed_element([
@@ -181,6 +186,9 @@ class PlateSolid(ChemicalPotential):
         if gels and self.eigenstrain_constants:
             raise ValueError("plate: gels and eigenstrain materials in one plate: mu and "
                              "the eigenstretch cannot both be its load")
+        #: The eigenstrain materials whose λs is linear through the thickness.
+        self.linear_eigenstrain = {n for n in self.eigenstrain_constants
+                                   if materials[n].through_thickness == "linear"}
         self._mu = {n: ufl.variable(c.mu) for n, c in self.gel_constants.items()}
 
         displacement, stretches = ufl.split(self.u)
@@ -219,8 +227,10 @@ class PlateSolid(ChemicalPotential):
         DG0 = dolfinx.fem.functionspace(mesh, ("DG", 0))
         #: A bending stiffness per cell (MPa mm³), the scale of the penalty.
         self.bending_stiffness = dolfinx.fem.Function(DG0, name="bending_stiffness")
+        cell_scale = (np.ones(len(self.bending_stiffness.x.array)) if profile is None
+                      else _cell_thickness_scale(profile, mesh))
         for tag, cells in self._cells_of.items():
-            self.bending_stiffness.x.array[cells] = _bending_stiffness(
+            self.bending_stiffness.x.array[cells] = cell_scale[cells] ** 3 * _bending_stiffness(
                 surface.stacks[tag], materials, self.thickness)
 
         # The band rims' torsion: the Kirchhoff–Love strip's b h³/3 lowered to the band's
@@ -246,9 +256,10 @@ class PlateSolid(ChemicalPotential):
 
         # The facets' moment: each stack's laminate at its natural state (see StackProbe),
         # as per-cell coefficients, renewed whenever mu changes.
-        # W does not depend on the position: any local cell evaluates it (cell 0 here), so
-        # every rank makes every probe (their compilation is collective).
-        self._probes = {group: StackProbe(mesh, 0,
+        # W does not depend on the position in a stack of uniform thickness: any local cell
+        # evaluates it (cell 0 here), so every rank makes every probe (their compilation is
+        # collective); with a thickness profile each local cell of the stack is probed.
+        self._probes = {group: StackProbe(mesh, self._probe_cells(group, profile),
                                           lambda A_, B_, z, group=group:
                                           self._area_energy(surface.stacks[group[0]], A_, B_,
                                                             z, self._eigenstretch(group)),
@@ -316,6 +327,14 @@ class PlateSolid(ChemicalPotential):
                     for c, m in zip(cells, dx))
                 - rate * theta * self.dS)
         self._update_laminates()
+
+    def _probe_cells(self, group: tuple[int, ...], profile) -> np.ndarray:
+        """The cells a stack kind's probe evaluates W on: one (any; cell 0) for a uniform
+        thickness, every local cell of the kind otherwise."""
+        if profile is None:
+            return np.array([0], dtype=np.int32)
+        return np.sort(np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
+                                       for tag in group])).astype(np.int32)
 
     @property
     def mu(self) -> float:
@@ -395,8 +414,8 @@ class PlateSolid(ChemicalPotential):
         values = self.laminate.x.array.reshape(-1, LAMINATE_SIZE)
         rates = self.laminate_rate.x.array.reshape(-1, LAMINATE_SIZE)
         for group, probe in self._probes.items():
-            cells = np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
-                                    for tag in group])
+            cells = np.sort(np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
+                                            for tag in group]))
             here = probe.laminate()
             if varies:
                 natural = probe.state
@@ -482,13 +501,19 @@ class PlateSolid(ChemicalPotential):
         points, weights = np.polynomial.legendre.leggauss(self.settings.z_points)
         mid = 0.5 * self.thickness
         second_order = self.settings.metric_order == 2
+        scale = self.thickness_scale  # h / h0: the heights and the weights scale with it
+
+        def scaled(value: float):
+            constant = dolfinx.fem.Constant(self.mesh, float(value))
+            return constant if scale is None else scale * constant
+
         total = 0
         k = 0
         for piece in stack:
             energy = self._invariant_energy(piece.material)
             half = 0.5 * (piece.z1 - piece.z0)
             for point, weight in zip(points, weights):
-                zeta = dolfinx.fem.Constant(self.mesh, piece.z0 + half * (1 + point) - mid)
+                zeta = scaled(piece.z0 + half * (1 + point) - mid)
                 g = A - 2 * zeta * B
                 if second_order:
                     g = g + zeta**2 * B * ufl.inv(A) * B
@@ -496,10 +521,12 @@ class PlateSolid(ChemicalPotential):
                 I1, J = ufl.tr(g) + lam**2, ufl.sqrt(ufl.det(g)) * lam
                 if piece.material in self.eigenstrain_constants:
                     s = eigenstretch[k]  # λs³ ψ(F/λs)
+                    if piece.material in self.linear_eigenstrain:  # ln λs · 2ζ/h0
+                        s = s ** (zeta / mid)
                     psi = s**3 * energy(I1 / s**2, J / s**3)
                 else:
                     psi = energy(I1, J)
-                total += dolfinx.fem.Constant(self.mesh, float(weight * half)) * psi
+                total += scaled(weight * half) * psi
                 k += 1
         hold = dolfinx.fem.Constant(self.mesh, 0.5 * self.stress_scale)
         for spare in range(k, self.points):
@@ -598,64 +625,84 @@ def _moment_matrix(g):
     return ufl.as_matrix([[g[0], 0.5 * g[2]], [0.5 * g[2], g[1]]])
 
 
+#: The probe's Newton steps (in A, B (1/mm), λ) below which the step is taken whole.
+PROBE_FULL_STEP = 1e-6
+
+
 class StackProbe:
     """A stack's energy per area W(A, B, λ) (MPa mm) for uniform A (mid-surface metric), B
     (curvature) and transverse stretches λ, as dolfinx Expressions of W, its gradient and
-    Hessian in z = (A11, A22, A12, B11, B22, B12, λ1, ...), evaluated on one local ``cell``
-    of the stack (W does not depend on the position; the mu and material Constants are the
-    model's own). :meth:`laminate` finds the natural state (W minimal: no membrane force, no
+    Hessian in z = (A11, A22, A12, B11, B22, B12, λ1, ...), evaluated at the midpoints of
+    ``cells`` (local; one cell stands for every cell of a stack of uniform thickness; the mu
+    and material Constants are the model's own), z a DG0 field holding each cell's point.
+    :meth:`laminate` finds each cell's natural state (W minimal: no membrane force, no
     moment) by Newton and returns the laminate there: the rows of the Hessian, condensed
-    over λ, that give the moment, and the natural (A, B)."""
+    over λ, that give the moment, and the natural (A, B). States are arrays (cells, z)."""
 
-    def __init__(self, mesh: dolfinx.mesh.Mesh, cell: int, density, points: int) -> None:
+    def __init__(self, mesh: dolfinx.mesh.Mesh, cells: np.ndarray, density,
+                 points: int) -> None:
         self.mesh = mesh
-        self.cells = np.array([cell], dtype=np.int32)
-        size = 6 + points
-        self.z = dolfinx.fem.Constant(mesh, np.zeros(size))
+        self.cells = np.asarray(cells, dtype=np.int32)
+        self.size = 6 + points
+        self.z = dolfinx.fem.Function(dolfinx.fem.functionspace(mesh, ("DG", 0, (self.size,))))
         z = ufl.variable(self.z)
         A = ufl.as_matrix([[z[0], z[2]], [z[2], z[1]]])
         B = ufl.as_matrix([[z[3], z[5]], [z[5], z[4]]])
         W = density(A, B, [z[6 + i] for i in range(points)])
         gradient = ufl.diff(W, z)
-        point = np.array([[1.0 / 3.0, 1.0 / 3.0]])  # any point of the cell: W is uniform
+        point = np.array([[1.0 / 3.0, 1.0 / 3.0]])  # the midpoint (W is uniform in a cell)
         self._expressions = [dolfinx.fem.Expression(e, point)
                              for e in (W, gradient, ufl.diff(gradient, z))]
-        self.state = np.r_[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, np.ones(points)]  # the reference
+        reference = np.r_[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, np.ones(points)]
+        self.state = np.tile(reference, (len(self.cells), 1))
 
     def _evaluate(self, z: np.ndarray, which: int) -> np.ndarray:
-        self.z.value[:] = z
-        return self._expressions[which].eval(self.mesh, self.cells)[0]
+        """W (which 0), its gradient (1) or Hessian (2, flattened) at each cell's z."""
+        self.z.x.array.reshape(-1, self.size)[self.cells] = z
+        return self._expressions[which].eval(self.mesh, self.cells)
 
     def natural_state(self, iterations: int = 50) -> np.ndarray:
-        """z minimising W, by Newton from the last natural state found, backtracking on W."""
+        """z minimising W in each cell, by Newton from the last natural state found,
+        backtracking on W."""
         z = self.state.copy()
-        energy = float(self._evaluate(z, 0)[0])
+        n = len(z)
+        energy = self._evaluate(z, 0)[:, 0]
         for _ in range(iterations):
             gradient = self._evaluate(z, 1)
-            hessian = self._evaluate(z, 2).reshape(len(z), len(z))
-            step = -np.linalg.solve(hessian, gradient)
-            t = 1.0
-            while t > 1e-8:
-                trial = z + t * step
-                new = float(self._evaluate(trial, 0)[0])
-                if np.isfinite(new) and new <= energy + 1e-4 * t * gradient @ step + 1e-15:
-                    break
-                t *= 0.5
+            hessian = self._evaluate(z, 2).reshape(n, self.size, self.size)
+            step = -np.linalg.solve(hessian, gradient[..., None])[..., 0]
+            slope = np.sum(gradient * step, axis=1)
+            # Steps this small are Newton's own (W's round-off, which grows with the
+            # moduli, would stall the energy test there).
+            small = np.max(np.abs(step), axis=1) < PROBE_FULL_STEP
+            t = np.ones(n)
+            trial, new = z.copy(), energy.copy()
+            searching = np.ones(n, dtype=bool)
+            while searching.any():
+                trial[searching] = z[searching] + t[searching, None] * step[searching]
+                new[searching] = self._evaluate(trial, 0)[searching, 0]
+                accepted = np.isfinite(new) & (
+                    small | (new <= energy + 1e-4 * t * slope + 1e-15))
+                searching &= ~accepted
+                t[searching] *= 0.5
+                searching &= t > 1e-8
             z, energy = trial, new
-            if np.max(np.abs(t * step)) < 1e-10:
+            last = np.max(np.abs(t[:, None] * step))
+            if last < 1e-10:
                 self.state = z
                 return z
         raise LoadFailure(f"plate: the natural state of a stack did not converge "
-                          f"(last step {np.max(np.abs(t * step)):.2e})")
+                          f"(last step {last:.2e})")
 
     def laminate(self) -> np.ndarray:
-        """The laminate coefficients (:data:`LAMINATE_SIZE`) at the current mu."""
+        """The laminate coefficients (cells, :data:`LAMINATE_SIZE`) at the current load."""
         z = self.natural_state()
-        H = self._evaluate(z, 2).reshape(len(z), len(z))
-        membrane_bending, stretch = H[:6, :6], H[6:, 6:]
-        coupling = H[:6, 6:]
-        condensed = membrane_bending - coupling @ np.linalg.solve(stretch, coupling.T)
-        return np.r_[condensed[3:6, :].ravel(), z[:6]]
+        H = self._evaluate(z, 2).reshape(len(z), self.size, self.size)
+        membrane_bending, stretch = H[:, :6, :6], H[:, 6:, 6:]
+        coupling = H[:, :6, 6:]
+        condensed = membrane_bending - coupling @ np.linalg.solve(
+            stretch, coupling.transpose(0, 2, 1))
+        return np.concatenate([condensed[:, 3:6, :].reshape(len(z), -1), z[:, :6]], axis=1)
 
 
 def _rim_tangents(rim, geometry: PlateGeometry, mesh: dolfinx.mesh.Mesh,
@@ -684,6 +731,15 @@ def _nearest_segment_directions(path: np.ndarray, points: np.ndarray) -> np.ndar
     distance = np.linalg.norm(a + t[..., None] * ab - points[:, None, :], axis=2)
     nearest = ab[np.argmin(distance, axis=1)]
     return nearest / np.linalg.norm(nearest, axis=1, keepdims=True)
+
+
+def _cell_thickness_scale(profile, mesh: dolfinx.mesh.Mesh) -> np.ndarray:
+    """h / h0 of ``profile`` at the midpoints of the local cells (owned and ghost)."""
+    tdim = mesh.topology.dim
+    imap = mesh.topology.index_map(tdim)
+    cells = np.arange(imap.size_local + imap.num_ghosts, dtype=np.int32)
+    midpoints = dolfinx.mesh.compute_midpoints(mesh, tdim, cells)
+    return profile.scale(midpoints[:, 0], midpoints[:, 1])
 
 
 def _bending_stiffness(stack: Sequence[Slice], materials: Mapping[str, PlateMaterial],

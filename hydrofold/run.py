@@ -334,7 +334,7 @@ class _Outputs:
 
     def title(self, load: float) -> str:
         """A picture's title: the scene and the state's load."""
-        return f"{self.scene.name}: {self.load_name} = {load:.5g}"
+        return f"{self.scene.name}: {self.load_name} = {load:.7g}"
 
     def on_state(self, record: StepRecord, solid: SwellingSolid | ThinSolid) -> None:
         settings = self.scene.settings
@@ -343,7 +343,7 @@ class _Outputs:
             self.tracked[name].append(t.displacement())
         with TIMINGS.measure("output"):
             if self.measures or self.extra:
-                self.measured.append(evaluate_measures(self.measures, solid.u)
+                self.measured.append(evaluate_measures(self.measures, solid)
                                      + [f() for f in self.extra.values()])
             if self.folds:
                 self.folded.append([measure_fold(solid.u, fold, self.scene.geometry.mesh.size)

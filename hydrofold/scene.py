@@ -324,6 +324,8 @@ def choose_model(settings: SceneFile, geometry: PlateGeometry) -> tuple[str, str
     kind = settings.model.kind
     if kind != "auto":
         return kind, f'[model] kind = "{kind}"'
+    if geometry.thickness_profile is not None:
+        return "plate", "auto: a thickness profile (the solid's stack is uniform)"
     extent = np.ptp(geometry.outline.polyline(), axis=0).min()
     slenderness = geometry.thickness / extent
     reasons = []
@@ -512,16 +514,26 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
     _check_loading(settings.loading, {n: m for n, m in materials.items() if n in uses},
                    geometry, path)
     _check_names(settings, geometry, path)
-    _check_model(settings, geometry, path)
+    _check_model(settings, geometry, {n: m for n, m in materials.items() if n in uses}, path)
     return Scene(path, hashlib.sha256(raw).hexdigest(), settings, geometry, materials)
 
 
-def _check_model(settings: SceneFile, geometry: PlateGeometry, path: Path) -> None:
-    """What the plate model cannot express is refused: it runs gel scenes (mu), uniform
-    swelling (eigenstretch) and water scenes (wet through the bottom and top faces) on
-    triangles, with band rims, held by a
-    reaction-free support (at the mid-surface)."""
-    if settings.model.kind != "plate":  # auto picks the plate only where it can run
+def _check_model(settings: SceneFile, geometry: PlateGeometry, used: dict,
+                 path: Path) -> None:
+    """What the chosen model cannot express is refused. The solid has a uniform stack and
+    λs uniform through each layer. The plate runs gel scenes (mu), uniform swelling
+    (eigenstretch) and water scenes (wet through the bottom and top faces) on triangles,
+    with band rims, held by a reaction-free support (at the mid-surface)."""
+    kind, why = choose_model(settings, geometry)
+    if kind == "solid":
+        linear = sorted(n for n, m in used.items() if isinstance(m, EigenstrainParameters)
+                        and m.through_thickness == "linear")
+        what = ((["the geometry's thickness_profile"] if geometry.thickness_profile else [])
+                + ([f"materials {linear} with through_thickness = \"linear\""] if linear
+                   else []))
+        if what:
+            raise ConfigError(f"{path}: [model]: the solid ({why}) cannot express "
+                              f"{' and '.join(what)}; use kind = \"plate\"")
         return
     where = f"{path}: [model] kind = \"plate\""
     length = float(np.ptp(geometry.outline.polyline(), axis=0).max())

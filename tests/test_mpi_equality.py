@@ -36,6 +36,7 @@ READERS = {
     **dict.fromkeys(["propeller-ci", "propeller-left-ci"], "machines-propellers"),
     "square-fold-ci": "test_square_fold", "square-ci": "test_square_threshold",
     "square-beam-ci": "test_beams", "square-plate": "test_plate",
+    "mansfield-disc-ci": "test_mansfield",
 }
 
 

@@ -93,18 +93,18 @@ def test_the_laminates_natural_state_follows_mu(plate_square):
     solid = plate_square
     plain, rim = solid.probe(0), solid.probe(RIM_TAG)
     reference = np.r_[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
-    np.testing.assert_allclose(plain.state[:6], reference, atol=1e-10)
+    np.testing.assert_allclose(plain.state[0, :6], reference, atol=1e-10)
     curvatures = []
     for mu in (-0.0102, -0.011, -0.02):
         solid.mu = mu
-        A11, A22, A12, B11, B22, B12 = plain.state[:6]
+        A11, A22, A12, B11, B22, B12 = plain.state[0, :6]
         assert A11 == pytest.approx(A22, rel=1e-12) and A11 < 1.0 and abs(A12) < 1e-12
         assert B11 == pytest.approx(B22, rel=1e-10) and B11 < 0.0 and abs(B12) < 1e-12
         curvatures.append(B11)
         assert np.abs(plain._evaluate(plain.state, 1)).max() < 1e-12
-        hessian = plain._evaluate(plain.state, 2).reshape(len(plain.state), -1)
+        hessian = plain._evaluate(plain.state, 2).reshape(plain.size, plain.size)
         assert np.linalg.eigvalsh(hessian).min() > 0
-        np.testing.assert_allclose(rim.state[:6], reference, atol=1e-10)
+        np.testing.assert_allclose(rim.state[0, :6], reference, atol=1e-10)
     assert curvatures[0] > curvatures[1] > curvatures[2]
 
 
@@ -145,7 +145,7 @@ def test_the_laminate_moment_vanishes_at_the_natural_state_and_is_linear(plate_s
 
     solid = plate_square
     solid.mu = -0.011
-    here = solid.probe(0).laminate()
+    here = solid.probe(0).laminate()[0]
     natural = here[18:]
 
     def moment(coefficients, x):
@@ -161,7 +161,7 @@ def test_the_laminate_moment_vanishes_at_the_natural_state_and_is_linear(plate_s
                                                     [0.005 * rows[2, 3], 0.01 * rows[1, 3]]],
                                rtol=1e-12)
     solid.mu = -0.011 + 1e-5
-    above = solid.probe(0).laminate()
+    above = solid.probe(0).laminate()[0]
     solid.mu = -0.011
     rate = (above - here) / 1e-5
     A = ufl.as_matrix([[bent[0], bent[2]], [bent[2], bent[1]]])
@@ -362,7 +362,7 @@ def test_narrow_free_strip_takes_its_laminates_natural_curvature():
     for mu in (-0.0101, -0.0102):
         solid.mu = mu
         assert problem.minimiser.solve().converged
-    natural = solid.probe(0).state
+    natural = solid.probe(0).state[0]
     curvature, stretch = abs(natural[3]) / natural[0], np.sqrt(natural[0])
     u = solid.displacement()
     x = u.function_space.tabulate_dof_coordinates()

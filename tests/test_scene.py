@@ -40,6 +40,37 @@ track = ["corner"]
 """
 
 
+#: A lenticular disc heated through its thickness (geometries/mansfield-disc.toml's kind).
+LENS = """
+name = "plate"
+outline = { kind = "circle", radius = 5.0 }
+thickness_profile = { kind = 'lenticular', radius = 5.0 }
+[mesh]
+size = 1.0
+[[layers]]
+name = "plate"
+material = "heated"
+thickness = 0.05
+"""
+
+LENS_SCENE = """
+name = "plate"
+geometry = "plate.toml"
+[model]
+kind = 'plate'
+[materials.heated]
+kind = "eigenstrain"
+E = 1000.0
+nu = 0.3
+through_thickness = 'linear'
+[loading]
+kind = "eigenstretch"
+stretch_end = 1.001
+[support]
+kind = "mirror"
+"""
+
+
 def write(tmp_path, scene=SCENE, geometry=GEOMETRY):
     (tmp_path / "plate.toml").write_text(textwrap.dedent(geometry))
     path = tmp_path / "scene.toml"
@@ -130,6 +161,20 @@ def test_good_scene_loads_with_defaults(tmp_path):
          "structured = false\n", GEOMETRY, "z_points must be >= 1"),
         (SCENE + "[mesh]\nsymmetry = ['x=0']\n", GEOMETRY,
          "mesh.symmetry is for unstructured meshes"),
+        # A thickness varying over the plate, an eigenstrain linear through it: plate only.
+        (LENS_SCENE, LENS.replace("radius = 5.0 }\n[mesh]", "radius = 4.0 }\n[mesh]"),
+         "thickness_profile: the outline reaches beyond the radius 4.0 mm of the lenticular "
+         "profile about [0.0, 0.0], where its thickness is negative"),
+        (LENS_SCENE, LENS + "[[rims]]\ncurves = ['outline']\nwidth = 0.5\n",
+         "thickness_profile: rims on a plate of varying thickness are not supported"),
+        (LENS_SCENE.replace("kind = 'plate'", "kind = 'solid'"), LENS,
+         "[model]: the solid ([model] kind = \"solid\") cannot express the geometry's "
+         "thickness_profile and materials ['heated']"),
+        (LENS_SCENE.replace("kind = 'plate'", "kind = 'solid'"),
+         LENS.replace("thickness_profile = { kind = 'lenticular', radius = 5.0 }\n", ""),
+         "cannot express materials ['heated'] with through_thickness = \"linear\""),
+        (LENS_SCENE.replace("'linear'", "'quadratic'"), LENS,
+         "through_thickness must be one of uniform, linear, got 'quadratic'"),
     ],
 )
 def test_bad_input_is_one_clear_error(tmp_path, capsys, scene, geometry, message):

@@ -36,6 +36,7 @@ from hydrofold.bilayer.layers import PAPER_NU, LayerMaterials
 from hydrofold.bilayer.measure import curvature_at_centre, principal
 from hydrofold.bilayer.plate_records import BendingResult, PlateState
 from hydrofold.geometry import signed_area
+from hydrofold.io.plate_view import curvature_field
 from hydrofold.mesh import PlateMesh
 from hydrofold.model import SwellingSolid
 from hydrofold.plate import PlateSolid
@@ -95,7 +96,7 @@ def cylinder_pushes(solid: SwellingSolid | PlateSolid, radius: float, fit_radius
     its mid-surface). Both are symmetric about y, so with the ``mirror`` support on a
     symmetric mesh the descent keeps that symmetry exactly. The cap's curvature is read
     from ``body`` (default ``solid``; the plate's thin-solid view)."""
-    kappa = curvature_at_centre((body or solid).u, fit_radius)
+    kappa = curvature_at_centre(curvature_field(body or solid), fit_radius)
     sign = 1.0 if np.trace(kappa) >= 0 else -1.0
     pushes = []
     for about_y in (1.0, -1.0):

@@ -149,6 +149,6 @@ def _critical(folder: Path) -> list[tuple[str, float]]:
     if not path.exists():
         return []
     points = json.loads(path.read_text())
-    loads = [c["mu_c"] if "mu_c" in c else c.get("load_c") for c in points]
-    return [(c["kind"], float("nan") if load is None else float(load))
-            for c, load in zip(points, loads)]
+    # The load's key is the load's name with "_c": mu_c, stretch_c, ...
+    return [(c["kind"], float(next(v for k, v in c.items() if k.endswith("_c"))))
+            for c in points]

@@ -22,6 +22,9 @@ from hydrofold import compat
 from hydrofold.model import owned_node
 from hydrofold.plate import PlateSolid, unit_normal
 
+#: The least thickness (a fraction of the stack's) a varying stack is drawn with: a
+#: lenticular disc is 0 thick at its edge, where the view's cells would be flat.
+MIN_DRAWN_SCALE = 0.02
 #: The four triangles of a P2 triangle by its nodes (basix: vertices 0-2, then the
 #: midpoints of the edges 1-2, 0-2, 0-1).
 P2_SUBTRIANGLES = np.array([[0, 5, 4], [5, 1, 3], [4, 3, 2], [5, 3, 4]])
@@ -29,7 +32,8 @@ P2_SUBTRIANGLES = np.array([[0, 5, 4], [5, 1, 3], [4, 3, 2], [5, 3, 4]])
 
 class ThinSolid:
     """The plate ``solid`` as a thin solid of the stack's faces at ``levels`` (mm, bottom
-    to top; the mid-surface at their middle)."""
+    to top; the mid-surface at their middle), scaled about the middle by the plate's
+    thickness profile where it has one (at least :data:`MIN_DRAWN_SCALE`)."""
 
     def __init__(self, solid: PlateSolid, levels: list[float]) -> None:
         self.solid = solid
@@ -51,8 +55,13 @@ class ThinSolid:
         # Nodes: P2 node g at level k is g * n_levels + k, so each rank gives the
         # coordinates of its own P2 nodes' columns, in the order of their global numbers.
         X = self.V2.tabulate_dof_coordinates()[:self._owned, :2]
-        x = np.column_stack([np.repeat(X, n_levels, axis=0),
-                             np.tile(levels, len(X))])
+        heights = np.tile(levels, len(X))
+        if solid.thickness_profile is not None:  # every level scaled about the middle
+            middle = 0.5 * (levels[0] + levels[-1])
+            scale = solid.thickness_profile.scale(X[:, 0], X[:, 1])
+            heights = middle + np.repeat(np.maximum(scale, MIN_DRAWN_SCALE), n_levels) * (
+                heights - middle)
+        x = np.column_stack([np.repeat(X, n_levels, axis=0), heights])
         cells2 = self.V2.dofmap.list[:solid.mesh.topology.index_map(2).size_local]
         global_nodes = index_map.local_to_global(cells2.ravel()).reshape(cells2.shape)
         tetrahedra = _extruded_tetrahedra(global_nodes[:, P2_SUBTRIANGLES].reshape(-1, 3),
@@ -140,3 +149,13 @@ def _extruded_tetrahedra(triangles: np.ndarray, n_levels: int) -> np.ndarray:
                  np.column_stack([a, a + 1, b + 1, c + 1])]
     return np.concatenate(tets).astype(np.int64)
 
+
+
+def curvature_field(body) -> dolfinx.fem.Function:
+    """The displacement whose flat (z = 0) reference nodes the centre-curvature fit reads
+    (:func:`~hydrofold.bilayer.measure.curvature_at_centre`): the bottom face of a solid or
+    of a plate's :class:`ThinSolid`, or the plate's mid-surface where its thickness varies
+    (a lens's bottom face is not flat)."""
+    if isinstance(body, ThinSolid) and body.solid.thickness_profile is not None:
+        return body.u2
+    return body.u

@@ -1,0 +1,97 @@
+"""Mansfield's lenticular disc on the plate model (issue 13: a thickness field on the plate).
+
+A free disc of radius R, thickness h0 (1 − r²/R²), with a natural curvature κ̄ uniform over
+it (an eigenstrain linear through the thickness). In von Kármán theory its uniform-curvature
+states are exact (Mansfield, Proc. R. Soc. A 268 (1962) 316): the reduced energy
+½ D̄ [(κ1 − κ̄)² + (κ2 − κ̄)² + 2ν (κ1 − κ̄)(κ2 − κ̄)] + ½ α D̄ (κ1κ2)², with α fixed by
+the thickness profile, gives
+
+* the spherical cap κ1 = κ2 = κ with κ̄ = κ + (1 − ν) κ³ / ((1 + ν) κ_cr²),
+* its loss of stability at κ_cr R²/h0 = √(2 (7 + ν)/(1 + ν)), κ̄_cr = 2 κ_cr / (1 + ν), i.e.
+  κ̄_cr R²/h0 = 2√2 √(7 + ν) / (1 + ν)^{3/2} (5.1557 at ν = 0.3), a double bifurcation
+  (cylinders about any axis),
+* past it κ1 + κ2 = (1 + ν) κ̄ and κ1 κ2 = κ_cr².
+
+scenes/mansfield-disc-ci.toml runs it (1 mm triangles, h0/R = 0.01) as a user does, along
+the spherical branch through its bifurcation; the cylinder is reached by the same scene
+with switching on, in a run of its own (on a disc the cylinder's axis is a neutral mode, so
+its orientation, unlike the curvatures, is not a result). The centre curvatures are the
+runs' measures.csv (the mid-surface fitted within 2.5 mm), κ̄ = 2 ln λs / h0 of the load λs.
+"""
+
+import csv
+import math
+
+import pytest
+
+pytestmark = pytest.mark.dolfinx
+
+SCENE = "mansfield-disc-ci"
+NU, H0, RADIUS = 0.3, 0.05, 5.0  # geometries/mansfield-disc.toml, the scene's material
+#: Mansfield's critical natural curvature and the cap's curvature there (1/mm).
+NATURAL_CRITICAL = 2 * math.sqrt(2) * math.sqrt(7 + NU) / (1 + NU) ** 1.5 * H0 / RADIUS**2
+CAP_CRITICAL = math.sqrt(2 * (7 + NU) / (1 + NU)) * H0 / RADIUS**2
+
+
+def natural_curvature(stretch: float) -> float:
+    """κ̄ (1/mm) of the heated layer at the load λs: its eigenstrain ±ln λs at the faces."""
+    return 2 * math.log(stretch) / H0
+
+
+def read_curvatures(out) -> list[tuple[float, float, float]]:
+    """(κ̄, |κ1|, |κ2|) (1/mm) of each state of a run's measures.csv."""
+    with open(out / "measures.csv") as f:
+        rows = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    return [(natural_curvature(r["stretch"]), abs(r["centre_kappa1_per_mm"]),
+             abs(r["centre_kappa2_per_mm"])) for r in rows]
+
+
+@pytest.fixture(scope="module")
+def disc(finished_run, scene_run):
+    status, rows, critical = finished_run(SCENE)
+    return status, rows, critical, read_curvatures(scene_run(SCENE))
+
+
+def test_the_cap_loses_stability_at_mansfields_critical_curvature(disc):
+    """Within 1 % of the exact threshold (measured 0.36 % low on these 1 mm triangles,
+    0.10 % on the full scene's 0.5 mm), a double bifurcation (the cylinders' pair)."""
+    status, _, critical, _ = disc
+    assert status["state"] == "complete"
+    point = critical[0]
+    assert point["kind"] == "bifurcation" and point["multiplicity"] == 2
+    assert natural_curvature(point["stretch_c"]) == pytest.approx(NATURAL_CRITICAL, rel=0.01)
+
+
+def test_the_spherical_branch_has_mansfields_curvature(disc):
+    """Every state of the spherical branch, stable and past the threshold unstable: κ1 = κ2
+    (to 1e-4; measured 3e-5) and κ̄(κ) of the uniform-curvature solution within 1 %
+    (measured 0.41 % at most)."""
+    _, rows, _, curvatures = disc
+    assert any(r["kind"] == "unstable" for r in rows)
+    assert len(curvatures) >= 8
+    for natural, k1, k2 in curvatures[1:]:
+        assert k1 - k2 < 1e-4 * k1
+        mansfield = k1 + (1 - NU) * k1**3 / ((1 + NU) * CAP_CRITICAL**2)
+        assert mansfield == pytest.approx(natural, rel=0.01)
+
+
+def test_past_the_threshold_the_disc_is_a_cylinder_of_mansfields_curvatures(tmp_path):
+    """Switched at the bifurcation (`--set loading.switch_branch=true`): every state past it
+    is stable with κ1 + κ2 = (1 + ν) κ̄ within 1 % (measured 0.09 %) and κ1 κ2 = κ_cr²
+    within 2 % (measured 1.3 % on this mesh, 0.2 % on 0.5 mm)."""
+    import json
+
+    from hydrofold.cli import main
+
+    out = tmp_path / "switched"
+    assert main(["run", SCENE, "--set", "loading.switch_branch=true", "--set",
+                 "loading.stretch_end=1.00033", "--out", str(out), "--quiet"]) == 0
+    critical = json.loads((out / "critical.json").read_text())
+    assert critical[0]["switched"]
+    above = [c for c in read_curvatures(out)
+             if c[0] > natural_curvature(critical[0]["stretch_c"])]
+    assert len(above) >= 2
+    for natural, k1, k2 in above:
+        assert k2 < 0.5 * k1  # no longer a cap
+        assert k1 + k2 == pytest.approx((1 + NU) * natural, rel=0.01)
+        assert k1 * k2 == pytest.approx(CAP_CRITICAL**2, rel=0.02)
