@@ -1,16 +1,9 @@
 """Mansfield's lenticular disc on the plate model (issue 13: a thickness field on the plate).
 
 A free disc of radius R, thickness h0 (1 − r²/R²), with a natural curvature κ̄ uniform over
-it (an eigenstrain linear through the thickness). In von Kármán theory its uniform-curvature
-states are exact (Mansfield, Proc. R. Soc. A 268 (1962) 316): the reduced energy
-½ D̄ [(κ1 − κ̄)² + (κ2 − κ̄)² + 2ν (κ1 − κ̄)(κ2 − κ̄)] + ½ α D̄ (κ1κ2)², with α fixed by
-the thickness profile, gives
-
-* the spherical cap κ1 = κ2 = κ with κ̄ = κ + (1 − ν) κ³ / ((1 + ν) κ_cr²),
-* its loss of stability at κ_cr R²/h0 = √(2 (7 + ν)/(1 + ν)), κ̄_cr = 2 κ_cr / (1 + ν), i.e.
-  κ̄_cr R²/h0 = 2√2 √(7 + ν) / (1 + ν)^{3/2} (5.1557 at ν = 0.3), a double bifurcation
-  (cylinders about any axis),
-* past it κ1 + κ2 = (1 + ν) κ̄ and κ1 κ2 = κ_cr².
+it (an eigenstrain linear through the thickness), against the exact uniform-curvature
+solution of :mod:`hydrofold.mansfield`: the spherical cap, its double bifurcation at
+κ̄_cr R²/h0 = 5.1557 (ν = 0.3) and the cylinder past it.
 
 scenes/mansfield-disc-ci.toml runs it (1 mm triangles, h0/R = 0.01) as a user does, along
 the spherical branch through its bifurcation; the cylinder is reached by the same scene
@@ -24,13 +17,18 @@ import math
 
 import pytest
 
+from hydrofold.mansfield import (
+    cap_natural_curvature,
+    critical_cap_curvature,
+    critical_natural_curvature,
+)
+
 pytestmark = pytest.mark.dolfinx
 
 SCENE = "mansfield-disc-ci"
 NU, H0, RADIUS = 0.3, 0.05, 5.0  # geometries/mansfield-disc.toml, the scene's material
-#: Mansfield's critical natural curvature and the cap's curvature there (1/mm).
-NATURAL_CRITICAL = 2 * math.sqrt(2) * math.sqrt(7 + NU) / (1 + NU) ** 1.5 * H0 / RADIUS**2
-CAP_CRITICAL = math.sqrt(2 * (7 + NU) / (1 + NU)) * H0 / RADIUS**2
+NATURAL_CRITICAL = critical_natural_curvature(NU, H0, RADIUS)
+CAP_CRITICAL = critical_cap_curvature(NU, H0, RADIUS)
 
 
 def natural_curvature(stretch: float) -> float:
@@ -71,8 +69,7 @@ def test_the_spherical_branch_has_mansfields_curvature(disc):
     assert len(curvatures) >= 8
     for natural, k1, k2 in curvatures[1:]:
         assert k1 - k2 < 1e-4 * k1
-        mansfield = k1 + (1 - NU) * k1**3 / ((1 + NU) * CAP_CRITICAL**2)
-        assert mansfield == pytest.approx(natural, rel=0.01)
+        assert cap_natural_curvature(k1, NU, H0, RADIUS) == pytest.approx(natural, rel=0.01)
 
 
 def test_past_the_threshold_the_disc_is_a_cylinder_of_mansfields_curvatures(tmp_path):
