@@ -56,5 +56,6 @@ if __name__ == "__main__":
     for size, thickness in CASES:
         row = run_case(base / f"size{size}-h{thickness}", size, thickness)
         print(f"{row['size_mm']:7.2f}  {row['h0_over_R']:.2f}  {row['dofs']:6d}  "
-              f"{row['wall_s']:6.1f}  {row['multiplicity']:4d}  {100 * row['natural_error']:+12.3f} %"
-              f"  {100 * row['cap_error']:+12.3f} %", flush=True)
+              f"{row['wall_s']:6.1f}  {row['multiplicity']:4d}  "
+              f"{100 * row['natural_error']:+12.3f} %  {100 * row['cap_error']:+12.3f} %",
+              flush=True)
