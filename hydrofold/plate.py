@@ -328,13 +328,15 @@ class PlateSolid(ChemicalPotential):
                 - rate * theta * self.dS)
         self._update_laminates()
 
+    def _group_cells(self, group: tuple[int, ...]) -> np.ndarray:
+        """The local cells (owned and ghost) of a kind of stack, in order."""
+        return np.sort(np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
+                                       for tag in group])).astype(np.int32)
+
     def _probe_cells(self, group: tuple[int, ...], profile) -> np.ndarray:
         """The cells a stack kind's probe evaluates W on: one (any; cell 0) for a uniform
         thickness, every local cell of the kind otherwise."""
-        if profile is None:
-            return np.array([0], dtype=np.int32)
-        return np.sort(np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
-                                       for tag in group])).astype(np.int32)
+        return np.array([0], dtype=np.int32) if profile is None else self._group_cells(group)
 
     @property
     def mu(self) -> float:
@@ -414,8 +416,7 @@ class PlateSolid(ChemicalPotential):
         values = self.laminate.x.array.reshape(-1, LAMINATE_SIZE)
         rates = self.laminate_rate.x.array.reshape(-1, LAMINATE_SIZE)
         for group, probe in self._probes.items():
-            cells = np.sort(np.concatenate([self._cells_of.get(tag, np.zeros(0, np.int32))
-                                            for tag in group]))
+            cells = self._group_cells(group)
             here = probe.laminate()
             if varies:
                 natural = probe.state
