@@ -437,7 +437,7 @@ def _profile_text(profile) -> list[str]:
     if profile is None:
         return []
     return [f"scaled by the {profile.kind} profile 1 - r²/{profile.radius:g}² about "
-            f"{_plain(profile.centre)} (thinning to 0 at r = {profile.radius:g} mm)"]
+            f"{_plain(profile.center)} (thinning to 0 at r = {profile.radius:g} mm)"]
 
 
 def _geometry_report(geometry, path: Path) -> list[str]:

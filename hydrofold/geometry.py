@@ -420,16 +420,16 @@ def signed_side(line: np.ndarray, xy: np.ndarray) -> np.ndarray:
 class ThicknessProfile:
     """``thickness_profile``: a stack whose thickness varies over the plate, every layer
     scaled alike (the plate model only). ``lenticular``: h(r) = h0 (1 − r²/R²), r the
-    distance (mm) from ``centre``, R = ``radius`` (mm), h0 the layers' thicknesses summed
+    distance (mm) from ``center``, R = ``radius`` (mm), h0 the layers' thicknesses summed
     (Mansfield's lenticular disc); the outline must lie within R."""
 
     radius: float = positive()
-    centre: tuple[float, float] = (0.0, 0.0)
+    center: tuple[float, float] = (0.0, 0.0)
     kind: str = choice(("lenticular",), "lenticular")
 
     def scale(self, x, y):
         """h / h0 at (x, y) (NumPy arrays or UFL expressions alike)."""
-        cx, cy = self.centre
+        cx, cy = self.center
         return 1.0 - ((x - cx) ** 2 + (y - cy) ** 2) / self.radius**2
 
 
@@ -747,7 +747,7 @@ class PlateGeometry:
         if np.min(profile.scale(outline[:, 0], outline[:, 1])) < -1e-9:
             raise ValueError(f"thickness_profile: the outline reaches beyond the radius "
                              f"{profile.radius} mm of the lenticular profile about "
-                             f"{list(profile.centre)}, where its thickness is negative")
+                             f"{list(profile.center)}, where its thickness is negative")
         if self.rims:
             raise ValueError("thickness_profile: rims on a plate of varying thickness are "
                              "not supported (their sections assume the full stack)")

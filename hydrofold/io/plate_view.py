@@ -150,7 +150,6 @@ def _extruded_tetrahedra(triangles: np.ndarray, n_levels: int) -> np.ndarray:
     return np.concatenate(tets).astype(np.int64)
 
 
-
 def curvature_field(body) -> dolfinx.fem.Function:
     """The displacement whose flat (z = 0) reference nodes the centre-curvature fit reads
     (:func:`~hydrofold.bilayer.measure.curvature_at_centre`): the bottom face of a solid or
