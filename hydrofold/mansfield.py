@@ -30,12 +30,3 @@ def cap_natural_curvature(cap: float, nu: float, thickness: float, radius: float
     """κ̄ (1/mm) at which the spherical cap has the curvature ``cap``."""
     return cap + (1 - nu) * cap**3 / ((1 + nu) * critical_cap_curvature(nu, thickness, radius)**2)
 
-
-def cylinder_curvatures(natural: float, nu: float, thickness: float, radius: float
-                        ) -> tuple[float, float]:
-    """(κ1, κ2) (1/mm, κ1 ≥ κ2) of the cylinder past the bifurcation at the natural
-    curvature ``natural`` ≥ κ̄_cr: the roots of κ² − (1 + ν) κ̄ κ + κ_cr² = 0."""
-    total = (1 + nu) * natural
-    product = critical_cap_curvature(nu, thickness, radius) ** 2
-    spread = math.sqrt(max(total**2 - 4 * product, 0.0))
-    return 0.5 * (total + spread), 0.5 * (total - spread)
