@@ -33,7 +33,10 @@ def kernels(_=None) -> tuple[float, float, float]:
 
 
 if __name__ == "__main__":
-    print("alone:       matmul %.2f s, loop %.2f s, stream %.2f s" % kernels())
+    def line(times: tuple[float, float, float]) -> str:
+        return "matmul {:.2f} s, loop {:.2f} s, stream {:.2f} s".format(*times)
+
+    print(f"alone:       {line(kernels())}")
     with multiprocessing.get_context("spawn").Pool(2) as pool:
         for result in pool.map(kernels, range(2)):
-            print("two at once: matmul %.2f s, loop %.2f s, stream %.2f s" % result)
+            print(f"two at once: {line(result)}")
