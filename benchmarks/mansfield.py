@@ -11,14 +11,15 @@ the critical natural curvature κ̄_cr and of the cap's curvature there κ_cr ag
 :mod:`hydrofold.mansfield` (κ_cr: the centre fit of the bracket's stable end).
 """
 
-import csv
 import json
 import math
 import sys
 from pathlib import Path
 
 from hydrofold.cli import main
+from hydrofold.io.tables import read_rows
 from hydrofold.mansfield import critical_cap_curvature, critical_natural_curvature
+from hydrofold.materials import linear_natural_curvature
 
 NU, RADIUS, THIN = 0.3, 5.0, 0.05  # the scene's ν, the disc's R and h0
 CASES = [(size, THIN) for size in (2.0, 1.0, 0.5, 0.25)] + [(0.5, 0.25), (0.5, 0.5)]
@@ -38,12 +39,10 @@ def run_case(out: Path, size: float, thickness: float) -> dict:
         raise SystemExit(f"mansfield: the run in {out} failed")
     run = json.loads((out / "run.json").read_text())
     critical = json.loads((out / "critical.json").read_text())[0]
-    with open(out / "measures.csv") as f:
-        rows = list(csv.DictReader(f))
-    with open(out / "path.csv") as f:
-        kinds = [r["kind"] for r in csv.DictReader(f)]
+    rows = read_rows(out / "measures.csv")
+    kinds = [r["kind"] for r in read_rows(out / "path.csv")]
     cap = abs(float(rows[kinds.index("bisection")]["centre_kappa1_per_mm"]))
-    natural = 2 * math.log(critical["stretch_c"]) / thickness
+    natural = linear_natural_curvature(critical["stretch_c"], thickness)
     return {"size_mm": size, "h0_over_R": thickness / RADIUS, "dofs": run["size"]["dofs"],
             "wall_s": run["size"]["wall_seconds"], "multiplicity": critical["multiplicity"],
             "natural_error": natural / critical_natural_curvature(NU, thickness, RADIUS) - 1,

@@ -8,6 +8,7 @@ chemical potential by kT.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from hydrofold.swelling import free_swelling_stretch
@@ -126,3 +127,10 @@ class EigenstrainParameters:
     def elastic(self) -> ElasticParameters:
         """The material without its eigenstretch."""
         return ElasticParameters(self.E, self.nu)
+
+
+def linear_natural_curvature(stretch: float, thickness: float) -> float:
+    """κ̄ = 2 ln λs / h0 (1/mm): the natural curvature of a ``through_thickness = "linear"``
+    eigenstrain material at the load λs = ``stretch`` in a stack ``thickness`` (mm) thick
+    where it is thickest."""
+    return 2 * math.log(stretch) / thickness

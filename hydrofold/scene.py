@@ -511,10 +511,10 @@ def load_scene(name_or_path: str, overrides: Sequence[tuple[str, Any]] = ()) -> 
             raise ConfigError(f"{geometry_path}: rims[{j}].material: a beam is made of an "
                               f"elastic material (E, nu); {rim.material!r} is a "
                               f"{type(materials[rim.material]).__name__}")
-    _check_loading(settings.loading, {n: m for n, m in materials.items() if n in uses},
-                   geometry, path)
+    used = {n: m for n, m in materials.items() if n in uses}
+    _check_loading(settings.loading, used, geometry, path)
     _check_names(settings, geometry, path)
-    _check_model(settings, geometry, {n: m for n, m in materials.items() if n in uses}, path)
+    _check_model(settings, geometry, used, path)
     return Scene(path, hashlib.sha256(raw).hexdigest(), settings, geometry, materials)
 
 

@@ -12,16 +12,15 @@ its orientation, unlike the curvatures, is not a result). The centre curvatures 
 runs' measures.csv (the mid-surface fitted within 2.5 mm), κ̄ = 2 ln λs / h0 of the load λs.
 """
 
-import csv
-import math
-
 import pytest
 
+from hydrofold.io.tables import read_rows
 from hydrofold.mansfield import (
     cap_natural_curvature,
     critical_cap_curvature,
     critical_natural_curvature,
 )
+from hydrofold.materials import linear_natural_curvature
 
 pytestmark = pytest.mark.dolfinx
 
@@ -33,15 +32,13 @@ CAP_CRITICAL = critical_cap_curvature(NU, H0, RADIUS)
 
 def natural_curvature(stretch: float) -> float:
     """κ̄ (1/mm) of the heated layer at the load λs: its eigenstrain ±ln λs at the faces."""
-    return 2 * math.log(stretch) / H0
+    return linear_natural_curvature(stretch, H0)
 
 
 def read_curvatures(out) -> list[tuple[float, float, float]]:
     """(κ̄, |κ1|, |κ2|) (1/mm) of each state of a run's measures.csv."""
-    with open(out / "measures.csv") as f:
-        rows = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
-    return [(natural_curvature(r["stretch"]), abs(r["centre_kappa1_per_mm"]),
-             abs(r["centre_kappa2_per_mm"])) for r in rows]
+    return [(natural_curvature(float(r["stretch"])), abs(float(r["centre_kappa1_per_mm"])),
+             abs(float(r["centre_kappa2_per_mm"]))) for r in read_rows(out / "measures.csv")]
 
 
 @pytest.fixture(scope="module")
