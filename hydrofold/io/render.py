@@ -214,7 +214,7 @@ def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
             ax.plot([mu_c], [uz[k]], "o", mfc="none", mec="red", ms=12)
     for mu_c in critical_mu:
         ax.axvline(mu_c, color="red", lw=0.8, ls=":")
-    labels = {"mu": "chemical potential μ / kT", "stretch": "PEGDA eigenstretch λs",
+    labels = {"mu": "chemical potential μ / kT", "stretch": "eigenstretch λs",
               "time_s": "time in water (s)"}
     ax.xaxis.set_major_locator(MaxNLocator(5))
     ax.set_xlabel(labels.get(xlabel, xlabel))
