@@ -333,8 +333,13 @@ class _Outputs:
         return f"{self.load_name}{load:+.5f}"
 
     def title(self, load: float) -> str:
-        """A picture's title: the scene and the state's load."""
-        return f"{self.scene.name}: {self.load_name} = {load:.7g}"
+        """A picture's title: the scene and the state's load (and the magnification)."""
+        return f"{self.scene.name}: {self.load_name} = {load:.7g}{self.magnified()}"
+
+    def magnified(self) -> str:
+        """What a picture's title adds for a magnified displacement: ``, u × 10``."""
+        magnify = self.scene.settings.output.magnify
+        return "" if magnify == 1.0 else f", u × {magnify:g}"
 
     def on_state(self, record: StepRecord, solid: SwellingSolid | ThinSolid) -> None:
         settings = self.scene.settings
@@ -359,7 +364,7 @@ class _Outputs:
                 self.sequence_grids.append((record.load, grid))
             if snapshot and self.comm.rank == 0:
                 render_snapshot(self.partial / f"snapshot_{self.label(record.load)}.png",
-                                grid, self.title(record.load))
+                                grid, self.title(record.load), settings.output.magnify)
             if _reached(self.exports, record.load, self.direction, self.tolerance):
                 self.export_shape(record.load)
             if self.animation is not None:
@@ -871,13 +876,15 @@ def _finish(scene: Scene, partial: Path, out: Path, outputs: _Outputs | None, st
                          jumps=jumps, ylabel="fold angle (°, + valley seen from the top)")
         if comm.rank == 0 and outputs.sequence_grids:
             render_sequence(partial / "sequence.png", [g for _, g in outputs.sequence_grids],
-                            [f"{outputs.load_name} = {load:.4g}"
-                             for load, _ in outputs.sequence_grids])
+                            [f"{outputs.load_name} = {load:.4g}{outputs.magnified()}"
+                             for load, _ in outputs.sequence_grids],
+                            scene.settings.output.magnify)
         frames = outputs.animation.chosen() if outputs.animation is not None else []
         if comm.rank == 0 and frames:
             with TIMINGS.measure("animation"):
                 render_animation(partial / "folding.gif", [grid for _, grid in frames],
-                                 [outputs.title(load) for load, _ in frames])
+                                 [outputs.title(load) for load, _ in frames],
+                                 scene.settings.output.magnify)
     run = {
         "scene": str(scene.path),
         "scene_sha256": scene.sha256,

@@ -262,6 +262,9 @@ class Output:
 
     #: end the run (complete) at the first state where the plate passes through itself
     stop_at_self_contact: bool = False
+    #: the pictures (snapshots, sequence, animation) draw the displacement this many times:
+    #: small deflections made visible; titles say so; tables, fields, exports stay true
+    magnify: float = positive(1.0)
 
     def __post_init__(self) -> None:
         if self.export and not self.export_formats:

@@ -187,6 +187,8 @@ def test_the_animation_is_on_and_shapes_go_to_both_formats_by_default():
     (dict(animation="yes"), r"output.animation: expected bool"),
     (dict(animation_frames=0), r"output.animation_frames: must be > 0"),
     (dict(animation_frames=2.5), r"output.animation_frames: expected an integer"),
+    (dict(magnify=0), r"output.magnify: must be > 0"),
+    (dict(magnify="big"), r"output.magnify: expected a number"),
     (dict(animations=True), r"unknown key animations; allowed: .*animation, animation_frames, "
                             r"export, export_formats"),
 ])
@@ -292,3 +294,32 @@ def test_a_run_writes_the_folding_animation_and_the_exported_shapes(shared_tmp):
         assert 0.9 * 10 * 1 * THICKNESS < ply < 1.1 * 10 * 1 * THICKNESS
     timings = json.loads((out / "run.json").read_text())["timings"]
     assert timings["export"]["calls"] == 2 and timings["animation"]["calls"] == 1  # rendering
+
+
+@pytest.mark.dolfinx
+def test_magnify_draws_a_small_deflection_larger():
+    """``[output] magnify``: the pictures draw N times the displacement (a cap 0.1 mm deep on
+    a 10 mm plate: flat to the eye drawn true, much taller in the picture drawn 20 times)."""
+    from hydrofold.io.render import _deformed_points, render_frames
+
+    n = 21
+    x, y = np.meshgrid(np.linspace(-5, 5, n), np.linspace(-5, 5, n))
+    points = np.column_stack([x.ravel(), y.ravel(), np.zeros(n * n)])
+    u = np.zeros_like(points)
+    u[:, 2] = -0.1 * (x.ravel() ** 2 + y.ravel() ** 2) / 50.0
+    quads = [[j * n + i, j * n + i + 1, (j + 1) * n + i + 1, (j + 1) * n + i]
+             for j in range(n - 1) for i in range(n - 1)]
+    cells = np.hstack([[4, *q] for q in quads])
+    grid = (cells, np.full(len(quads), 9, dtype=np.uint8), points, u)
+
+    assert np.ptp(_deformed_points(grid, 20.0)[:, 2]) == pytest.approx(20 * np.ptp(u[:, 2]))
+
+    def drawn(magnify: float) -> np.ndarray:
+        return render_frames([grid], ["cap"], size=(400, 300), magnify=magnify)[0].astype(int)
+
+    true, magnified = drawn(1.0), drawn(20.0)
+    assert np.array_equal(true, drawn(1.0))
+    # the magnified cap's silhouette (its lowered corners, its raised centre) moves
+    # pixels all over the frame (8 % of them here; 0 if magnify were ignored)
+    assert np.mean(np.any(np.abs(magnified - true) > 30, axis=2)) > 0.04
+    assert output_of(magnify=20).magnify == 20.0

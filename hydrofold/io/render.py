@@ -92,26 +92,29 @@ def _start_offscreen(timeout_s: float = 5.0) -> None:
         _XVFB_STARTED = True
 
 
-def _add_deformed(plotter, grid_data, title: str, clim=None, bounds=None) -> None:
+def _add_deformed(plotter, grid_data, title: str, clim=None, bounds=None,
+                  magnify: float = 1.0) -> None:
     """The deformed shape coloured by u_z (mm) into the plotter's current view, seen
-    isometrically; the camera fits ``bounds`` (xmin, xmax, ymin, ymax, zmin, zmax in mm),
-    by default the shape's."""
+    isometrically, the displacement drawn ``magnify`` times (the colours stay true mm); the
+    camera fits ``bounds`` (xmin, xmax, ymin, ymax, zmin, zmax in mm), by default the
+    shape's."""
     import pyvista
 
     cells, types, points, u = grid_data
     grid = pyvista.UnstructuredGrid(cells, types, points)
     grid.point_data["u_z (mm)"] = u[:, 2]
     grid.point_data["u"] = u
-    plotter.add_mesh(grid.warp_by_vector("u", factor=1.0), scalars="u_z (mm)",
+    plotter.add_mesh(grid.warp_by_vector("u", factor=magnify), scalars="u_z (mm)",
                      cmap="viridis", show_edges=False, clim=clim)
     plotter.add_text(title, font_size=12)
     plotter.view_isometric(bounds=bounds)
     plotter.camera.zoom(1.0)  # the bounds fill the frame; more crops a wide shape
 
 
-def _deformed_points(grid_data) -> np.ndarray:
-    """The points of a gathered grid moved by its displacement (n × 3, mm)."""
-    return grid_data[2] + grid_data[3]
+def _deformed_points(grid_data, magnify: float = 1.0) -> np.ndarray:
+    """The points of a gathered grid moved by ``magnify`` times its displacement (n × 3,
+    mm)."""
+    return grid_data[2] + magnify * grid_data[3]
 
 
 def _uz_range(grids: list) -> tuple[float, float]:
@@ -120,19 +123,21 @@ def _uz_range(grids: list) -> tuple[float, float]:
     return float(uz.min()), float(uz.max())
 
 
-def render_snapshot(path: Path, grid_data, title: str) -> None:
-    """Deformed shape coloured by the out-of-plane displacement (mm); rank 0 only."""
+def render_snapshot(path: Path, grid_data, title: str, magnify: float = 1.0) -> None:
+    """Deformed shape coloured by the out-of-plane displacement (mm), the displacement drawn
+    ``magnify`` times; rank 0 only."""
     import pyvista
 
     _start_offscreen()
     plotter = pyvista.Plotter(off_screen=True, window_size=(900, 700))
-    _add_deformed(plotter, grid_data, title)
+    _add_deformed(plotter, grid_data, title, magnify=magnify)
     atomic.write_with(path, lambda tmp: plotter.screenshot(str(tmp)))
     plotter.close()
 
 
-def render_sequence(path: Path, grids: list, titles: list[str]) -> None:
-    """FIG. 2(b): deformed shapes side by side (one colour scale for u_z); rank 0 only."""
+def render_sequence(path: Path, grids: list, titles: list[str], magnify: float = 1.0) -> None:
+    """FIG. 2(b): deformed shapes side by side (one colour scale for u_z), the displacements
+    drawn ``magnify`` times; rank 0 only."""
     import pyvista
 
     _start_offscreen()
@@ -141,26 +146,26 @@ def render_sequence(path: Path, grids: list, titles: list[str]) -> None:
                               window_size=(450 * len(grids), 450))
     for k, (grid_data, title) in enumerate(zip(grids, titles)):
         plotter.subplot(0, k)
-        _add_deformed(plotter, grid_data, title, clim)
+        _add_deformed(plotter, grid_data, title, clim, magnify=magnify)
     atomic.write_with(path, lambda tmp: plotter.screenshot(str(tmp)))
     plotter.close()
 
 
-def render_frames(grids: list, titles: list[str],
-                  size: tuple[int, int] = ANIMATION_SIZE) -> list[np.ndarray]:
+def render_frames(grids: list, titles: list[str], size: tuple[int, int] = ANIMATION_SIZE,
+                  magnify: float = 1.0) -> list[np.ndarray]:
     """The deformed shapes as images (height × width × 3), drawn as the snapshots are but
     with one camera (fitting every shape) and one colour scale for u_z (mm) for all."""
     import pyvista
 
     _start_offscreen()
     clim = _uz_range(grids)
-    points = np.concatenate([_deformed_points(g) for g in grids])
+    points = np.concatenate([_deformed_points(g, magnify) for g in grids])
     bounds = np.column_stack([points.min(axis=0), points.max(axis=0)]).ravel()
     plotter = pyvista.Plotter(off_screen=True, window_size=size)
     frames = []
     for grid_data, title in zip(grids, titles):
         plotter.clear()
-        _add_deformed(plotter, grid_data, title, clim, bounds)
+        _add_deformed(plotter, grid_data, title, clim, bounds, magnify)
         frames.append(plotter.screenshot(return_img=True))
     plotter.close()
     return frames
@@ -182,10 +187,10 @@ def write_gif(path: Path, frames: list[np.ndarray], fps: float = ANIMATION_FPS,
                                                     loop=0))
 
 
-def render_animation(path: Path, grids: list, titles: list[str]) -> None:
+def render_animation(path: Path, grids: list, titles: list[str], magnify: float = 1.0) -> None:
     """The deformed shapes as an animated GIF (:func:`render_frames`, :func:`write_gif`);
     rank 0 only."""
-    write_gif(path, render_frames(grids, titles))
+    write_gif(path, render_frames(grids, titles, magnify=magnify))
 
 
 def plot_tracked(path: Path, mu: np.ndarray, values: dict[str, np.ndarray],
