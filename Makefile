@@ -7,9 +7,19 @@ TEST_WORKERS ?= auto
 # compares its 2-rank runs with the serial ones); test-serial starts it afresh.
 export HYDROFOLD_TEST_RUNS ?= $(CURDIR)/.scratch/test-runs
 
-.PHONY: test test-env test-serial test-mpi test-light demo bench bench-report bootstrap lint docker-check
+.PHONY: test test-all test-slow test-env test-serial test-mpi test-light demo bench bench-report bootstrap lint docker-check
 
+# `make test` is the quick check (about 10 min on 2 cores from nothing, the environment build
+# included): every test but those marked slow (pyproject.toml). `make test-slow` runs those
+# (the machines, the demos but the square's, every CI scene's 2-rank equality, the long
+# resumed and hard paths), reusing `make test`'s scene runs; `make test-all` (CI) both.
 test: test-env test-serial test-mpi
+
+test-all: test test-slow
+
+test-slow: test-env
+	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30 -m slow
+	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and slow" --timeout=900 --durations=15
 
 # From the host: paths named outside the repository are shared with the environment; a
 # real full disk (a small tmpfs bubblewrap mounts) fails a run with one honest line.
@@ -19,10 +29,10 @@ test-env:
 
 test-serial:
 	rm -rf "$(HYDROFOLD_TEST_RUNS)"
-	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30
+	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30 -m "not slow"
 
 test-mpi:
-	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m mpi --timeout=900 --durations=15
+	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and not slow" --timeout=900 --durations=15
 
 # The tests that need no FEniCSx (schema, swelling, analytic bilayer, CLI), on the python3 on
 # PATH with numpy, scipy, matplotlib and pytest; modules marked dolfinx are not collected.

@@ -272,6 +272,7 @@ MU_C_BEAM_CI = -0.0104575
 MU_C_BEAM_CI_TOLERANCE = 1e-6
 
 
+@pytest.mark.slow
 @pytest.mark.dolfinx
 @pytest.mark.mpi
 def test_the_square_with_beam_rims_buckles_and_switches(scene_run):

@@ -110,6 +110,10 @@ JUPYTEXT_HEADER = ("# ---\n# jupyter:\n#   jupytext:\n#     text_representation:
                    "#       extension: .py\n#       format_name: light\n# ---\n")
 
 
+#: The demos whose runs `make test` runs (the others are marked slow: `make test-slow`).
+QUICK_DEMOS = ("square",)
+
+
 def _demo_names() -> list[str]:
     return sorted(path.stem for path in DEMOS.glob("*.py"))
 
@@ -117,7 +121,8 @@ def _demo_names() -> list[str]:
 def _demo_params() -> list:
     """Each demo in its own group of ``pytest -n N --dist loadgroup`` (its serial and 2-rank
     runs in one worker, in that order, for :attr:`SmallestRun.same`)."""
-    return [pytest.param(name, marks=pytest.mark.xdist_group(f"demo-{name}"))
+    return [pytest.param(name, marks=[pytest.mark.xdist_group(f"demo-{name}")]
+                         + ([] if name in QUICK_DEMOS else [pytest.mark.slow]))
             for name in sorted(SMALLEST)]
 
 

@@ -17,7 +17,7 @@ from hydrofold.io.tables import read_rows
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 from domain_guard import record_energies  # noqa: E402
 
-pytestmark = pytest.mark.dolfinx
+pytestmark = [pytest.mark.dolfinx, pytest.mark.slow]
 
 #: square-plate on 2 mm triangles (1 mm at the rims), no pictures.
 COARSE = ["--set", "mesh.size=2.0", "--set", "mesh.rim_size=1.0", "--set", "output.snapshots=[]",

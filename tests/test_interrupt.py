@@ -120,6 +120,7 @@ def _resume(out: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("when", ["random state", "in the switch"])
 def test_a_killed_run_resumes_onto_the_uninterrupted_path(tmp_path, uninterrupted, when):
     """SIGKILL after a random number of converged states, or after the critical point's
@@ -157,6 +158,7 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+@pytest.mark.slow
 def test_a_run_killed_inside_a_critical_points_bracket_resumes_onto_the_uninterrupted_path(
         tmp_path, uninterrupted):
     out = tmp_path / "square"
@@ -227,6 +229,7 @@ def stopped_on_two_ranks(tmp_path_factory):
     return out, run.returncode, err
 
 
+@pytest.mark.slow
 def test_sigusr1_to_mpirun_stops_every_rank_at_a_converged_state(stopped_on_two_ranks):
     """Under mpirun, SIGINT and SIGTERM kill the ranks at once (Open MPI's prterun); SIGUSR1,
     which it forwards, is the clean stop: both ranks stop at the same converged state, one
@@ -241,6 +244,7 @@ def test_sigusr1_to_mpirun_stops_every_rank_at_a_converged_state(stopped_on_two_
     assert (out / "checkpoint" / "cursor.json").exists()
 
 
+@pytest.mark.slow
 def test_a_run_stopped_on_two_ranks_resumes_on_two_ranks(stopped_on_two_ranks):
     """Two runs on 2 ranks do not always distribute the mesh alike (found 2026-12-24: the
     checkpoint then refused, "another distribution of the mesh"); it is stored in an order

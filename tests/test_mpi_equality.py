@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi]
+pytestmark = [pytest.mark.dolfinx, pytest.mark.mpi, pytest.mark.slow]
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"
 CI_SCENES = sorted([p.stem for p in SCENES.glob("*-ci.toml")] + ["square-plate"])

@@ -152,6 +152,7 @@ def test_water_scene_bends_the_halves_in_sequence(shared_tmp):
         "eigenstrain"
 
 
+@pytest.mark.slow
 def test_water_scene_on_the_plate_bends_the_halves_as_the_solid(shared_tmp):
     """The halves on the plate model: the same states and outputs, and each half's
     curvature at 30 s and 3000 s within 6 % of the 3D solid's. That solid (1 mm, one Q2 cell
@@ -200,7 +201,7 @@ def test_eigenstretch_scene_follows_a_stable_cap(shared_tmp):
     assert json.loads((out / "critical.json").read_text()) == []
 
 
-@pytest.mark.parametrize("model", ["solid", "plate"])
+@pytest.mark.parametrize("model", ["solid", pytest.param("plate", marks=pytest.mark.slow)])
 def test_an_interrupted_water_scene_resumes_onto_the_uninterrupted_run(shared_tmp, monkeypatch,
                                                                       model):
     """Stopped (as by SIGINT) after its first time, the halves' water run keeps its states

@@ -5,7 +5,7 @@ mesh by `hydrofold run square`."""
 
 import pytest
 
-pytestmark = pytest.mark.dolfinx
+pytestmark = [pytest.mark.dolfinx, pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

@@ -146,6 +146,7 @@ def test_a_sweep_runs_resumes_and_shards(tmp_path):
     assert json.loads((out / "sweep.json").read_text())["scene"] == "euler-strip"
 
 
+@pytest.mark.slow
 @pytest.mark.dolfinx
 def test_an_interrupted_sweep_resumes_its_interrupted_point(tmp_path):
     """Ctrl-C (SIGINT to the sweep's process group) stops the running point at a converged

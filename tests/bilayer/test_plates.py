@@ -102,6 +102,7 @@ def test_small_mismatch_bends_a_regular_polygon_into_a_sphere(pentagon):
     assert abs(k1) == pytest.approx(expected, rel=0.01)  # measured 1.0034 x Eq. (10)
 
 
+@pytest.mark.slow
 def test_regular_polygon_switches_from_the_cap_onto_a_cylinder_about_a_symmetry_axis(
         pentagon):
     """On the symmetric sector mesh the cap → cylinder bifurcation of a regular polygon is
@@ -187,6 +188,7 @@ def test_the_plate_model_bends_a_small_mismatch_into_the_spherical_cap(shared_tm
     assert abs(k1) == pytest.approx(expected, rel=0.01)
 
 
+@pytest.mark.slow
 def test_the_plate_model_switches_a_polygon_onto_a_cylinder_a_little_late(shared_tmp):
     """The cap → cylinder bifurcation on the plate: double, switched onto a stable cylinder
     about the y axis like the solid's, at λs − 1 within 4–10 % above the solid's (the solid's
