@@ -63,6 +63,8 @@ def _convert(value: Any, tp: Any, where: str) -> Any:
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         options = [a for a in typing.get_args(tp) if a is not type(None)]
+        if type(value) is float and float in options:  # finite, as any float
+            return _convert(value, float, where)
         if type(value) in options:  # an exact match wins (keeps 2 an int in str|float|int)
             return value
         errors = []

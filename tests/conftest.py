@@ -11,6 +11,9 @@
   tests): :func:`pytest_ignore_collect` reads the module's ``pytestmark`` from its source
   with ``ast``, so the marker stays the one declaration. Remaining dolfinx-marked tests are
   skipped there, so a plain ``pytest`` also runs the rest.
+* ``pytest.mark.slow`` marks the long runs (the machines, the demos but the square's, every CI
+  scene's 2-rank equality, the long hard and resumed paths): ``make test`` deselects them
+  (``-m "not slow"``), ``make test-slow`` runs only them, CI both.
 """
 
 import ast
@@ -116,7 +119,8 @@ def finished_run(scene_run):
 
 
 #: Where :func:`scene_run` keeps its runs for other pytest sessions (the serial and the MPI
-#: half of `make test`, which sets it; otherwise each session keeps its own).
+#: half of `make test` and of `make test-slow`, which set it; otherwise each session keeps
+#: its own).
 RUNS_VARIABLE = "HYDROFOLD_TEST_RUNS"
 REPOSITORY = Path(__file__).resolve().parents[1]
 
@@ -139,9 +143,9 @@ def scene_run(tmp_path_factory):
     runs it (no options), on ``ranks`` ranks (default all of the session's; 1 under mpirun
     runs it on rank 0 alone while the others wait). Each is run once per code
     (:func:`code_fingerprint`) and kept, under $HYDROFOLD_TEST_RUNS when set, so tests
-    across modules, xdist workers and the two halves of `make test` share it: the MPI half
-    compares its runs with the serial half's. Read-only: a test that changes a run's folder
-    makes a run of its own."""
+    across modules, xdist workers and the halves of `make test` and `make test-slow` share
+    it: the MPI half compares its runs with the serial half's. Read-only: a test that
+    changes a run's folder makes a run of its own."""
     from mpi4py import MPI
 
     comm = MPI.COMM_WORLD

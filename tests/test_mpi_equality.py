@@ -2,13 +2,13 @@
 
 Each CI scene (scenes/*-ci.toml and square-plate) runs as a user runs it, `hydrofold run
 NAME`, through the session's :func:`~tests.conftest.scene_run`: serially in the serial half
-of `make test` (the runs the machine and square tests read too), on two ranks in its MPI
-half, which compares its run with the serial one (kept under $HYDROFOLD_TEST_RUNS between
-the halves; without it, run here on rank 0 alone). The same states and kinds, the same
-critical points to 1e-9 in μ, every value of path.csv and folds.csv within 1e-5 of the
-largest value of its unit (:func:`hydrofold.io.compare.compare_results`; the largest seen,
-3e-6, is the butterfly's lowest eigenvalue: benchmarks/RESULTS.md), and the same files,
-each written once.
+of `make test-slow` (the runs the machine and square tests read too, some made by `make
+test` before it), on two ranks in its MPI half, which compares its run with the serial one
+(kept under $HYDROFOLD_TEST_RUNS between the halves; without it, run here on rank 0 alone).
+The same states and kinds, the same critical points to 1e-9 in μ, every value of path.csv
+and folds.csv within 1e-5 of the largest value of its unit
+(:func:`hydrofold.io.compare.compare_results`; the largest seen, 3e-6, is the butterfly's
+lowest eigenvalue: benchmarks/RESULTS.md), and the same files, each written once.
 """
 
 import json

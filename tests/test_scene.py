@@ -142,6 +142,8 @@ def test_good_scene_loads_with_defaults(tmp_path):
          "[loading].mu_start: the gel 'gel' has no equilibrium there"),
         (SCENE.replace("mu_end = -0.011", "mu_end = nan"), GEOMETRY,
          "loading.mu_end: expected a finite number, got nan"),
+        # An optional number (float | None) is checked as a number is (inf got through).
+        (SCENE + "[support]\nz = inf\n", GEOMETRY, "support.z: expected a finite number, got inf"),
         # The plate model: what it cannot express.
         (SCENE + "[model]\nkind = 'shell'\n", GEOMETRY,
          "'shell' is not one of solid, plate, auto"),
