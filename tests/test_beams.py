@@ -167,6 +167,7 @@ def test_a_stiffened_strip_bends_and_stretches_as_beam_theory_says(placement):
     assert deflection == pytest.approx(push * LENGTH**3 / (3 * EI), rel=0.03)
 
 
+@pytest.mark.slow
 @pytest.mark.dolfinx
 @pytest.mark.mpi
 def test_a_beam_on_an_open_path_gets_the_faces_along_it():

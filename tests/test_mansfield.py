@@ -69,6 +69,7 @@ def test_the_spherical_branch_has_mansfields_curvature(disc):
         assert cap_natural_curvature(k1, NU, H0, RADIUS) == pytest.approx(natural, rel=0.01)
 
 
+@pytest.mark.slow
 def test_past_the_threshold_the_disc_is_a_cylinder_of_mansfields_curvatures(tmp_path):
     """Switched at the bifurcation (`--set loading.switch_branch=true`): every state past it
     is stable with κ1 + κ2 = (1 + ν) κ̄ within 1 % (measured 0.09 %) and κ1 κ2 = κ_cr²

@@ -322,6 +322,7 @@ def test_square_plate_scene_against_the_solid(scene_run):
         assert (out / name).exists(), name
 
 
+@pytest.mark.slow
 def test_the_square_plates_two_branches_are_images_with_equal_energy(shared_tmp):
     """Perfect symmetry, no imperfection: the holeless square's first pitchfork followed to
     either side (--branch + and -) gives images of one state under the square's symmetry,

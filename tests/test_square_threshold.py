@@ -54,6 +54,7 @@ def test_inertia_finds_a_bifurcation_at_the_converged_threshold(ci_run):
     assert first["switched"]
 
 
+@pytest.mark.slow
 def test_steep_rise_of_the_imperfect_path_agrees(ci_run, shared_tmp):
     _, out_ci = ci_run
     mu_c = json.loads((out_ci / "critical.json").read_text())[0]["mu_c"]

@@ -115,6 +115,7 @@ def _sweep(out, *extra):
          *extra], capture_output=True, text=True, timeout=900)
 
 
+@pytest.mark.slow
 @pytest.mark.dolfinx
 def test_a_sweep_runs_resumes_and_shards(tmp_path):
     out = tmp_path / "sweep"

@@ -72,6 +72,7 @@ MESH_STUDY = {  # PEGDA thickness: (converged progress, discretisation, modellin
     0.102: (0.2656, 0.015, 0.035)}
 
 
+@pytest.mark.slow
 def test_thin_end_curls_first_and_the_thick_end_furthest():
     plate = mesh_plate(_graded_strip())
     parts = {h: Part((4.0 * k - 5.5, 0.0), (4.0 * k - 2.5, 0.0), 0.5)

@@ -123,6 +123,7 @@ def test_regular_polygon_switches_from_the_cap_onto_a_cylinder_about_a_symmetry_
     assert min(abs(final.axis_deg - 90.0), final.axis_deg, 180.0 - final.axis_deg) < 0.1
 
 
+@pytest.mark.slow
 def test_releasing_an_imposed_cap_returns_to_the_free_cap(pentagon):
     """At small mismatch the plate is a cap: holding points of the y axis at z = 0 costs
     energy, and letting them go (release) finds the free cap again, stable."""
@@ -176,6 +177,7 @@ def _run_on_the_plate(shared_tmp, name: str, overrides: list) -> tuple[dict, lis
     return status, rows, json.loads((out / "critical.json").read_text())
 
 
+@pytest.mark.slow
 def test_the_plate_model_bends_a_small_mismatch_into_the_spherical_cap(shared_tmp):
     """λs = 1.002 on the plate: the cap of Eq. (10), as on the solid."""
     status, rows, critical = _run_on_the_plate(
