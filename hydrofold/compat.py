@@ -1,6 +1,8 @@
 """The one place where dolfinx 0.9 (Debian 13) and 0.10 (conda, docker images) differ.
 
 Everything else in hydrofold calls these functions instead of the version-specific API.
+Also the one place where hydrofold changes a dolfinx default (:data:`JIT_WAIT_S`): every
+FEniCSx path in hydrofold imports this module first.
 """
 
 from __future__ import annotations
@@ -9,11 +11,20 @@ from typing import NamedTuple
 
 import dolfinx
 import dolfinx.fem.petsc
+import dolfinx.jit
 from mpi4py import MPI
 from petsc4py import PETSc
 
 DOLFINX_VERSION: tuple[int, int] = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
 IS_0_9 = DOLFINX_VERSION < (0, 10)
+
+#: How long (s) a process waits for another process's compile of the same form in the shared
+#: JIT cache before giving up ("JIT compilation timed out"). FFCx waits 10 s by default,
+#: less than the plate's largest forms take at -O3: on a fresh cache a second process
+#: compiling the same form at the same time (a pytest-xdist worker, a second run) failed.
+JIT_WAIT_S = 900
+dolfinx.jit.DOLFINX_DEFAULT_JIT_OPTIONS["timeout"] = (
+    JIT_WAIT_S, "Seconds to wait for another process's compile (hydrofold.compat)")
 
 
 class GmshMesh(NamedTuple):

@@ -52,3 +52,9 @@ def test_create_vector_fits_the_form_space():
         assert local.getSize() == index_map.size_local + index_map.num_ghosts
     assert b.getSize() == index_map.size_global
     b.destroy()
+
+
+def test_a_process_waits_for_another_processs_compile_of_the_same_form():
+    """dolfinx's JIT options carry hydrofold's wait (FFCx's 10 s timed out on a fresh cache
+    while another pytest worker compiled the same plate form)."""
+    assert dolfinx.jit.get_options()["timeout"] == compat.JIT_WAIT_S >= 300
