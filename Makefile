@@ -9,10 +9,11 @@ export HYDROFOLD_TEST_RUNS ?= $(CURDIR)/.scratch/test-runs
 
 .PHONY: test test-all test-slow test-env test-serial test-mpi test-light demo bench bench-report bootstrap lint docker-check
 
-# `make test` is the quick check (about 10 min on 2 cores from nothing, the environment build
-# included): every test but those marked slow (pyproject.toml). `make test-slow` runs those
-# (the machines, the demos but the square's, every CI scene's 2-rank equality, the long
-# resumed and hard paths), reusing `make test`'s scene runs; `make test-all` (CI) both.
+# `make test` is the quick check (under 12 min on 2 cores from nothing, the environment build
+# included: README): every test not marked slow (pyproject.toml). `make test-slow` runs those
+# (the machines, the demos but the square's, every CI scene's 2-rank equality, Mansfield's
+# disc, the long resumed and hard paths), reusing `make test`'s scene runs; `make test-all`
+# both, as CI does.
 test: test-env test-serial test-mpi
 
 test-all: test test-slow

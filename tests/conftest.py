@@ -12,8 +12,8 @@
   with ``ast``, so the marker stays the one declaration. Remaining dolfinx-marked tests are
   skipped there, so a plain ``pytest`` also runs the rest.
 * ``pytest.mark.slow`` marks the long runs (the machines, the demos but the square's, every CI
-  scene's 2-rank equality, the long hard and resumed paths): ``make test`` deselects them
-  (``-m "not slow"``), ``make test-slow`` runs only them, CI both.
+  scene's 2-rank equality, Mansfield's disc, the long hard and resumed paths): ``make test``
+  deselects them (``-m "not slow"``), ``make test-slow`` runs only them, CI both.
 """
 
 import ast

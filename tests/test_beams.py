@@ -135,7 +135,7 @@ def beam_displacements(geometry: PlateGeometry, force: np.ndarray, z: float,
 
 @pytest.mark.dolfinx
 @pytest.mark.mpi
-@pytest.mark.parametrize("placement", ["middle", "top"])
+@pytest.mark.parametrize("placement", [pytest.param("middle", marks=pytest.mark.slow), "top"])
 def test_a_stiffened_strip_bends_and_stretches_as_beam_theory_says(placement):
     from hydrofold.materials import RIM
 

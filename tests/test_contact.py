@@ -179,6 +179,7 @@ stop_at_self_contact = true
 """
 
 
+@pytest.mark.slow
 @pytest.mark.dolfinx
 @pytest.mark.mpi
 def test_a_run_stops_where_the_strip_closes_into_a_ring(shared_tmp, capsys):

@@ -22,7 +22,7 @@ from hydrofold.mansfield import (
 )
 from hydrofold.materials import linear_natural_curvature
 
-pytestmark = pytest.mark.dolfinx
+pytestmark = [pytest.mark.dolfinx, pytest.mark.slow]
 
 SCENE = "mansfield-disc-ci"
 NU, H0, RADIUS = 0.3, 0.05, 5.0  # geometries/mansfield-disc.toml, the scene's material
@@ -69,7 +69,6 @@ def test_the_spherical_branch_has_mansfields_curvature(disc):
         assert cap_natural_curvature(k1, NU, H0, RADIUS) == pytest.approx(natural, rel=0.01)
 
 
-@pytest.mark.slow
 def test_past_the_threshold_the_disc_is_a_cylinder_of_mansfields_curvatures(tmp_path):
     """Switched at the bifurcation (`--set loading.switch_branch=true`): every state past it
     is stable with κ1 + κ2 = (1 + ν) κ̄ within 1 % (measured 0.09 %) and κ1 κ2 = κ_cr²
