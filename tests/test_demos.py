@@ -10,7 +10,8 @@ serial run's numbers (:attr:`SmallestRun.same`), when both ran in this session.
 These tests are marked ``dolfinx`` but not ``mpi``: the MPI variant starts ``mpirun``
 itself, so the suite's own ``mpirun -n 2 pytest -m mpi`` must not collect it (every rank
 would start two more); under an MPI launcher they skip. Demos whose smallest run takes
-minutes (:attr:`SmallestRun.slow`) run only with ``HYDROFOLD_TEST_SLOW_DEMOS=1``.
+minutes (:attr:`SmallestRun.slow`) run only with ``HYDROFOLD_TEST_SLOW_DEMOS=1``. The runs of
+every demo but those in :data:`QUICK_DEMOS` are marked ``slow`` (``make test-slow``).
 """
 
 import csv
