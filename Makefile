@@ -20,7 +20,7 @@ test-all: test test-slow
 
 test-slow: test-env
 	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30 -m slow
-	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and slow" --timeout=900 --durations=15
+	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and slow" --timeout=900 --timeout-method=thread --durations=15
 
 # From the host: paths named outside the repository are shared with the environment; a
 # real full disk (a small tmpfs bubblewrap mounts) fails a run with one honest line.
@@ -33,7 +33,7 @@ test-serial:
 	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30 -m "not slow"
 
 test-mpi:
-	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and not slow" --timeout=900 --durations=15
+	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and not slow" --timeout=900 --timeout-method=thread --durations=15
 
 # The tests that need no FEniCSx (schema, swelling, analytic bilayer, CLI), on the python3 on
 # PATH with numpy, scipy, matplotlib and pytest; modules marked dolfinx are not collected.
