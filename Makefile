@@ -6,6 +6,10 @@ TEST_WORKERS ?= auto
 # Scene runs the serial and the MPI half share (tests/conftest.py, scene_run: the MPI half
 # compares its 2-rank runs with the serial ones); test-serial starts it afresh.
 export HYDROFOLD_TEST_RUNS ?= $(CURDIR)/.scratch/test-runs
+# The two halves of a tier, each followed by its marker expression (-m).
+PYTEST_SERIAL := $(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30 -m
+# A hang inside an MPI call never runs the signal method's handler: the thread method does.
+PYTEST_MPI := $(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider --timeout=900 --timeout-method=thread --durations=15 -m
 
 .PHONY: test test-all test-slow test-env test-serial test-mpi test-light demo bench bench-report bootstrap lint docker-check
 
@@ -19,8 +23,8 @@ test: test-env test-serial test-mpi
 test-all: test test-slow
 
 test-slow: test-env
-	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30 -m slow
-	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and slow" --timeout=900 --timeout-method=thread --durations=15
+	$(PYTEST_SERIAL) slow
+	$(PYTEST_MPI) "mpi and slow"
 
 # From the host: paths named outside the repository are shared with the environment; a
 # real full disk (a small tmpfs bubblewrap mounts) fails a run with one honest line.
@@ -30,10 +34,10 @@ test-env:
 
 test-serial:
 	rm -rf "$(HYDROFOLD_TEST_RUNS)"
-	$(RUN) python3 -m pytest -p no:cacheprovider -n $(TEST_WORKERS) --dist loadgroup --durations=30 -m "not slow"
+	$(PYTEST_SERIAL) "not slow"
 
 test-mpi:
-	$(RUN) mpirun -n $(MPI_RANKS) python3 -m pytest -p no:cacheprovider -m "mpi and not slow" --timeout=900 --timeout-method=thread --durations=15
+	$(PYTEST_MPI) "mpi and not slow"
 
 # The tests that need no FEniCSx (schema, swelling, analytic bilayer, CLI), on the python3 on
 # PATH with numpy, scipy, matplotlib and pytest; modules marked dolfinx are not collected.
