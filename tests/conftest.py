@@ -1,6 +1,9 @@
 """Test set-up: MPI-quiet logs and the ``dolfinx`` marker.
 
-* Under `mpirun -n N` only rank 0 reports, so the log reads like a serial run.
+* Under `mpirun -n N` only rank 0 reports, so the log reads like a serial run; the ranks
+  agree on each phase of each test (:func:`pytest_runtest_makereport`): a test that fails on
+  any rank fails on all, and rank 0 reports the other ranks' tracebacks (another rank's
+  failure is also printed on its stderr at once, in case the ranks then wait on each other).
 * ``pytest.mark.dolfinx`` marks every test that needs the FEniCSx stack (dolfinx, ufl,
   petsc4py, gmsh, basix, mpi4py); everything else runs on a bare Python with NumPy, SciPy and
   matplotlib (``make test-light``: ``pytest -m "not dolfinx"``). A test module whose
@@ -39,9 +42,54 @@ def _mpi_rank() -> int:
     return 0
 
 
+def _mpi_size() -> int:
+    for var in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"):
+        if var in os.environ:
+            return int(os.environ[var])
+    return 1
+
+
+#: Under mpirun, the communicator on which the ranks agree on the tests' outcomes (a
+#: duplicate of COMM_WORLD, so it never meets a test's own messages); None in one process.
+_OUTCOMES_COMM = None
+
+
 def pytest_configure(config):
+    global _OUTCOMES_COMM
     if _mpi_rank() > 0:
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
+    if _mpi_size() > 1:
+        from mpi4py import MPI
+
+        _OUTCOMES_COMM = MPI.COMM_WORLD.Dup()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under mpirun, a phase (setup, call, teardown) of a test fails on every rank if it
+    failed on any: rank 0, the one that reports, names the other ranks and shows their
+    tracebacks, and every rank goes on alike (a failed setup skips the call everywhere), so
+    a failure on rank 1 alone is neither reported as a pass nor leaves the ranks running
+    different tests. Collective over the ranks, once per phase."""
+    outcome = yield
+    if _OUTCOMES_COMM is None:
+        return
+    report = outcome.get_result()
+    rank = _OUTCOMES_COMM.rank
+    text = report.longreprtext if report.failed else None
+    if text is not None and rank > 0:
+        print(f"rank {rank}: {item.nodeid} failed in {report.when}:\n{text}",
+              file=sys.stderr, flush=True)
+    texts = _OUTCOMES_COMM.allgather(text)
+    others = {r: t for r, t in enumerate(texts) if t is not None and r != rank}
+    if not others:
+        return
+    lines = [f"failed on rank {r} of {len(texts)} ({report.when}):\n{t}"
+             for r, t in others.items()]
+    if report.failed:
+        lines.insert(0, report.longreprtext)
+    report.outcome = "failed"
+    report.longrepr = "\n\n".join(lines)
 
 
 def _module_marked_dolfinx(path: Path) -> bool:
