@@ -10,8 +10,9 @@ a float) and ``load_derivative_energy()`` (the UFL form of ∂(Π/S)/∂load): a
 Each step: a predictor (the tangent du/dload = −K⁻¹ ∂R/∂load with K factorised at the last
 converged state, optionally bent through the state before it, or the secant through the last
 two states), the SNES corrector, then
-(optionally) the inertia of the new tangent. The step grows when Newton is fast and halves
-when it fails; below ``min_step`` the path stops, the last converged state kept and the
+(optionally) the inertia of the new tangent. The step grows when Newton is fast, shrinks
+when it is slow and halves when it fails (:meth:`~hydrofold.solver.settings.StepControl.
+next_step`); below ``min_step`` the path stops, the last converged state kept and the
 reason in :attr:`PathResult.failure`. When the number of negative eigenvalues changes between
 two states, the critical load is bracketed on the inertia (trial points by regula falsi on
 the crossing eigenvalue, see ``_trial_point``), its modes are computed and classified, and
@@ -228,14 +229,6 @@ class Continuation:
             result.chord_iterations = chord.iterations
             result.reason = f"{chord.reason}, then {result.reason}"
         return result
-
-    def _easy(self, result: SolveResult) -> bool:
-        """Whether the step's solve was easy enough to grow the step: within
-        ``easy_iterations`` Newton iterations (not counting a chord attempt that gave up
-        before them), or three times as many chord iterations."""
-        if result.reason.startswith("chord CONVERGED"):
-            return result.iterations <= 3 * self.settings.easy_iterations
-        return result.iterations - result.chord_iterations <= self.settings.easy_iterations
 
     def _direction(self, load: float) -> PETSc.Vec | None:
         """The predictor's du/dload at the current state (at ``load``): the tangent from the
@@ -465,8 +458,8 @@ class Continuation:
                 self._accept(self._record(step, load_try, load_try - load, result,
                                           new_inertia, "step"))
                 load, inertia = load_try, new_inertia
-            if self._easy(result):
-                h = min(h * s.grow, s.max_step)
+            h = s.next_step(h, result.iterations, result.chord_iterations,
+                            result.reason.startswith("chord CONVERGED"))
             x_old.destroy()
             if direction is not None:
                 direction.destroy()

@@ -9,6 +9,7 @@ Continuation` with these settings and ends with a :class:`PathResult`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 PREDICTORS = ("tangent", "quadratic", "secant", "none")
@@ -24,6 +25,10 @@ class StepControl:
     max_step: float = 1e-3
     grow: float = 1.5  # step factor after an easy step
     easy_iterations: int = 4  # Newton iterations counted as easy
+    #: After a converged step that took more Newton iterations N than this, the next step
+    #: is shortened by √(easy_iterations / N) (Ramm's rule), at most halved: next to a fold
+    #: the steps shrink before they fail. None: only failures shorten the step.
+    hard_iterations: int | None = 6
     #: ``tangent``: du/dload = −K⁻¹ ∂R/∂load at the last state (K is factorised there anyway
     #: when the inertia is checked); ``quadratic``: that tangent bent through the state
     #: before it on the same branch (the quadratic in the load with the last state's value and
@@ -70,6 +75,9 @@ class StepControl:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         if not self.bisection_retries >= 0:
             raise ValueError(f"bisection_retries must be >= 0, got {self.bisection_retries}")
+        if self.hard_iterations is not None and self.hard_iterations < self.easy_iterations:
+            raise ValueError(f"hard_iterations must be >= easy_iterations "
+                             f"({self.easy_iterations}), got {self.hard_iterations}")
         if self.load_tolerance is not None and not self.load_tolerance > 0:
             raise ValueError(f"load_tolerance must be > 0, got {self.load_tolerance}")
         if self.min_step > self.step or self.step > self.max_step:
@@ -84,6 +92,22 @@ class StepControl:
         if self.predictor == "secant" and self.check_stability:
             raise ValueError("predictor = 'secant' needs check_stability = false (critical "
                              "points are bracketed along the tangent)")
+
+    def next_step(self, h: float, iterations: int, chord_iterations: int,
+                  chord_converged: bool) -> float:
+        """The |Δload| after a step of |Δload| ``h`` whose solve converged in
+        ``iterations`` (of them ``chord_iterations`` of a chord attempt that gave up before
+        Newton; all of them chord iterations if ``chord_converged``): grown by ``grow`` after
+        an easy solve (≤ ``easy_iterations`` Newton iterations, or three times as many chord
+        iterations), shortened after a hard one (``hard_iterations``), within
+        [``min_step``, ``max_step``]."""
+        newton = 0 if chord_converged else iterations - chord_iterations  # chord: no factors
+        if (iterations <= 3 * self.easy_iterations if chord_converged
+                else newton <= self.easy_iterations):
+            return min(h * self.grow, self.max_step)
+        if self.hard_iterations is not None and newton > self.hard_iterations:
+            return max(h * max(math.sqrt(self.easy_iterations / newton), 0.5), self.min_step)
+        return h
 
     def control(self) -> dict:
         """The step-control fields and their values (to build settings of another kind)."""
@@ -109,13 +133,14 @@ class ContinuationSettings(StepControl):
 class BlendControl(StepControl):
     """Step control of a blend s: 0 → 1 from one eigenstretch field to the next (the water
     uptake between two times): first step 1/8, doubled after ≤ 6 Newton iterations, halved
-    on failure down to 2⁻⁸, a secant predictor, no stability checks, SNES's own atol."""
+    on failure (only) down to 2⁻⁸, a secant predictor, no stability checks, SNES's own atol."""
 
     step: float = 0.125
     min_step: float = 0.5**8
     max_step: float = 1.0
     grow: float = 2.0
     easy_iterations: int = 6
+    hard_iterations: int | None = None
     predictor: str = "secant"
     check_stability: bool = False
     switch_branch: bool = False
