@@ -35,18 +35,21 @@ HAVE_DOLFINX = importlib.util.find_spec("dolfinx") is not None
 _NOT_COLLECTED: list[Path] = []
 
 
-def _mpi_rank() -> int:
-    for var in ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"):
+def _launcher_value(what: str, default: int) -> int:
+    """This process's rank (``what`` = "RANK") or the job's size ("SIZE") as an MPI
+    launcher (Open MPI, MPICH, PMIx) sets it; ``default`` outside one."""
+    for var in (f"OMPI_COMM_WORLD_{what}", f"PMI_{what}", f"PMIX_{what}"):
         if var in os.environ:
             return int(os.environ[var])
-    return 0
+    return default
+
+
+def _mpi_rank() -> int:
+    return _launcher_value("RANK", 0)
 
 
 def _mpi_size() -> int:
-    for var in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"):
-        if var in os.environ:
-            return int(os.environ[var])
-    return 1
+    return _launcher_value("SIZE", 1)
 
 
 #: Under mpirun, the communicator on which the ranks agree on the tests' outcomes (a
@@ -136,6 +139,18 @@ def pytest_report_collectionfinish(config, start_path, items):
         return (f"dolfinx not found: {len(_NOT_COLLECTED)} test modules marked dolfinx not "
                 "collected (run them with env/run)")
     return None
+
+
+@pytest.fixture
+def mpirun() -> str:
+    """The path of mpirun, for a test that starts an MPI job itself; skips without mpirun
+    or when the test already runs under an MPI launcher."""
+    import shutil
+
+    path = shutil.which("mpirun")
+    if path is None or any(os.environ.get(v) for v in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE")):
+        pytest.skip("needs mpirun, outside an MPI launcher")
+    return path
 
 
 @pytest.fixture(scope="module")

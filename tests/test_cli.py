@@ -423,15 +423,11 @@ sys.exit(main(sys.argv[1:]))
 
 
 @pytest.mark.dolfinx
-def test_an_error_on_one_rank_stops_every_rank_with_its_traceback(tmp_path):
+def test_an_error_on_one_rank_stops_every_rank_with_its_traceback(tmp_path, mpirun):
     """Any exception on one rank of an MPI run ends the whole run with exit status 1 and the
     exception's traceback, instead of leaving the other ranks in a collective forever."""
-    import shutil
     import subprocess
 
-    mpirun = shutil.which("mpirun")
-    if mpirun is None or any(os.environ.get(v) for v in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE")):
-        pytest.skip("needs mpirun, outside an MPI launcher")
     script = tmp_path / "failing_rank.py"
     script.write_text(_FAILING_RANK)
     out = tmp_path / "out"

@@ -2,7 +2,6 @@
 one that reports, fails the test on every rank and rank 0 reports it; the ranks then go on
 with the same tests."""
 
-import os
 import shutil
 import subprocess
 import sys
@@ -44,10 +43,8 @@ def test_the_ranks_still_meet():
 '''
 
 
-def test_a_failure_on_rank_one_alone_fails_the_test_and_is_reported_by_rank_zero(tmp_path):
-    mpirun = shutil.which("mpirun")
-    if mpirun is None or any(os.environ.get(v) for v in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE")):
-        pytest.skip("needs mpirun, outside an MPI launcher")
+def test_a_failure_on_rank_one_alone_fails_the_test_and_is_reported_by_rank_zero(tmp_path,
+                                                                                  mpirun):
     shutil.copy(CONFTEST, tmp_path / "conftest.py")
     (tmp_path / "test_ranks.py").write_text(RANK_ONE_FAILS)
     run = subprocess.run([mpirun, "-n", "2", "--bind-to", "none", sys.executable, "-m",
