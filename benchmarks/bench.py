@@ -151,7 +151,8 @@ def run_scene_case(case: Case) -> dict:
                   "model": run["size"]["model"]["kind"], "wall_s": round(wall, 1),
                   "mesh": run["geometry"]["mesh"],
                   "cells_per_layer": [layer["cells"] for layer in run["geometry"]["layers"]],
-                  "steps": sum(r["kind"] == "step" for r in rows),
+                  # converged steps: the start (step 0) is a "step" row but no step
+                  "steps": sum(r["kind"] == "step" and r["step"] != "0" for r in rows),
                   **work_totals(run["work"]),
                   "step_newton_iterations": int(run["work"].get("steps", {}).get(
                       "newton_iterations", 0)),

@@ -761,7 +761,7 @@ def _follow_path(scene: Scene, problem: Problem, body: SwellingSolid | ThinSolid
 
     def on_cursor(cursor, path: Continuation) -> None:
         r = path.result
-        saved.save_cursor(cursor, r.records, r.critical_points, path.previous_state,
+        saved.save_cursor(cursor, r.records, r.critical_points, path.earlier_states,
                           (r.iterations, r.newton_iterations, r.chord_iterations))
 
     path = Continuation(solid, problem.minimiser, settings,

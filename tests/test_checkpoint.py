@@ -87,7 +87,7 @@ def test_a_checkpoint_of_another_mesh_is_refused(shared_tmp):
     saved.start()
     saved.save_state(0, written.x.petsc_vec)
     cursor = PathCursor(step=1, load=0.0, h=1e-4, inertia=Inertia(0, 0, 1), records=1,
-                        previous_load=None, jump_tried_at=None, atol=1e-10)
-    saved.save_cursor(cursor, [], [], None, (0, 0, 0))
+                        earlier_loads=[], jump_tried_at=None, atol=1e-10)
+    saved.save_cursor(cursor, [], [], [], (0, 0, 0))
     with pytest.raises(CheckpointError, match="another mesh"):
         Checkpoint(folder, _state(_square_mesh(5, None), mixed=False), "scene").load()

@@ -4,8 +4,8 @@
 gathered and written once by rank 0) and, before every step, the path's
 :class:`~hydrofold.solver.continuation.PathCursor` with the records and critical points so far
 (``cursor.json``, written last and atomically, so a kill between two files leaves the
-previous cursor, whose states are all there) and the predictor's previous state
-(``previous.npy``). A water-uptake run (not a path) keeps the records of its times instead
+previous cursor, whose states are all there) and the predictor's earlier states
+(``earlier_N.npy``). A water-uptake run (not a path) keeps the records of its times instead
 of a cursor (:meth:`Checkpoint.save_records`), and on the solid its water field's states
 too (``water_NNNNN.npy``). A resume needs the same scene (``fingerprint``) on the same
 number of ranks.
@@ -142,11 +142,12 @@ class Checkpoint:
                               json.dumps(self._cursor_data(records)) + "\n")
 
     def save_cursor(self, cursor: PathCursor, records: list[StepRecord],
-                    critical: list[CriticalPoint], previous: PETSc.Vec | None,
+                    critical: list[CriticalPoint], earlier: list[PETSc.Vec],
                     iterations: tuple[int, int, int]) -> None:
-        """The path before its next step (``previous``: the predictor's previous state)."""
-        if previous is not None:
-            self._write_vector("previous.npy", previous)
+        """The path before its next step (``earlier``: the predictor's earlier states, one
+        per ``cursor.earlier_loads``)."""
+        for index, vec in enumerate(earlier):
+            self._write_vector(f"earlier_{index}.npy", vec)
         if self.comm.rank == 0:
             data = {**self._cursor_data(records[:cursor.records]),
                     "cursor": dataclasses.asdict(cursor),
@@ -205,16 +206,19 @@ class Checkpoint:
         when the mesh is distributed otherwise than when it was written."""
         data = self._checked_cursor()
         c = data["cursor"]
+        if set(c) != {f.name for f in dataclasses.fields(PathCursor)}:
+            raise CheckpointError(f"{self.folder}: written by another version of hydrofold "
+                                  "(its cursor's fields differ); run without --resume")
         cursor = PathCursor(**{**c, "inertia": Inertia(**c["inertia"])})
         records = [StepRecord(**r) for r in data["records"]]
         critical = [CriticalPoint(**{**p, "bracket": tuple(p["bracket"])})
                     for p in data["critical_points"]]
-        previous = None
-        if cursor.previous_load is not None:
-            previous = self.u.x.petsc_vec.duplicate()
-            self._read_vector("previous.npy", previous)
+        earlier = []
+        for index in range(len(cursor.earlier_loads)):
+            earlier.append(self.u.x.petsc_vec.duplicate())
+            self._read_vector(f"earlier_{index}.npy", earlier[-1])
         self.load_state(cursor.records - 1)
-        return Resume(cursor, records, critical, previous, tuple(data["iterations"]))
+        return Resume(cursor, records, critical, earlier, tuple(data["iterations"]))
 
     def load_state(self, index: int) -> None:
         """Set ``u`` to the converged state number ``index``."""

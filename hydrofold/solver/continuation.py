@@ -21,6 +21,7 @@ the crossing eigenvalue, see ``_trial_point``), its modes are computed and class
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -76,17 +77,17 @@ class StopPath(Exception):
 class PathCursor:
     """Where the path stands between two steps: the next step's number, the load and
     inertia of the current state (the last record's), the step size, and what else the
-    steps ahead read: the predictor's previous state (its load; None: none), the load of the
-    last jump's start, the Newton solver's absolute tolerance. With the current state's
-    ``u`` and the records so far, :meth:`Continuation.run` goes on from here as if it had
-    never stopped."""
+    steps ahead read: the loads of the predictor's earlier states on the branch (newest
+    first), the load of the last jump's start, the Newton solver's absolute tolerance.
+    With the current state's ``u`` and the records so far, :meth:`Continuation.run` goes
+    on from here as if it had never stopped."""
 
     step: int
     load: float
     h: float
     inertia: Inertia
     records: int
-    previous_load: float | None
+    earlier_loads: list[float]
     jump_tried_at: float | None
     atol: float
 
@@ -94,15 +95,20 @@ class PathCursor:
 @dataclass
 class Resume:
     """What :meth:`Continuation.run` resumes from: a :class:`PathCursor`, the records and
-    critical points up to it, the predictor's previous state (when the cursor has one; the
-    path takes it over; the caller sets ``u`` to the current state) and the iteration counts
-    so far."""
+    critical points up to it, the predictor's earlier states (one per cursor's
+    ``earlier_loads``; the path takes them over; the caller sets ``u`` to the current state)
+    and the iteration counts so far."""
 
     cursor: PathCursor
     records: list[StepRecord]
     critical_points: list[CriticalPoint]
-    previous: PETSc.Vec | None
+    earlier: list[PETSc.Vec]
     iterations: tuple[int, int, int] = (0, 0, 0)  # all, Newton, chord
+
+
+#: How many earlier states of the branch each predictor uses (the secant's direction, the
+#: quadratic's and the cubic's bends).
+EARLIER_STATES = {"tangent": 0, "quadratic": 1, "cubic": 2, "secant": 1, "none": 0}
 
 
 class _StepFailed(Exception):
@@ -155,7 +161,9 @@ class Continuation:
         self.on_cursor = on_cursor or (lambda cursor, path: None)
         self.result = PathResult()
         self._last_eigenvalues = np.array([])  # solver units, set by _lowest_eigenvalue
-        self._previous: tuple[float, PETSc.Vec] | None = None  # secant's/quadratic's earlier state
+        #: The predictor's earlier states on the branch, newest first: (load, u), as many as
+        #: it uses (:data:`EARLIER_STATES`).
+        self._earlier: list[tuple[float, PETSc.Vec]] = []
         self._jump_tried_at: float | None = None  # load of the last state a jump started from
 
     # -- helpers ---------------------------------------------------------------------------
@@ -181,37 +189,65 @@ class Continuation:
         self.solid.u.x.scatter_forward()
 
     def _predict(self, load: float, start: PETSc.Vec, direction: PETSc.Vec | None,
-                 load_from: float, curvature: PETSc.Vec | None = None) -> None:
-        """u = start + Δ·direction, Δ = load − load_from; with ``curvature`` the bent
-        prediction start + Δ·direction + Δ²·curvature instead where its residual is smaller
-        (two residual assemblies, a hundredth of a Newton iteration's cost)."""
+                 load_from: float, bend: bool = False) -> None:
+        """u = start + Δ·direction, Δ = load − load_from; with ``bend`` (and the
+        ``quadratic`` or ``cubic`` predictor) that tangent bent through the earlier states
+        on the branch instead (:meth:`_bent_prediction`, through one, or one and then two),
+        whichever prediction has the smallest residual (a residual assembly each, a
+        hundredth of a Newton iteration's cost)."""
         self._set_state(load, start)
         delta = load - load_from
         if direction is not None:
             self.u.axpy(delta, direction)
         self.solid.u.x.scatter_forward()
-        if curvature is None:
+        earlier = self._earlier[:EARLIER_STATES[self.settings.predictor]]
+        if not (bend and direction is not None and earlier
+                and self.settings.predictor in ("quadratic", "cubic")):
             return
         straight = self.u.copy()
-        bent = straight.copy()
-        bent.axpy(delta * delta, curvature)
+        candidates = [straight] + [
+            self._bent_prediction(straight, start, direction, load_from, delta, earlier[:n])
+            for n in range(1, len(earlier) + 1)]
         residual = straight.duplicate()
-        self.minimiser.residual(straight, residual)
-        straight_norm = residual.norm()
-        self.minimiser.residual(bent, residual)
-        self.minimiser.set_u(bent if residual.norm() < straight_norm else straight)
-        for v in (straight, bent, residual):
+        norms = []
+        for candidate in candidates:
+            self.minimiser.residual(candidate, residual)
+            norms.append(residual.norm())
+        self.minimiser.set_u(candidates[int(np.argmin(norms))])
+        for v in (*candidates, residual):
             v.destroy()
 
+    @staticmethod
+    def _bent_prediction(straight: PETSc.Vec, start: PETSc.Vec, direction: PETSc.Vec,
+                         load_from: float, delta: float,
+                         earlier: list[tuple[float, PETSc.Vec]]) -> PETSc.Vec:
+        """The prediction at Δ of the polynomial u(Δ) = start + Δ·direction + Δ²·(…) of the
+        lowest degree that passes through the ``earlier`` states (load, u): with one, the
+        quadratic; with two, the cubic. ``straight`` is start + Δ·direction. It is
+        straight + Σⱼ Lⱼ(Δ) rⱼ, rⱼ = uⱼ − start − bⱼ·direction, bⱼ = loadⱼ − load_from, with
+        the weights Lⱼ(Δ) = (Δ/bⱼ)² Πᵢ≠ⱼ (Δ − bᵢ)/(bⱼ − bᵢ) (zero value and slope at Δ = 0,
+        one at bⱼ, zero at the other bᵢ). Along a fold the plate rotates: a straight tangent
+        stretches its mid-surface (a point moves along the circle's tangent instead of its
+        arc), which the bend takes out."""
+        offsets = [load - load_from for load, _ in earlier]
+        bent = straight.copy()
+        for j, (b_j, (_, x_j)) in enumerate(zip(offsets, earlier)):
+            weight = (delta / b_j) ** 2 * math.prod(
+                (delta - b_i) / (b_j - b_i) for i, b_i in enumerate(offsets) if i != j)
+            bent.axpy(weight, x_j)
+            bent.axpy(-weight, start)
+            bent.axpy(-weight * b_j, direction)
+        return bent
+
     def _solve_at(self, load: float, start: PETSc.Vec, direction: PETSc.Vec | None,
-                  load_from: float, curvature: PETSc.Vec | None = None) -> SolveResult:
-        """Predict from (load_from, start) along ``direction`` (and ``curvature``, see
+                  load_from: float, bend: bool = False) -> SolveResult:
+        """Predict from (load_from, start) along ``direction`` (bent with ``bend``, see
         :meth:`_predict`) and correct at ``load``: by Newton-chord on the last factorised
         tangent when the settings ask for it and there is one (a tangent prediction), by
         Newton if that does not converge."""
         s = self.settings
         try:
-            self._predict(load, start, direction, load_from, curvature)
+            self._predict(load, start, direction, load_from, bend)
         except LoadFailure as err:
             return SolveResult(False, str(err), 0)
         chord = None
@@ -222,13 +258,18 @@ class Continuation:
             if chord.converged:
                 return chord
         result = self.minimiser.solve()
-        self.result.iterations += result.iterations
-        self.result.newton_iterations += result.iterations
+        self._count(result)
         if chord is not None:
             result.iterations += chord.iterations
-            result.chord_iterations = chord.iterations
+            result.chord_iterations += chord.iterations
             result.reason = f"{chord.reason}, then {result.reason}"
         return result
+
+    def _count(self, result: SolveResult) -> None:
+        """Add a Newton solve's iterations (with its chord ones) to the path's."""
+        self.result.iterations += result.iterations
+        self.result.newton_iterations += result.newton_iterations
+        self.result.chord_iterations += result.chord_iterations
 
     def _direction(self, load: float) -> PETSc.Vec | None:
         """The predictor's du/dload at the current state (at ``load``): the tangent from the
@@ -238,30 +279,13 @@ class Continuation:
             return None
         if self.settings.predictor != "secant":
             return self.analysis.tangent_direction()
-        if self._previous is None:
+        if not self._earlier:
             return None
-        load_prev, x_prev = self._previous
+        load_prev, x_prev = self._earlier[0]
         secant = self.u.copy()
         secant.axpy(-1.0, x_prev)
         secant.scale(1.0 / (load - load_prev))
         return secant
-
-    def _curvature(self, load: float, direction: PETSc.Vec | None) -> PETSc.Vec | None:
-        """The ``quadratic`` predictor's second-order coefficient c at the current state (at
-        ``load``, slope ``direction``): the quadratic u + Δ·direction + Δ²·c passes through
-        the previous state on the branch (None if there is none, or another predictor).
-        Along a fold the plate rotates: a straight tangent stretches its mid-surface (a
-        point moves along the circle's tangent instead of its arc), which the bend takes
-        out."""
-        if self.settings.predictor != "quadratic" or self._previous is None or direction is None:
-            return None
-        load_prev, x_prev = self._previous
-        back = load_prev - load
-        curvature = x_prev.copy()
-        curvature.axpy(-1.0, self.u)
-        curvature.axpy(-back, direction)
-        curvature.scale(1.0 / (back * back))
-        return curvature
 
     def _eigenvalues_nearest_zero(self, count: int) -> np.ndarray:
         """The ``count`` eigenvalues nearest zero (solver units, ascending) of the tangent as
@@ -327,7 +351,7 @@ class Continuation:
         ``on_cursor`` gave an earlier run (``u`` set to its state), not from the start.
         ``on_cursor(cursor, path)`` is called before every step."""
         self.result = PathResult()
-        self._forget_previous()
+        self._forget_earlier()
         try:
             if resume is None:
                 self._follow(*self._start(start_converged))
@@ -341,14 +365,14 @@ class Continuation:
         return self.result
 
     @property
-    def previous_state(self) -> PETSc.Vec | None:
-        """The predictor's previous state (at the cursor's ``previous_load``), or None."""
-        return None if self._previous is None else self._previous[1]
+    def earlier_states(self) -> list[PETSc.Vec]:
+        """The predictor's earlier states (at the cursor's ``earlier_loads``)."""
+        return [x for _, x in self._earlier]
 
     def cursor(self, step: int, load: float, h: float, inertia: Inertia) -> PathCursor:
         """The :class:`PathCursor` of the current state, before step ``step``."""
         return PathCursor(step, load, h, inertia, len(self.records),
-                          None if self._previous is None else self._previous[0],
+                          [load for load, _ in self._earlier],
                           self._jump_tried_at, self.minimiser.snes.getTolerances()[1])
 
     def _restore(self, resume: Resume) -> tuple[int, float, float, Inertia]:
@@ -361,8 +385,7 @@ class Continuation:
         self.parameter.load = c.load
         self.minimiser.snes.setTolerances(atol=c.atol)
         self.minimiser.enforce_tolerance = self.settings.load_tolerance is not None
-        if c.previous_load is not None:
-            self._previous = (c.previous_load, resume.previous)  # the path's own now
+        self._earlier = list(zip(c.earlier_loads, resume.earlier))  # the path's own now
         self._jump_tried_at = c.jump_tried_at
         self._inertia()  # the factorisation the next predictor and eigenvalues start from
         if self.settings.check_stability:
@@ -403,16 +426,13 @@ class Continuation:
             self.on_cursor(self.cursor(step, load, h, inertia), self)
             x_old = self.u.copy()
             direction = self._direction(load)
-            curvature = self._curvature(load, direction)
             load_try = load + sign * min(h, abs(s.load_end - load))
             with TIMINGS.phase("steps") as phase:
-                result = self._solve_at(load_try, x_old, direction, load, curvature)
+                result = self._solve_at(load_try, x_old, direction, load, bend=True)
                 if not result.converged:
                     phase.name = "failed steps"
                     self._set_state(load, x_old)
                     self._inertia()
-            if curvature is not None:
-                curvature.destroy()
             if not result.converged:
                 h *= 0.5
                 if direction is not None:
@@ -437,7 +457,7 @@ class Continuation:
                         x_old.destroy()
                         load, inertia = jumped
                         h = s.step
-                        self._forget_previous()
+                        self._forget_earlier()
                         continue
                     if h < s.min_step:
                         x_old.destroy()
@@ -452,7 +472,7 @@ class Continuation:
                 with TIMINGS.phase("critical points"):
                     load, inertia = self._critical_point(step, load, x_old, direction,
                                                          load_try, inertia, new_inertia)
-                self._forget_previous()  # no secant across a critical point
+                self._forget_earlier()  # no secant across a critical point
             else:
                 self._remember_from(load, x_old)
                 self._accept(self._record(step, load_try, load_try - load, result,
@@ -465,18 +485,18 @@ class Continuation:
                 direction.destroy()
 
     def _remember_from(self, load: float, x: PETSc.Vec) -> None:
-        """The secant's (or quadratic's) earlier state becomes (load, x), the state a step
-        started from."""
-        if self.settings.predictor in ("tangent", "none"):
-            return
-        self._forget_previous()
-        self._previous = (load, x.copy())
+        """(load, x), the state a step started from, becomes the predictor's newest earlier
+        state; the oldest beyond what it uses is dropped."""
+        self._earlier.insert(0, (load, x.copy()))
+        for _, old in self._earlier[EARLIER_STATES[self.settings.predictor]:]:
+            old.destroy()
+        del self._earlier[EARLIER_STATES[self.settings.predictor]:]
 
-    def _forget_previous(self) -> None:
-        """Drop the secant's earlier state."""
-        if self._previous is not None:
-            self._previous[1].destroy()
-            self._previous = None
+    def _forget_earlier(self) -> None:
+        """Drop the predictor's earlier states (a new branch starts)."""
+        for _, x in self._earlier:
+            x.destroy()
+        self._earlier.clear()
 
     def _accept(self, record: StepRecord) -> None:
         self.records.append(record)
@@ -637,8 +657,7 @@ class Continuation:
         load_found = self.parameter.load
         self._set_state(load, found)
         result = self.minimiser.solve(max_iterations=SNAP_CHECK_ITERATIONS)
-        self.result.iterations += result.iterations
-        self.result.newton_iterations += result.iterations
+        self._count(result)
         back, away = self.u.copy(), found.copy()
         back.axpy(-1.0, reference)
         away.axpy(-1.0, reference)
@@ -906,7 +925,7 @@ class Continuation:
         return outcome
 
     def destroy(self) -> None:
-        self._forget_previous()
+        self._forget_earlier()
         self.analysis.destroy()
 
 

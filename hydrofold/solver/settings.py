@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-PREDICTORS = ("tangent", "quadratic", "secant", "none")
+PREDICTORS = ("tangent", "quadratic", "cubic", "secant", "none")
 CORRECTORS = ("chord", "newton")
 
 
@@ -34,11 +34,14 @@ class StepControl:
     #: before it on the same branch (the quadratic in the load with the last state's value and
     #: slope and the previous state's value), where that prediction's residual is the
     #: smaller (the tangent alone on a branch's first step; on the square to −0.03: 420
-    #: factorisations against the tangent's 490, 2026-12-18); ``secant``: the last two
-    #: states' difference, no factorisation (paths without stability checks, e.g. the
+    #: factorisations against the tangent's 490, 2026-12-18); ``cubic``: bent through the
+    #: two states before it (the cubic), or the quadratic or the tangent, whichever
+    #: prediction's residual is the smallest (on the square to −0.03: 3.9 Newton iterations
+    #: per converged step against the quadratic's 4.6, 2026-12-25); ``secant``: the last
+    #: two states' difference, no factorisation (paths without stability checks, e.g. the
     #: water-driven plates); ``none``: each step starts from the last state (the naive
     #: baseline of benchmarks/bench.py; no chord corrector without a tangent).
-    predictor: str = "quadratic"
+    predictor: str = "cubic"
     #: ``chord``: first Newton-chord iterations on the tangent factorised at the last state
     #: (with the tangent predictors; a residual and two triangular solves each), full Newton
     #: if they do not contract; ``newton``: full Newton only.
@@ -96,8 +99,8 @@ class StepControl:
     def next_step(self, h: float, iterations: int, chord_iterations: int,
                   chord_converged: bool) -> float:
         """The |Δload| after a step of |Δload| ``h`` whose solve converged in
-        ``iterations`` (of them ``chord_iterations`` of a chord attempt that gave up before
-        Newton; all of them chord iterations if ``chord_converged``): grown by ``grow`` after
+        ``iterations`` (of them ``chord_iterations`` chord ones, before or after Newton's;
+        all of them chord iterations if ``chord_converged``): grown by ``grow`` after
         an easy solve (≤ ``easy_iterations`` Newton iterations, or three times as many chord
         iterations), shortened after a hard one (``hard_iterations``), within
         [``min_step``, ``max_step``]."""

@@ -107,8 +107,15 @@ class SolveResult:
     reason: str
     iterations: int
     residual_norms: list[float] = field(default_factory=list)
-    #: Of ``iterations``, those of a chord attempt that gave up before Newton took over.
+    #: Of ``iterations``, the chord ones (a residual and two triangular solves each, no
+    #: factorisation): a chord attempt that gave up before Newton took over, or the chord
+    #: finish of a flat stop (:meth:`EnergyMinimiser._finish_flat_stop`).
     chord_iterations: int = 0
+
+    @property
+    def newton_iterations(self) -> int:
+        """Of ``iterations``, Newton's own (a tangent assembly and factorisation each)."""
+        return self.iterations - self.chord_iterations
 
 
 @dataclass(frozen=True)
@@ -429,7 +436,8 @@ class EnergyMinimiser:
         return SolveResult(chord.converged, f"{result.reason} at |R| = {last:.3g} above the "
                            f"tolerance {target:.3g}, then {chord.reason}",
                            result.iterations + chord.iterations,
-                           result.residual_norms + chord.residual_norms[1:], chord.iterations)
+                           result.residual_norms + chord.residual_norms[1:],
+                           result.chord_iterations + chord.iterations)
 
     def solve_chord(self, max_iterations: int = 12, contraction: float = 0.5,
                     target: float | None = None) -> SolveResult:
