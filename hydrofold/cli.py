@@ -558,12 +558,13 @@ def _bilayer_curvature(args: argparse.Namespace) -> int:
     )
 
     material = _bilayer_material(args)
-    try:
+    try:  # non-finite numbers are refused below; an exponent's overflow to -inf is exact
         times = np.array([float(v) for v in args.t.split(",")])
-        kappa = np.atleast_1d(curvature(times, args.h1, args.h2, material))
-        t85 = actuation_time(args.h1, args.h2, material, args.fraction)
-        final = final_curvature(args.h1, args.h2, material.E1, material.E2,
-                                material.equilibrium_stretch)
+        with np.errstate(all="ignore"):
+            kappa = np.atleast_1d(curvature(times, args.h1, args.h2, material))
+            t85 = actuation_time(args.h1, args.h2, material, args.fraction)
+            final = final_curvature(args.h1, args.h2, material.E1, material.E2,
+                                    material.equilibrium_stretch)
     except ValueError as err:  # BilayerInputError, or a bad number in --t
         raise CliError(str(err) if isinstance(err, BilayerInputError)
                        else f"--t: expected comma-separated times in s, got {args.t!r}") from None
@@ -597,12 +598,13 @@ def _bilayer_design(args: argparse.Namespace) -> int:
     from hydrofold.bilayer.design import design_modulus, design_thicknesses
 
     material = _bilayer_material(args)
-    try:
-        if args.total_thickness is None:
-            design = design_thicknesses(args.curvature, args.time, material, args.fraction)
-        else:
-            design = design_modulus(args.curvature, args.time, args.total_thickness, material,
-                                    args.fraction)
+    try:  # non-finite numbers are refused below
+        with np.errstate(all="ignore"):
+            if args.total_thickness is None:
+                design = design_thicknesses(args.curvature, args.time, material, args.fraction)
+            else:
+                design = design_modulus(args.curvature, args.time, args.total_thickness,
+                                        material, args.fraction)
     except BilayerInputError as err:  # a DesignError, or a parameter out of range
         raise CliError(str(err)) from None
     except ArithmeticError:

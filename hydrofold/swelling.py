@@ -104,11 +104,18 @@ FREE = _HomogeneousState("free swelling", _free_mu, _free_dmu, _free_energy)
 CONFINED = _HomogeneousState("confined swelling", _confined_mu, _confined_dmu, _confined_energy)
 
 
+#: The model's range: Nv = 1 is a chain per solvent molecule's volume (a gel that hardly
+#: swells; the paper's is 0.001), and |χ| = 10 is far beyond any polymer–solvent pair's; past
+#: them the scan's numbers overflow.
+NV_MAX, CHI_MAX = 1.0, 10.0
+
+
 def _check_parameters(mu: np.ndarray, Nv: float, chi: float) -> None:
-    if not np.isfinite(Nv) or Nv <= 0.0:
-        raise ValueError(f"Nv must be a finite number > 0 (chains per dry volume × v), got {Nv!r}")
-    if not np.isfinite(chi):
-        raise ValueError(f"chi must be a finite number, got {chi!r}")
+    if not (np.isfinite(Nv) and 0.0 < Nv <= NV_MAX):
+        raise ValueError(f"Nv must be a number in (0, {NV_MAX:g}] (chains per dry volume × v), "
+                         f"got {Nv!r}")
+    if not (np.isfinite(chi) and abs(chi) <= CHI_MAX):
+        raise ValueError(f"chi must be a number in [-{CHI_MAX:g}, {CHI_MAX:g}], got {chi!r}")
     if not np.all(np.isfinite(mu)):
         raise ValueError(f"mu must be finite, got {mu[~np.isfinite(mu)][:3].tolist()}")
 

@@ -49,12 +49,17 @@ def test_swell_writes_table_csv_and_plot(tmp_path, capsys):
         (["--mu", "-0.03"], "START:STOP"),
         (["--mu", "-0.03:zero"], "could not convert"),
         (["--Nv", "-1"], "Nv must be"),
+        # Beyond the model's range the scan overflowed (NumPy warnings, then a stretch of 1
+        # or "mu must not exceed -inf"): found by tests/test_fuzz_cli.py.
+        (["--Nv", "1e308"], "Nv must be a number in (0, 1]"),
+        (["--chi", "1e308"], "chi must be a number in [-10, 10]"),
         (["--mu", "0.5:1"], "mu must not exceed"),
         # The plot's name too long for the system: found by tests/test_fuzz_cli.py; the
         # table was written first and stayed (now both or neither).
         (["--plot", "9" * 400], "File name too long"),
     ],
 )
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_swell_bad_input_fails_cleanly(tmp_path, capsys, argv, message):
     out = tmp_path / "out"
     assert main(["swell", "--out", str(out), *argv]) == 2

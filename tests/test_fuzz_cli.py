@@ -57,6 +57,7 @@ def stopped_before_solving(monkeypatch):
     monkeypatch.setattr(hydrofold.sweep, "_run_point", lambda *args: "complete")
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # no overflow reaches a user's screen
 @settings(max_examples=EXAMPLES, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())

@@ -63,6 +63,19 @@ def test_cli_curvature_design_and_errors(capsys):
     assert "unknown figure ['3z']" in capsys.readouterr().err
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_cli_huge_numbers_give_limits_or_one_error_and_no_warning(capsys):
+    """Found by tests/test_fuzz_cli.py: NumPy's overflow warnings reached the screen."""
+    base = ["bilayer", "curvature", "--h1", "0.025", "--h2", "0.61"]
+    assert main([*base, "--t", "1e308"]) == 0  # the final curvature: the exact limit
+    assert "κ = 0.144598 1/mm" in capsys.readouterr().out
+    assert main([*base, "--E1", "1e308"]) == 2
+    assert "overflow or are undefined" in capsys.readouterr().err
+    assert main(["bilayer", "design", "--curvature", "0.196", "--time", "31.5",
+                 "--E1", "1e308"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
 def test_cli_figures(tmp_path, capsys):
     assert main(["bilayer", "figure", "all", "--out", str(tmp_path)]) == 0
     for name in ("3ab", "3c", "3d", "4", "5"):
