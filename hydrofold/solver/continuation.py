@@ -8,8 +8,8 @@ a float) and ``load_derivative_energy()`` (the UFL form of ∂(Π/S)/∂load): a
 :class:`~hydrofold.loads.StretchBlend`.
 
 Each step: a predictor (the tangent du/dload = −K⁻¹ ∂R/∂load with K factorised at the last
-converged state, optionally bent through the state before it, or the secant through the last
-two states), the SNES corrector, then
+converged state, optionally bent through the one or two states before it, or the secant
+through the last two states), the SNES corrector, then
 (optionally) the inertia of the new tangent. The step grows when Newton is fast, shrinks
 when it is slow and halves when it fails (:meth:`~hydrofold.solver.settings.StepControl.
 next_step`); below ``min_step`` the path stops, the last converged state kept and the
