@@ -539,6 +539,9 @@ def _run_scene(scene: Scene, out: Path, comm: MPI.Comm, progress: bool, resume: 
     TIMINGS.reset()
     wall = time.perf_counter()
     partial = out.with_name(out.name + ".partial")
+    # Rank 0 moves what an earlier run left in out (a resume takes its folder over): not
+    # before every rank is done reading it (a script may, between two runs).
+    comm.barrier()
     problem_text = comm.bcast(_prepare_partial(scene, out, partial, resume, comm.size)
                               if comm.rank == 0 else None, root=0)
     if problem_text is not None:

@@ -3,6 +3,7 @@ uptake of a two-halves strip, with the same outputs and status files as the gel 
 
 import csv
 import json
+import time
 
 import pytest
 from mpi4py import MPI
@@ -228,8 +229,11 @@ def test_an_interrupted_water_scene_resumes_onto_the_uninterrupted_run(shared_tm
     with pytest.raises(KeyboardInterrupt):
         run_scene(scene, out, progress=False)
     monkeypatch.undo()
+    if MPI.COMM_WORLD.rank == 1:  # a rank that reads the results late, as under load
+        time.sleep(1.0)
     assert json.loads((out / "status.json").read_text())["state"] == "interrupted"
     assert len(_rows(out / "path.csv")) == 2
+    # The resume moves out's folder on rank 0: not before every rank has read it.
     assert run_scene(scene, out, progress=False, resume=True)["state"] == "complete"
     assert json.loads((out / "run.json").read_text())["size"]["resumed"]["states"] == 2
     for name in ("path.csv", "measures.csv"):
