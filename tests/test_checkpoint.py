@@ -91,3 +91,39 @@ def test_a_checkpoint_of_another_mesh_is_refused(shared_tmp):
     saved.save_cursor(cursor, [], [], [], (0, 0, 0))
     with pytest.raises(CheckpointError, match="another mesh"):
         Checkpoint(folder, _state(_square_mesh(5, None), mixed=False), "scene").load()
+
+
+def test_a_cursor_and_its_earlier_states_are_read_back_and_an_older_cursor_is_refused(
+        shared_tmp):
+    import json
+
+    from mpi4py import MPI
+
+    from hydrofold.io.checkpoint import Checkpoint, CheckpointError
+    from hydrofold.solver.continuation import PathCursor
+    from hydrofold.solver.stability import Inertia
+
+    folder = shared_tmp("earlier")
+    u = _state(_square_mesh(6, None), mixed=False)
+    saved = Checkpoint(folder, u, "scene")
+    saved.start()
+    saved.save_state(0, u.x.petsc_vec)
+    earlier = [u.x.petsc_vec.copy(), u.x.petsc_vec.copy()]
+    earlier[0].scale(2.0)
+    earlier[1].scale(-3.0)
+    cursor = PathCursor(step=3, load=-0.0104, h=1e-4, inertia=Inertia(0, 0, 1), records=1,
+                        earlier_loads=[-0.0102, -0.0101], jump_tried_at=None, atol=1e-10)
+    saved.save_cursor(cursor, [], [], earlier, (5, 4, 1))
+    resumed = Checkpoint(folder, u, "scene").load()
+    assert resumed.cursor.earlier_loads == [-0.0102, -0.0101]
+    for read, written in zip(resumed.earlier, earlier, strict=True):
+        assert np.allclose(read.array, written.array, rtol=0, atol=0)
+    MPI.COMM_WORLD.barrier()
+    if MPI.COMM_WORLD.rank == 0:  # the cursor as hydrofold wrote it before 2026-12-25
+        path = folder / "checkpoint" / "cursor.json"
+        data = json.loads(path.read_text())
+        data["cursor"]["previous_load"] = data["cursor"].pop("earlier_loads")[0]
+        path.write_text(json.dumps(data))
+    MPI.COMM_WORLD.barrier()
+    with pytest.raises(CheckpointError, match="another version of hydrofold"):
+        Checkpoint(folder, u, "scene").load()
