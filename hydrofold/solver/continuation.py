@@ -372,7 +372,7 @@ class Continuation:
     def cursor(self, step: int, load: float, h: float, inertia: Inertia) -> PathCursor:
         """The :class:`PathCursor` of the current state, before step ``step``."""
         return PathCursor(step, load, h, inertia, len(self.records),
-                          [load for load, _ in self._earlier],
+                          [earlier_load for earlier_load, _ in self._earlier],
                           self._jump_tried_at, self.minimiser.snes.getTolerances()[1])
 
     def _restore(self, resume: Resume) -> tuple[int, float, float, Inertia]:
