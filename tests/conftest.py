@@ -148,7 +148,7 @@ def mpirun() -> str:
     import shutil
 
     path = shutil.which("mpirun")
-    if path is None or any(os.environ.get(v) for v in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE")):
+    if path is None or _launcher_value("SIZE", 0) > 0:
         pytest.skip("needs mpirun, outside an MPI launcher")
     return path
 

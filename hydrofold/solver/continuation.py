@@ -200,7 +200,7 @@ class Continuation:
         if direction is not None:
             self.u.axpy(delta, direction)
         self.solid.u.x.scatter_forward()
-        earlier = self._earlier[:EARLIER_STATES[self.settings.predictor]]
+        earlier = self._earlier  # as many as the predictor uses (_remember_from)
         if not (bend and direction is not None and earlier
                 and self.settings.predictor in ("quadratic", "cubic")):
             return
